@@ -1,0 +1,145 @@
+"""JSBSim properties <-> the paper's reduced state, in SI: the one place where ft, lbf and slug stop.
+
+Everything JSBSim reports passes through here on its way to the controller and the recorder, and
+everything the inner loops command passes through here on its way to JSBSim.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from fwjsb.plants.properties import PropertyNodes
+from fwjsb.states import ReducedState
+
+FT_TO_M = 0.3048
+LBF_TO_N = 4.4482216152605
+PSF_TO_PA = 47.880258980335843
+SLUG_FT3_TO_KG_M3 = 515.3788183931961
+
+_WGS84_A = 6378137.0
+_WGS84_E2 = 6.69437999014e-3
+
+
+@dataclass(frozen=True)
+class GeoOrigin:
+    """Where the local NED frame sits on the Earth (x north, y east, h up from this point's ground)."""
+
+    latitude_rad: float = 0.0
+    longitude_rad: float = 0.0
+
+    @property
+    def meridian_radius_m(self) -> float:
+        s2 = math.sin(self.latitude_rad) ** 2
+        return _WGS84_A * (1.0 - _WGS84_E2) / (1.0 - _WGS84_E2 * s2) ** 1.5
+
+    @property
+    def parallel_radius_m(self) -> float:
+        """Radius of the circle of latitude (normal radius times cos(latitude))."""
+        s2 = math.sin(self.latitude_rad) ** 2
+        return _WGS84_A / math.sqrt(1.0 - _WGS84_E2 * s2) * math.cos(self.latitude_rad)
+
+    def geodetic(self, x_m: float, y_m: float) -> tuple[float, float]:
+        """(latitude, longitude) of a local point. Flat-Earth, exact to millimetres within a few km."""
+        return (self.latitude_rad + x_m / self.meridian_radius_m,
+                self.longitude_rad + y_m / self.parallel_radius_m)
+
+
+class JSBSimAdapter:
+    """Reads the reduced state and the inner loops' inputs from cached nodes; writes the actuators."""
+
+    def __init__(self, nodes: PropertyNodes, origin: GeoOrigin):
+        self.nodes = nodes
+        self.origin = origin
+        self._m_per_rad_lat = origin.meridian_radius_m
+        self._m_per_rad_lon = origin.parallel_radius_m
+        n = nodes
+        # Bound getters, fetched once: the step reads through these without attribute lookups.
+        self._get = tuple(node.get_double_value for node in (
+            n.phi, n.p, n.theta, n.q, n.beta, n.r, n.alpha, n.airspeed, n.qbar, n.thrust))
+        self._set_controls = (n.throttle_cmd.set_double_value, n.elevator_cmd.set_double_value,
+                              n.aileron_cmd.set_double_value, n.rudder_cmd.set_double_value)
+
+    # --- the hot path (every JSBSim step) ---------------------------------------------------------------
+    def read_inner(self) -> tuple[float, ...]:
+        """(phi, p, theta, q, beta, r, alpha [rad, rad/s], airspeed [m/s], qbar [Pa], thrust [N])."""
+        g = self._get
+        return (g[0](), g[1](), g[2](), g[3](), g[4](), g[5](), g[6](),
+                g[7]() * FT_TO_M, g[8]() * PSF_TO_PA, g[9]() * LBF_TO_N)
+
+    def write_controls(self, throttle: float, elevator: float, aileron: float, rudder: float) -> None:
+        s = self._set_controls
+        s[0](throttle)
+        s[1](elevator)
+        s[2](aileron)
+        s[3](rudder)
+
+    # --- the guidance rate ------------------------------------------------------------------------------
+    def position_m(self) -> tuple[float, float, float]:
+        n = self.nodes
+        x = (n.latitude.get_double_value() - self.origin.latitude_rad) * self._m_per_rad_lat
+        y = (n.longitude.get_double_value() - self.origin.longitude_rad) * self._m_per_rad_lon
+        return x, y, n.altitude.get_double_value() * FT_TO_M
+
+    def read_state(self, t_s: float) -> ReducedState:
+        n = self.nodes
+        x, y, h = self.position_m()
+        return ReducedState(
+            t_s=t_s,
+            v_mps=n.airspeed.get_double_value() * FT_TO_M,
+            gamma_rad=n.gamma.get_double_value(),
+            theta_rad=n.theta.get_double_value(),
+            q_rad_s=n.q.get_double_value(),
+            alpha_rad=n.alpha.get_double_value(),
+            x_m=x, y_m=y, h_m=h,
+            psi_rad=n.psi.get_double_value(),
+            course_rad=n.course.get_double_value(),
+            ground_speed_mps=n.ground_speed.get_double_value() * FT_TO_M,
+            phi_rad=n.phi.get_double_value(),
+            beta_rad=n.beta.get_double_value(),
+            p_rad_s=n.p.get_double_value(),
+            r_rad_s=n.r.get_double_value(),
+            thrust_n=n.thrust.get_double_value() * LBF_TO_N,
+        )
+
+    def actuator_positions(self) -> tuple[float, float, float, float]:
+        """(throttle 0..1, elevator, aileron, rudder [rad]) after the servos."""
+        n = self.nodes
+        return (n.throttle_pos.get_double_value(), n.elevator_pos.get_double_value(),
+                n.aileron_pos.get_double_value(), n.rudder_pos.get_double_value())
+
+    def air_density_kg_m3(self) -> float:
+        return self.nodes.rho.get_double_value() * SLUG_FT3_TO_KG_M3
+
+    def on_ground(self) -> bool:
+        return self.nodes.wow.get_double_value() > 0.5 or self.nodes.altitude_agl.get_double_value() < 0.1
+
+    def set_wind_ned_mps(self, north: float, east: float, down: float) -> None:
+        n = self.nodes
+        n.wind_north.set_double_value(north / FT_TO_M)
+        n.wind_east.set_double_value(east / FT_TO_M)
+        n.wind_down.set_double_value(down / FT_TO_M)
+
+    def set_milspec_turbulence(self, wind_at_20ft_mps: float, severity: int, seed: int) -> None:
+        n = self.nodes
+        n.random_seed.set_double_value(seed)
+        n.turb_type.set_double_value(3)
+        n.turb_wind_20ft.set_double_value(wind_at_20ft_mps / FT_TO_M)
+        n.turb_severity.set_double_value(severity)
+
+    def set_initial_conditions(self, x_m: float, y_m: float, h_m: float, airspeed_mps: float,
+                               psi_rad: float, gamma_rad: float, alpha_rad: float, phi_rad: float = 0.0) -> None:
+        n = self.nodes
+        lat, lon = self.origin.geodetic(x_m, y_m)
+        n.ic_terrain.set_double_value(0.0)
+        n.ic_latitude.set_double_value(lat)
+        n.ic_longitude.set_double_value(lon)
+        n.ic_altitude.set_double_value(h_m / FT_TO_M)
+        n.ic_airspeed.set_double_value(airspeed_mps / FT_TO_M)
+        n.ic_psi.set_double_value(psi_rad)
+        n.ic_gamma.set_double_value(gamma_rad)
+        n.ic_alpha.set_double_value(alpha_rad)
+        n.ic_beta.set_double_value(0.0)
+        n.ic_phi.set_double_value(phi_rad)
+        for node in (n.ic_p, n.ic_q, n.ic_r):
+            node.set_double_value(0.0)

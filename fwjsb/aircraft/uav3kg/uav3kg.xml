@@ -1,0 +1,345 @@
+<?xml version="1.0"?>
+<!--
+  uav3kg: a 3 kg electric fixed-wing UAV for the fwjsb testbed.
+
+  Mass and pitch inertia are the paper's (Flores et al., Sec. IV: m = 3 kg, I_y = 1 kg m^2).
+  Geometry, aerodynamics and propulsion are chosen from published small-UAV data so that the
+  best lift-to-drag angle of attack (6 deg, as the paper states) is the cruise point and the
+  paper's V_d formula holds; every number and its source is in docs/aircraft.md.
+
+  Conventions (structural frame): x aft from the nose, y right, z up, metres.
+  Control-surface signs: elevator positive = trailing edge down = nose down (Cm_de < 0);
+  aileron positive = roll right (Cl_da > 0); rudder positive = trailing edge left = nose left
+  (Cn_dr < 0).
+-->
+<fdm_config name="uav3kg" version="2.0" release="ALPHA"
+            xmlns:xsi="http://www.w3.org/2001/XMLSchema-instance"
+            xsi:noNamespaceSchemaLocation="http://jsbsim.sourceforge.net/JSBSim.xsd">
+
+  <fileheader>
+    <author>fwjsb</author>
+    <description>3 kg electric fixed-wing UAV (Flores et al. full-controller testbed)</description>
+  </fileheader>
+
+  <metrics>
+    <wingarea unit="M2"> 0.60 </wingarea>
+    <wingspan unit="M"> 2.00 </wingspan>
+    <chord unit="M"> 0.30 </chord>
+    <htailarea unit="M2"> 0.09 </htailarea>
+    <htailarm unit="M"> 0.85 </htailarm>
+    <vtailarea unit="M2"> 0.05 </vtailarea>
+    <vtailarm unit="M"> 0.85 </vtailarm>
+    <location name="AERORP" unit="M"> <x> 0.30 </x> <y> 0 </y> <z> 0 </z> </location>
+    <location name="EYEPOINT" unit="M"> <x> 0.10 </x> <y> 0 </y> <z> 0.05 </z> </location>
+    <location name="VRP" unit="M"> <x> 0.30 </x> <y> 0 </y> <z> 0 </z> </location>
+  </metrics>
+
+  <mass_balance>
+    <!-- I_y is the paper's value; I_x, I_z are estimates (docs/aircraft.md): I_x from a 2 m wing
+         of ~1 kg, I_z close to I_x + I_y as for a nearly planar airframe. -->
+    <ixx unit="KG*M2"> 0.25 </ixx>
+    <iyy unit="KG*M2"> 1.00 </iyy>
+    <izz unit="KG*M2"> 1.20 </izz>
+    <ixy unit="KG*M2"> 0 </ixy>
+    <ixz unit="KG*M2"> 0 </ixz>
+    <iyz unit="KG*M2"> 0 </iyz>
+    <emptywt unit="KG"> 3.0 </emptywt>
+    <location name="CG" unit="M"> <x> 0.30 </x> <y> 0 </y> <z> 0 </z> </location>
+  </mass_balance>
+
+  <ground_reactions>
+    <!-- Tricycle gear sized for 3 kg: each leg deflects ~1 cm under its share of the weight. -->
+    <contact type="BOGEY" name="NOSE">
+      <location unit="M"> <x> 0.05 </x> <y> 0 </y> <z> -0.15 </z> </location>
+      <static_friction> 0.8 </static_friction>
+      <dynamic_friction> 0.5 </dynamic_friction>
+      <rolling_friction> 0.03 </rolling_friction>
+      <spring_coeff unit="N/M"> 1500 </spring_coeff>
+      <damping_coeff unit="N/M/SEC"> 60 </damping_coeff>
+      <max_steer unit="DEG"> 0 </max_steer>
+      <brake_group> NONE </brake_group>
+      <retractable> 0 </retractable>
+    </contact>
+    <contact type="BOGEY" name="LEFT_MAIN">
+      <location unit="M"> <x> 0.36 </x> <y> -0.15 </y> <z> -0.15 </z> </location>
+      <static_friction> 0.8 </static_friction>
+      <dynamic_friction> 0.5 </dynamic_friction>
+      <rolling_friction> 0.03 </rolling_friction>
+      <spring_coeff unit="N/M"> 3000 </spring_coeff>
+      <damping_coeff unit="N/M/SEC"> 100 </damping_coeff>
+      <max_steer unit="DEG"> 0 </max_steer>
+      <brake_group> NONE </brake_group>
+      <retractable> 0 </retractable>
+    </contact>
+    <contact type="BOGEY" name="RIGHT_MAIN">
+      <location unit="M"> <x> 0.36 </x> <y> 0.15 </y> <z> -0.15 </z> </location>
+      <static_friction> 0.8 </static_friction>
+      <dynamic_friction> 0.5 </dynamic_friction>
+      <rolling_friction> 0.03 </rolling_friction>
+      <spring_coeff unit="N/M"> 3000 </spring_coeff>
+      <damping_coeff unit="N/M/SEC"> 100 </damping_coeff>
+      <max_steer unit="DEG"> 0 </max_steer>
+      <brake_group> NONE </brake_group>
+      <retractable> 0 </retractable>
+    </contact>
+    <!-- Wing tips and tail touch the ground only in a crash; fwjsb reads them as ground contact. -->
+    <contact type="STRUCTURE" name="LEFT_WING_TIP">
+      <location unit="M"> <x> 0.35 </x> <y> -1.0 </y> <z> 0.0 </z> </location>
+      <static_friction> 1 </static_friction> <dynamic_friction> 1 </dynamic_friction>
+      <spring_coeff unit="N/M"> 3000 </spring_coeff> <damping_coeff unit="N/M/SEC"> 100 </damping_coeff>
+    </contact>
+    <contact type="STRUCTURE" name="RIGHT_WING_TIP">
+      <location unit="M"> <x> 0.35 </x> <y> 1.0 </y> <z> 0.0 </z> </location>
+      <static_friction> 1 </static_friction> <dynamic_friction> 1 </dynamic_friction>
+      <spring_coeff unit="N/M"> 3000 </spring_coeff> <damping_coeff unit="N/M/SEC"> 100 </damping_coeff>
+    </contact>
+    <contact type="STRUCTURE" name="TAIL">
+      <location unit="M"> <x> 1.20 </x> <y> 0 </y> <z> -0.05 </z> </location>
+      <static_friction> 1 </static_friction> <dynamic_friction> 1 </dynamic_friction>
+      <spring_coeff unit="N/M"> 3000 </spring_coeff> <damping_coeff unit="N/M/SEC"> 100 </damping_coeff>
+    </contact>
+  </ground_reactions>
+
+  <propulsion>
+    <engine file="motor_850kv">
+      <feed>0</feed>
+      <thruster file="prop_12x6">
+        <location unit="M"> <x> 0 </x> <y> 0 </y> <z> 0 </z> </location>
+        <orient unit="DEG"> <roll> 0 </roll> <pitch> 0 </pitch> <yaw> 0 </yaw> </orient>
+        <sense> 1 </sense>
+        <p_factor> 0 </p_factor>
+      </thruster>
+    </engine>
+    <!-- A battery modelled as a massless tank so that JSBSim's propulsion bookkeeping is complete. -->
+    <tank type="FUEL">
+      <location unit="M"> <x> 0.30 </x> <y> 0 </y> <z> 0 </z> </location>
+      <capacity unit="LBS"> 0.0001 </capacity>
+      <contents unit="LBS"> 0.0001 </contents>
+    </tank>
+  </propulsion>
+
+  <flight_control name="uav3kg servos">
+    <!-- Command (normalised, -1..1) + trim -> surface angle -> servo (first-order lag of 50 ms
+         and a 350 deg/s rate limit, typical of small digital servos). -->
+    <channel name="Pitch">
+      <summer name="fcs/pitch-sum">
+        <input> fcs/elevator-cmd-norm </input>
+        <input> fcs/pitch-trim-cmd-norm </input>
+        <clipto> <min> -1 </min> <max> 1 </max> </clipto>
+      </summer>
+      <aerosurface_scale name="fcs/elevator-demand-rad">
+        <input> fcs/pitch-sum </input>
+        <range> <min> -0.4363 </min> <max> 0.4363 </max> </range>
+      </aerosurface_scale>
+      <actuator name="fcs/elevator-servo">
+        <input> fcs/elevator-demand-rad </input>
+        <lag> 20 </lag>
+        <rate_limit> 6.1 </rate_limit>
+        <output> fcs/elevator-pos-rad </output>
+      </actuator>
+    </channel>
+    <channel name="Roll">
+      <summer name="fcs/roll-sum">
+        <input> fcs/aileron-cmd-norm </input>
+        <input> fcs/roll-trim-cmd-norm </input>
+        <clipto> <min> -1 </min> <max> 1 </max> </clipto>
+      </summer>
+      <aerosurface_scale name="fcs/aileron-demand-rad">
+        <input> fcs/roll-sum </input>
+        <range> <min> -0.3491 </min> <max> 0.3491 </max> </range>
+      </aerosurface_scale>
+      <actuator name="fcs/aileron-servo">
+        <input> fcs/aileron-demand-rad </input>
+        <lag> 20 </lag>
+        <rate_limit> 6.1 </rate_limit>
+        <output> fcs/aileron-pos-rad </output>
+      </actuator>
+    </channel>
+    <channel name="Yaw">
+      <summer name="fcs/yaw-sum">
+        <input> fcs/rudder-cmd-norm </input>
+        <input> fcs/yaw-trim-cmd-norm </input>
+        <clipto> <min> -1 </min> <max> 1 </max> </clipto>
+      </summer>
+      <aerosurface_scale name="fcs/rudder-demand-rad">
+        <input> fcs/yaw-sum </input>
+        <range> <min> -0.4363 </min> <max> 0.4363 </max> </range>
+      </aerosurface_scale>
+      <actuator name="fcs/rudder-servo">
+        <input> fcs/rudder-demand-rad </input>
+        <lag> 20 </lag>
+        <rate_limit> 6.1 </rate_limit>
+        <output> fcs/rudder-pos-rad </output>
+      </actuator>
+    </channel>
+  </flight_control>
+
+  <aerodynamics>
+    <!-- The range the trim routine may search for alpha (it defaults to a narrower band). -->
+    <alphalimits unit="DEG"> <min> -10 </min> <max> 15 </max> </alphalimits>
+    <!-- Lift coefficient of the whole airplane (symmetric section: C_L0 = 0). Linear with
+         C_L_alpha = 4.6 /rad (Helmbold's finite-wing slope for AR 6.7, less ~2 % for the
+         fuselage) up to 12 deg, C_L_max = 1.10 at 15 deg, then the post-stall fall to ~0.8 and
+         the flat-plate hump near 45 deg. -->
+    <function name="aero/coefficient/CL_alpha_table">
+      <description>Lift coefficient due to angle of attack, with stall</description>
+      <table>
+        <independentVar lookup="row"> aero/alpha-deg </independentVar>
+        <tableData>
+          -90  0.000
+          -45 -0.900
+          -30 -0.750
+          -20 -0.800
+          -17 -0.950
+          -15 -1.100
+          -14 -1.080
+          -12 -0.9634
+            0  0.000
+           12  0.9634
+           14  1.080
+           15  1.100
+           17  0.950
+           20  0.800
+           30  0.750
+           45  0.900
+           90  0.000
+        </tableData>
+      </table>
+    </function>
+    <function name="aero/coefficient/CL_total">
+      <description>Total lift coefficient: alpha table + pitch rate (CL_q = 6) + elevator (CL_de = 0.3)</description>
+      <sum>
+        <property> aero/coefficient/CL_alpha_table </property>
+        <product> <value> 6.0 </value> <property> aero/ci2vel </property> <property> velocities/q-aero-rad_sec </property> </product>
+        <product> <value> 0.3 </value> <property> fcs/elevator-pos-rad </property> </product>
+      </sum>
+    </function>
+    <function name="aero/coefficient/CD_separation">
+      <description>Drag rise past the stall (separated flow), towards the flat-plate value at 90 deg</description>
+      <table>
+        <independentVar lookup="row"> aero/alpha-deg </independentVar>
+        <tableData>
+          -90  1.30
+          -45  1.00
+          -20  0.25
+          -14  0.02
+          -12  0.00
+           12  0.00
+           14  0.02
+           20  0.25
+           45  1.00
+           90  1.30
+        </tableData>
+      </table>
+    </function>
+
+    <axis name="LIFT">
+      <function name="aero/force/lift">
+        <description>Lift</description>
+        <product> <property> aero/qbar-area </property> <property> aero/coefficient/CL_total </property> </product>
+      </function>
+    </axis>
+
+    <axis name="DRAG">
+      <function name="aero/force/drag_basic">
+        <description>Zero-lift drag, C_D0 = 0.0235</description>
+        <product> <property> aero/qbar-area </property> <value> 0.0235 </value> </product>
+      </function>
+      <function name="aero/force/drag_lift">
+        <description>Lift-dependent drag k C_L^2: induced 1/(pi e AR) = 0.0596 (e = 0.8) + low-Re profile 0.041</description>
+        <product>
+          <property> aero/qbar-area </property> <value> 0.1006 </value>
+          <property> aero/coefficient/CL_total </property> <property> aero/coefficient/CL_total </property>
+        </product>
+      </function>
+      <function name="aero/force/drag_separation">
+        <description>Separated-flow drag past the stall</description>
+        <product> <property> aero/qbar-area </property> <property> aero/coefficient/CD_separation </property> </product>
+      </function>
+      <function name="aero/force/drag_beta">
+        <description>Drag due to sideslip, 0.15 beta^2</description>
+        <product> <property> aero/qbar-area </property> <value> 0.15 </value> <property> aero/beta-rad </property> <property> aero/beta-rad </property> </product>
+      </function>
+      <function name="aero/force/drag_elevator">
+        <description>Drag due to elevator deflection, 0.03 |de|</description>
+        <product> <property> aero/qbar-area </property> <value> 0.03 </value> <abs> <property> fcs/elevator-pos-rad </property> </abs> </product>
+      </function>
+    </axis>
+
+    <axis name="SIDE">
+      <function name="aero/force/side_beta">
+        <description>Side force due to sideslip, CY_beta = -0.5</description>
+        <product> <property> aero/qbar-area </property> <value> -0.5 </value> <property> aero/beta-rad </property> </product>
+      </function>
+      <function name="aero/force/side_rudder">
+        <description>Side force due to rudder, CY_dr = 0.15</description>
+        <product> <property> aero/qbar-area </property> <value> 0.15 </value> <property> fcs/rudder-pos-rad </property> </product>
+      </function>
+    </axis>
+
+    <axis name="ROLL">
+      <function name="aero/moment/roll_beta">
+        <description>Dihedral effect, Cl_beta = -0.08</description>
+        <product> <property> aero/qbar-area </property> <property> metrics/bw-ft </property> <value> -0.08 </value> <property> aero/beta-rad </property> </product>
+      </function>
+      <function name="aero/moment/roll_p">
+        <description>Roll damping, Cl_p = -0.5</description>
+        <product> <property> aero/qbar-area </property> <property> metrics/bw-ft </property> <value> -0.5 </value> <property> aero/bi2vel </property> <property> velocities/p-aero-rad_sec </property> </product>
+      </function>
+      <function name="aero/moment/roll_r">
+        <description>Roll due to yaw rate, Cl_r = 0.15</description>
+        <product> <property> aero/qbar-area </property> <property> metrics/bw-ft </property> <value> 0.15 </value> <property> aero/bi2vel </property> <property> velocities/r-aero-rad_sec </property> </product>
+      </function>
+      <function name="aero/moment/roll_aileron">
+        <description>Aileron effectiveness, Cl_da = 0.15</description>
+        <product> <property> aero/qbar-area </property> <property> metrics/bw-ft </property> <value> 0.15 </value> <property> fcs/aileron-pos-rad </property> </product>
+      </function>
+      <function name="aero/moment/roll_rudder">
+        <description>Roll due to rudder, Cl_dr = 0.005</description>
+        <product> <property> aero/qbar-area </property> <property> metrics/bw-ft </property> <value> 0.005 </value> <property> fcs/rudder-pos-rad </property> </product>
+      </function>
+    </axis>
+
+    <axis name="PITCH">
+      <function name="aero/moment/pitch_zero">
+        <description>Pitching moment at zero alpha from tail incidence, Cm_0 = 0.08 (trims at 6 deg)</description>
+        <product> <property> aero/qbar-area </property> <property> metrics/cbarw-ft </property> <value> 0.08 </value> </product>
+      </function>
+      <function name="aero/moment/pitch_alpha">
+        <description>Static stability, Cm_alpha = -0.8 (17 % static margin)</description>
+        <product> <property> aero/qbar-area </property> <property> metrics/cbarw-ft </property> <value> -0.8 </value> <property> aero/alpha-rad </property> </product>
+      </function>
+      <function name="aero/moment/pitch_q">
+        <description>Pitch damping, Cm_q = -12</description>
+        <product> <property> aero/qbar-area </property> <property> metrics/cbarw-ft </property> <value> -12 </value> <property> aero/ci2vel </property> <property> velocities/q-aero-rad_sec </property> </product>
+      </function>
+      <function name="aero/moment/pitch_elevator">
+        <description>Elevator effectiveness, Cm_de = -0.9</description>
+        <product> <property> aero/qbar-area </property> <property> metrics/cbarw-ft </property> <value> -0.9 </value> <property> fcs/elevator-pos-rad </property> </product>
+      </function>
+    </axis>
+
+    <axis name="YAW">
+      <function name="aero/moment/yaw_beta">
+        <description>Weathercock stability, Cn_beta = 0.08</description>
+        <product> <property> aero/qbar-area </property> <property> metrics/bw-ft </property> <value> 0.08 </value> <property> aero/beta-rad </property> </product>
+      </function>
+      <function name="aero/moment/yaw_p">
+        <description>Yaw due to roll rate, Cn_p = -0.05</description>
+        <product> <property> aero/qbar-area </property> <property> metrics/bw-ft </property> <value> -0.05 </value> <property> aero/bi2vel </property> <property> velocities/p-aero-rad_sec </property> </product>
+      </function>
+      <function name="aero/moment/yaw_r">
+        <description>Yaw damping, Cn_r = -0.15</description>
+        <product> <property> aero/qbar-area </property> <property> metrics/bw-ft </property> <value> -0.15 </value> <property> aero/bi2vel </property> <property> velocities/r-aero-rad_sec </property> </product>
+      </function>
+      <function name="aero/moment/yaw_aileron">
+        <description>Adverse yaw, Cn_da = -0.01</description>
+        <product> <property> aero/qbar-area </property> <property> metrics/bw-ft </property> <value> -0.01 </value> <property> fcs/aileron-pos-rad </property> </product>
+      </function>
+      <function name="aero/moment/yaw_rudder">
+        <description>Rudder effectiveness, Cn_dr = -0.06</description>
+        <product> <property> aero/qbar-area </property> <property> metrics/bw-ft </property> <value> -0.06 </value> <property> fcs/rudder-pos-rad </property> </product>
+      </function>
+    </axis>
+  </aerodynamics>
+</fdm_config>

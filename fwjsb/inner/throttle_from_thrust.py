@@ -1,0 +1,43 @@
+"""Throttle from a thrust command: invert the motor/propeller model, then correct on measured thrust.
+
+The feed-forward is the steady-state inverse of the airplane's own thrust model (fwjsb.airframe reads the
+motor and propeller from the XML JSBSim flies), tabulated once over airspeed and throttle. The integral
+on (commanded - measured thrust) removes what the model misses; the rotor's lag stays (~0.3 s).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from fwjsb.airframe import RHO_SL, Airframe
+from fwjsb.inner.pi import Integrator, clip
+
+
+class ThrottleFromThrust:
+    __slots__ = ("_v_grid", "_thr_grid", "_thrust", "integral", "_ff")
+
+    def __init__(self, airframe: Airframe, dt: float, k_i: float = 0.05, integral_limit: float = 0.2,
+                 rho: float = RHO_SL):
+        self._v_grid = np.linspace(0.0, 35.0, 36)
+        self._thr_grid = np.linspace(0.0, 1.0, 41)
+        self._thrust = np.array([[airframe.steady_thrust_n(t, v, rho) for t in self._thr_grid]
+                                 for v in self._v_grid])  # [airspeed, throttle]; rises with throttle
+        self.integral = Integrator(k_i, integral_limit, dt)  # throttle per (N s)
+        self._ff = 0.0
+
+    def reset(self, correction: float = 0.0) -> None:
+        self.integral.reset(correction)
+
+    def feed_forward(self, thrust_n: float, v_mps: float) -> float:
+        """Throttle whose steady-state thrust at this airspeed is thrust_n (clipped to [0, 1])."""
+        i = int(clip(v_mps, 0.0, 34.999))  # 1 m/s grid
+        w = clip(v_mps, 0.0, 34.999) - i
+        curve = (1.0 - w) * self._thrust[i] + w * self._thrust[i + 1]
+        return float(np.interp(thrust_n, curve, self._thr_grid))
+
+    def set_command(self, thrust_n: float, v_mps: float) -> None:
+        """Called when a new thrust command arrives (the guidance rate): recompute the feed-forward."""
+        self._ff = self.feed_forward(thrust_n, v_mps)
+
+    def update(self, thrust_cmd_n: float, thrust_measured_n: float) -> float:
+        return clip(self._ff + self.integral.update(thrust_cmd_n - thrust_measured_n), 0.0, 1.0)

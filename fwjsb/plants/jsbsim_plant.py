@@ -1,0 +1,220 @@
+"""The 6-DOF airplane: JSBSim flying aircraft/<name>/, behind the adapter and the inner loops.
+
+    plant = JSBSimPlant("uav3kg", rate_hz=120)
+    trim = plant.reset(InitialState(x_m=0, y_m=0, h_m=100, airspeed_mps=13, psi_rad=0))
+    plant.apply(Command(...)); plant.step(); state = plant.observe()
+
+`apply` takes the paper's Command at the guidance rate; `step` advances JSBSim by one dt with the inner
+loops (throttle, elevator, aileron, rudder) closed at that rate.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import jsbsim
+
+from fwjsb.adapter import FT_TO_M, LBF_TO_N, GeoOrigin, JSBSimAdapter
+from fwjsb.airframe import G0, Airframe, aircraft_xml_path, load_airframe
+from fwjsb.errors import InputError, TrimError
+from fwjsb.inner.aileron_from_bank import AileronFromBank
+from fwjsb.inner.bank_from_yaw_rate import bank_from_yaw_rate
+from fwjsb.inner.elevator_from_pitch import ElevatorFromPitch, ElevatorFromTorque
+from fwjsb.inner.rudder_from_sideslip import RudderFromSideslip
+from fwjsb.inner.throttle_from_thrust import ThrottleFromThrust
+from fwjsb.plants.properties import PropertyNodes
+from fwjsb.states import Command, ReducedState
+
+_SILENCED = False
+
+
+def _silence_jsbsim() -> None:
+    """No banner, no XML chatter, no trim messages on stdout (they would bury the CLI's output)."""
+    global _SILENCED
+    if not _SILENCED:
+        jsbsim.FGJSBBase().debug_lvl = 0
+        jsbsim.set_logger(jsbsim.DefaultLogger(jsbsim.LogLevel.FATAL))
+        _SILENCED = True
+
+
+@dataclass(frozen=True)
+class InitialState:
+    """Where and how the flight starts, in the local NED frame (SI)."""
+
+    x_m: float = 0.0
+    y_m: float = 0.0
+    h_m: float = 100.0
+    airspeed_mps: float = 13.0
+    psi_rad: float = 0.0
+    gamma_rad: float = 0.0
+    theta_rad: float | None = None  # only when not trimmed; default: alpha + gamma with alpha = 6 deg
+    trimmed: bool = True
+    throttle: float = 0.5  # only when not trimmed
+
+
+@dataclass(frozen=True)
+class InnerLoopSettings:
+    bank_limit_rad: float = math.radians(45.0)
+    elevator_mode: str = "theta"  # "theta" (track theta_d, q_d) or "tau" (realise the paper's tau)
+    throttle_min: float = 0.0
+    throttle_max: float = 1.0
+    pitch_limit_rad: float = math.radians(30.0)
+
+
+@dataclass(frozen=True)
+class TrimResult:
+    airspeed_mps: float
+    gamma_rad: float
+    alpha_rad: float
+    theta_rad: float
+    throttle: float
+    elevator: float  # normalised pitch trim
+    thrust_n: float
+    lift_to_drag: float
+
+
+@dataclass
+class Actuators:
+    """The last normalised commands the inner loops sent."""
+
+    throttle: float = 0.0
+    elevator: float = 0.0
+    aileron: float = 0.0
+    rudder: float = 0.0
+    phi_cmd_rad: float = 0.0
+
+
+@dataclass(frozen=True)
+class Environment6DOF:
+    wind_ned_mps: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    turbulence_severity: int = 0  # 0 off; Milspec 3 light, 4 moderate, 6 severe
+    turbulence_wind_20ft_mps: float = 7.7  # Milspec reference (15 kt is the spec's light case)
+    seed: int = 1
+    extra: dict = field(default_factory=dict)
+
+
+class JSBSimPlant:
+    def __init__(self, aircraft: str = "uav3kg", rate_hz: float = 120.0,
+                 inner: InnerLoopSettings = InnerLoopSettings(), origin: GeoOrigin = GeoOrigin(),
+                 environment: Environment6DOF = Environment6DOF()):
+        if not (20.0 <= rate_hz <= 2000.0):
+            raise InputError("rate_hz", f"must be within 20..2000 for JSBSim, got {rate_hz}")
+        _silence_jsbsim()
+        self.airframe: Airframe = load_airframe(str(aircraft))
+        xml = aircraft_xml_path(str(aircraft))
+        # JSBSim wants ROOT/<aircraft folder>/NAME/NAME.xml, with paths relative to ROOT; engines are
+        # found in NAME/Engines/.
+        self.fdm = jsbsim.FGFDMExec(str(xml.parent.parent.parent), None)
+        self.fdm.set_aircraft_path(xml.parent.parent.name)
+        if not self.fdm.load_model(xml.stem):
+            raise InputError("aircraft", f"JSBSim could not load {xml}")
+        self.fdm.disable_output()
+        self.dt = 1.0 / rate_hz
+        self.fdm.set_dt(self.dt)
+        self.nodes = PropertyNodes(self.fdm)
+        self.adapter = JSBSimAdapter(self.nodes, origin)
+        self.inner = inner
+        self.environment = environment
+        af = self.airframe
+        qbar_ref = 0.5 * 1.225 * af.level_flight_airspeed_mps(float(af.cl_static(math.radians(6.0)))) ** 2
+        self._aileron = AileronFromBank(self.dt, qbar_ref)
+        self._rudder = RudderFromSideslip(self.dt, qbar_ref)
+        self._pitch = ElevatorFromPitch(self.dt, qbar_ref)
+        self._torque = ElevatorFromTorque(af)
+        self._throttle = ThrottleFromThrust(af, self.dt)
+        self._use_tau = inner.elevator_mode == "tau"
+        if inner.elevator_mode not in ("theta", "tau"):
+            raise InputError("controller.elevator_mode", f"must be theta or tau, got {inner.elevator_mode!r}")
+        self.actuators = Actuators()
+        self.t_s = 0.0
+        self._cmd = Command(0.0, 0.0, 0.0, 0.0)
+        self._run = self.fdm.run
+
+    # --- set-up -------------------------------------------------------------------------------------
+    def reset(self, initial: InitialState) -> TrimResult | None:
+        """Put the airplane at its initial state; trim it there if asked. Returns the trim found."""
+        env = self.environment
+        ad = self.adapter
+        alpha0 = math.radians(6.0) if initial.theta_rad is None else initial.theta_rad - initial.gamma_rad
+        ad.set_initial_conditions(initial.x_m, initial.y_m, initial.h_m, initial.airspeed_mps,
+                                  initial.psi_rad, initial.gamma_rad, alpha0)
+        ad.set_wind_ned_mps(*env.wind_ned_mps)
+        self.nodes.set_running.set_double_value(-1)
+        self.fdm.run_ic()
+        # Spin the rotor up before trimming: JSBSim's engine steady-state search starts from the
+        # current rpm and does not converge from rest on a light electric rotor.
+        self.nodes.throttle_cmd.set_double_value(initial.throttle)
+        for _ in range(int(0.5 / self.dt)):
+            self._run()
+        ad.set_initial_conditions(initial.x_m, initial.y_m, initial.h_m, initial.airspeed_mps,
+                                  initial.psi_rad, initial.gamma_rad, alpha0)
+        self.fdm.run_ic()
+        trim = self._trim(initial) if initial.trimmed else None
+        if env.turbulence_severity:
+            ad.set_milspec_turbulence(env.turbulence_wind_20ft_mps, env.turbulence_severity, env.seed)
+        self.t_s = 0.0
+        phi, p, theta, q, beta, r, alpha, v, qbar, thrust = ad.read_inner()
+        self._throttle.set_command(thrust, v)
+        thr_now = self.nodes.throttle_cmd.get_double_value()
+        self._throttle.reset(thr_now - self._throttle.feed_forward(thrust, v))
+        self._aileron.reset()
+        self._rudder.reset()
+        self._pitch.reset()
+        self._cmd = Command(thrust_n=thrust, theta_d_rad=theta, tau_n_m=0.0, omega_rad_s=0.0)
+        self.actuators = Actuators(throttle=thr_now)
+        return trim
+
+    def _trim(self, initial: InitialState) -> TrimResult:
+        try:
+            self.nodes.trim.set_double_value(1)
+        except jsbsim.TrimFailureError:
+            raise TrimError("initial", f"JSBSim cannot trim {self.airframe.name} at airspeed "
+                            f"{initial.airspeed_mps:g} m/s, flight-path angle "
+                            f"{math.degrees(initial.gamma_rad):g} deg (outside its flight envelope?)") from None
+        n = self.nodes
+        lift = n.lift_force.get_double_value()
+        drag = n.drag_force.get_double_value()
+        return TrimResult(
+            airspeed_mps=n.airspeed.get_double_value() * FT_TO_M,
+            gamma_rad=n.gamma.get_double_value(),
+            alpha_rad=n.alpha.get_double_value(),
+            theta_rad=n.theta.get_double_value(),
+            throttle=n.throttle_cmd.get_double_value(),
+            elevator=n.pitch_trim.get_double_value(),
+            thrust_n=n.thrust.get_double_value() * LBF_TO_N,
+            lift_to_drag=lift / drag if drag > 0 else float("nan"),
+        )
+
+    # --- the loop -----------------------------------------------------------------------------------
+    def observe(self) -> ReducedState:
+        return self.adapter.read_state(self.t_s)
+
+    def apply(self, cmd: Command) -> None:
+        """A new command from the guidance law (held until the next one)."""
+        self._cmd = cmd
+        v = self.nodes.airspeed.get_double_value() * FT_TO_M
+        self._throttle.set_command(cmd.thrust_n, v)
+        self.actuators.phi_cmd_rad = bank_from_yaw_rate(cmd.omega_rad_s, v, self.inner.bank_limit_rad)
+
+    def step(self) -> bool:
+        """Advance one dt with the inner loops closed. Returns JSBSim's run() result."""
+        phi, p, theta, q, beta, r, alpha, v, qbar, thrust = self.adapter.read_inner()
+        cmd = self._cmd
+        act = self.actuators
+        lim = self.inner.pitch_limit_rad
+        act.aileron = self._aileron.update(act.phi_cmd_rad, phi, p, qbar)
+        r_turn = G0 / max(v, 1.0) * math.sin(phi) * math.cos(theta)
+        act.rudder = self._rudder.update(beta, r, r_turn, qbar)
+        if self._use_tau:
+            act.elevator = self._torque.update(cmd.tau_n_m, alpha, q, v, qbar)
+        else:
+            theta_d = lim if cmd.theta_d_rad > lim else (-lim if cmd.theta_d_rad < -lim else cmd.theta_d_rad)
+            act.elevator = self._pitch.update(theta_d, theta, cmd.q_d_rad_s, q, qbar)
+        thr = self._throttle.update(cmd.thrust_n, thrust)
+        lo, hi = self.inner.throttle_min, self.inner.throttle_max
+        act.throttle = lo if thr < lo else (hi if thr > hi else thr)
+        self.adapter.write_controls(act.throttle, act.elevator, act.aileron, act.rudder)
+        ok = self._run()
+        self.t_s += self.dt
+        return ok

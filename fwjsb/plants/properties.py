@@ -1,0 +1,116 @@
+"""The catalogue of every JSBSim property fwjsb touches: name, unit, meaning.
+
+Nothing else in fwjsb spells a property string. `PropertyNodes` resolves the whole catalogue to cached
+property nodes once per flight (a misspelt name written through `fdm[...]` would silently create a new
+property; resolving and checking every entry here turns that into an error), and the adapter reads and
+writes those nodes directly, which is ~4x cheaper than `fdm[name]`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class Property:
+    name: str
+    unit: str
+    meaning: str
+    writable: bool = False
+
+
+# --- state ---------------------------------------------------------------------------------------------
+AIRSPEED = Property("velocities/vt-fps", "ft/s", "true airspeed")
+GROUND_SPEED = Property("velocities/vg-fps", "ft/s", "ground speed (horizontal)")
+V_NORTH = Property("velocities/v-north-fps", "ft/s", "inertial velocity, north")
+V_EAST = Property("velocities/v-east-fps", "ft/s", "inertial velocity, east")
+V_DOWN = Property("velocities/v-down-fps", "ft/s", "inertial velocity, down")
+ALPHA = Property("aero/alpha-rad", "rad", "angle of attack")
+BETA = Property("aero/beta-rad", "rad", "sideslip angle")
+GAMMA = Property("flight-path/gamma-rad", "rad", "flight-path angle (inertial velocity)")
+COURSE = Property("flight-path/psi-gt-rad", "rad", "course over ground, from north clockwise")
+PHI = Property("attitude/phi-rad", "rad", "bank (roll) angle")
+THETA = Property("attitude/theta-rad", "rad", "pitch angle")
+PSI = Property("attitude/psi-rad", "rad", "true heading, from north clockwise")
+P = Property("velocities/p-rad_sec", "rad/s", "body roll rate")
+Q = Property("velocities/q-rad_sec", "rad/s", "body pitch rate")
+R = Property("velocities/r-rad_sec", "rad/s", "body yaw rate")
+LATITUDE = Property("position/lat-geod-rad", "rad", "geodetic latitude")
+LONGITUDE = Property("position/long-gc-rad", "rad", "longitude")
+ALTITUDE = Property("position/h-sl-ft", "ft", "altitude above sea level")
+ALTITUDE_AGL = Property("position/h-agl-ft", "ft", "altitude above ground level")
+QBAR = Property("aero/qbar-psf", "lbf/ft^2", "dynamic pressure")
+RHO = Property("atmosphere/rho-slugs_ft3", "slug/ft^3", "air density")
+WOW = Property("gear/wow", "0/1", "weight on wheels (any gear contact)")
+SIM_TIME = Property("simulation/sim-time-sec", "s", "simulation time")
+
+# --- propulsion ----------------------------------------------------------------------------------------
+THRUST = Property("propulsion/engine/thrust-lbs", "lbf", "propeller thrust")
+PROP_RPM = Property("propulsion/engine/propeller-rpm", "rpm", "propeller speed")
+SET_RUNNING = Property("propulsion/set-running", "-", "start engines (-1 = all)", writable=True)
+
+# --- aerodynamics (read by tests that check fwjsb's own aero model against JSBSim) ---------------------
+CL_TOTAL = Property("aero/coefficient/CL_total", "-", "total lift coefficient")
+LIFT_FORCE = Property("aero/force/lift", "lbf", "lift (the model's own function)")
+DRAG_FORCE = Property("forces/fwx-aero-lbs", "lbf", "drag (wind-axis aero force, reported positive aft)")
+
+# --- controls ------------------------------------------------------------------------------------------
+THROTTLE_CMD = Property("fcs/throttle-cmd-norm", "0..1", "throttle command", writable=True)
+ELEVATOR_CMD = Property("fcs/elevator-cmd-norm", "-1..1", "elevator command (+ = nose down)", writable=True)
+AILERON_CMD = Property("fcs/aileron-cmd-norm", "-1..1", "aileron command (+ = roll right)", writable=True)
+RUDDER_CMD = Property("fcs/rudder-cmd-norm", "-1..1", "rudder command (+ = nose left)", writable=True)
+PITCH_TRIM = Property("fcs/pitch-trim-cmd-norm", "-1..1", "pitch trim, set by JSBSim's trim", writable=True)
+ROLL_TRIM = Property("fcs/roll-trim-cmd-norm", "-1..1", "roll trim", writable=True)
+YAW_TRIM = Property("fcs/yaw-trim-cmd-norm", "-1..1", "yaw trim", writable=True)
+THROTTLE_POS = Property("fcs/throttle-pos-norm", "0..1", "throttle position")
+ELEVATOR_POS = Property("fcs/elevator-pos-rad", "rad", "elevator angle after the servo")
+AILERON_POS = Property("fcs/aileron-pos-rad", "rad", "aileron angle after the servo")
+RUDDER_POS = Property("fcs/rudder-pos-rad", "rad", "rudder angle after the servo")
+
+# --- environment ---------------------------------------------------------------------------------------
+WIND_NORTH = Property("atmosphere/wind-north-fps", "ft/s", "air-mass velocity north (blows to)", True)
+WIND_EAST = Property("atmosphere/wind-east-fps", "ft/s", "air-mass velocity east (blows to)", True)
+WIND_DOWN = Property("atmosphere/wind-down-fps", "ft/s", "air-mass velocity down", True)
+TURB_TYPE = Property("atmosphere/turb-type", "-", "turbulence model (3 = Milspec/Dryden)", True)
+TURB_WIND_20FT = Property("atmosphere/turbulence/milspec/windspeed_at_20ft_AGL-fps", "ft/s",
+                          "Milspec reference wind at 20 ft", True)
+TURB_SEVERITY = Property("atmosphere/turbulence/milspec/severity", "-",
+                         "Milspec severity (3 light, 4 moderate, 6 severe)", True)
+RANDOM_SEED = Property("simulation/randomseed", "-", "seed of JSBSim's random numbers", True)
+
+# --- initial conditions --------------------------------------------------------------------------------
+IC_LATITUDE = Property("ic/lat-geod-rad", "rad", "initial latitude", True)
+IC_LONGITUDE = Property("ic/long-gc-rad", "rad", "initial longitude", True)
+IC_ALTITUDE = Property("ic/h-sl-ft", "ft", "initial altitude", True)
+IC_TERRAIN = Property("ic/terrain-elevation-ft", "ft", "terrain elevation", True)
+IC_AIRSPEED = Property("ic/vt-fps", "ft/s", "initial true airspeed", True)
+IC_GAMMA = Property("ic/gamma-rad", "rad", "initial flight-path angle", True)
+IC_ALPHA = Property("ic/alpha-rad", "rad", "initial angle of attack", True)
+IC_BETA = Property("ic/beta-rad", "rad", "initial sideslip", True)
+IC_PHI = Property("ic/phi-rad", "rad", "initial bank", True)
+IC_PSI = Property("ic/psi-true-rad", "rad", "initial heading", True)
+IC_P = Property("ic/p-rad_sec", "rad/s", "initial roll rate", True)
+IC_Q = Property("ic/q-rad_sec", "rad/s", "initial pitch rate", True)
+IC_R = Property("ic/r-rad_sec", "rad/s", "initial yaw rate", True)
+TRIM = Property("simulation/do_simple_trim", "-", "run JSBSim's trim (0 longitudinal, 1 full)", True)
+
+CATALOGUE: tuple[Property, ...] = tuple(v for v in globals().values() if isinstance(v, Property))
+
+
+class PropertyNodes:
+    """Every catalogue entry resolved to a JSBSim property node, once per FGFDMExec.
+
+    Attribute names are the catalogue's names in lower case: `nodes.airspeed.get_double_value()`.
+    """
+
+    def __init__(self, fdm):
+        pm = fdm.get_property_manager()
+        missing = []
+        for prop in CATALOGUE:
+            node = pm.get_node(prop.name)
+            if node is None:
+                missing.append(prop.name)
+            attr = next(k for k, v in globals().items() if v is prop).lower()
+            setattr(self, attr, node)
+        if missing:
+            raise KeyError(f"JSBSim model lacks properties fwjsb needs: {', '.join(missing)}")

@@ -1,0 +1,55 @@
+"""The records that cross between plant and controller, in SI.
+
+Frames: a local NED frame at the scenario's origin, with x north (m), y east (m) and h the altitude
+above the origin's ground, up (m). Angles are in rad; heading psi and course are measured from north,
+clockwise (so a circle flown clockwise seen from above has psi increasing). This is the paper's frame
+for eq. model_lateral: x_dot = v cos(psi), y_dot = v sin(psi).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True, slots=True)
+class ReducedState:
+    """The paper's reduced state (v, gamma, theta, q, alpha, x, y, psi) plus what a 6-DOF airplane adds.
+
+    On the point-mass plant phi, beta, p, r are 0, course = psi and ground speed = v (no wind there).
+    """
+
+    t_s: float
+    v_mps: float  # airspeed
+    gamma_rad: float  # flight-path angle (the paper's gamma; it calls it "bank" by a typo)
+    theta_rad: float  # pitch
+    q_rad_s: float  # pitch rate
+    alpha_rad: float  # angle of attack
+    x_m: float  # north
+    y_m: float  # east
+    h_m: float  # altitude, up
+    psi_rad: float  # heading
+    course_rad: float  # course over ground
+    ground_speed_mps: float  # horizontal ground speed
+    phi_rad: float = 0.0  # bank
+    beta_rad: float = 0.0  # sideslip
+    p_rad_s: float = 0.0  # roll rate
+    r_rad_s: float = 0.0  # yaw rate
+    thrust_n: float = 0.0  # measured thrust
+
+
+@dataclass(frozen=True, slots=True)
+class Command:
+    """What the paper's controller asks of a plant.
+
+    thrust_n: the propulsive force T (eq. T_control); theta_d_rad / q_d_rad_s: the pitch the longitudinal
+    law wants (eq. alpha_comand: theta_d = alpha_d + gamma_d); tau_n_m: the paper's pitch torque
+    (eq. control_tau, including the feed-forward I_y q_d_dot); omega_rad_s: the yaw-rate command
+    (eq. control_omega). The point-mass plant applies thrust, tau and omega directly; the JSBSim plant
+    turns them into throttle, elevator, aileron and rudder through its inner loops.
+    """
+
+    thrust_n: float
+    theta_d_rad: float
+    tau_n_m: float
+    omega_rad_s: float
+    q_d_rad_s: float = 0.0
