@@ -13,10 +13,10 @@ class AileronFromBank:
     __slots__ = ("k_phi", "k_p", "integral", "qbar_ref")
 
     def __init__(self, dt: float, qbar_ref_pa: float, k_phi: float = 2.5, k_p: float = 0.05,
-                 k_i: float = 1.0, integral_limit: float = 0.3):
+                 k_i: float = 0.5, integral_limit: float = 0.3, integral_band_rad: float = 0.1):
         self.k_phi = k_phi  # aileron (normalised) per rad of bank error
         self.k_p = k_p  # per rad/s of roll rate
-        self.integral = Integrator(k_i, integral_limit, dt)
+        self.integral = Integrator(k_i, integral_limit, dt, integral_band_rad)
         self.qbar_ref = qbar_ref_pa
 
     def reset(self, trim: float = 0.0) -> None:

@@ -205,7 +205,7 @@ class JSBSimPlant:
         lim = self.inner.pitch_limit_rad
         act.aileron = self._aileron.update(act.phi_cmd_rad, phi, p, qbar)
         r_turn = G0 / max(v, 1.0) * math.sin(phi) * math.cos(theta)
-        act.rudder = self._rudder.update(beta, r, r_turn, qbar)
+        act.rudder = self._rudder.update(beta, r, r_turn, p, qbar)
         if self._use_tau:
             act.elevator = self._torque.update(cmd.tau_n_m, alpha, q, v, qbar)
         else:
