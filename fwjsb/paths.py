@@ -1,0 +1,326 @@
+"""Paths for the virtual particle, parameterised by arc length s (m).
+
+Every path gives, at arc length s: the point p(s) = (x, y) in the local frame (x north, y east), the
+tangent angle psi_f(s) (from north, clockwise, as heading is), the signed curvature Cc(s) = d psi_f / ds
+(> 0 turning right, i.e. clockwise seen from above), its length, and the closest s to a point.
+
+With the normal n = (-sin psi_f, cos psi_f) (to the right of the direction of travel), the errors of
+the paper's Serret-Frenet frame are e_s = (p - p(s)) . t and e_d = (p - p(s)) . n, and their rates are
+exactly eq. error_changed_model: e_s' = v cos(psi~) - s' + Cc e_d s', e_d' = v sin(psi~) - Cc e_s s'.
+
+Closed paths (Circle, FigureEight) accept any s and wrap it; open ones (Line, Waypoints) continue
+straight along their end tangents beyond their ends.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+TWO_PI = 2.0 * math.pi
+
+
+def wrap_angle(a: float) -> float:
+    """Angle in (-pi, pi]."""
+    return a - TWO_PI * math.floor((a + math.pi) / TWO_PI)
+
+
+class Path:
+    """Interface; see the module docstring."""
+
+    closed: bool = False
+    length_m: float = math.inf
+
+    def point(self, s: float) -> tuple[float, float]:
+        raise NotImplementedError
+
+    def tangent_angle(self, s: float) -> float:
+        raise NotImplementedError
+
+    def curvature(self, s: float) -> float:
+        raise NotImplementedError
+
+    def closest_s(self, x: float, y: float, s_hint: float | None = None) -> float:
+        raise NotImplementedError
+
+    def frenet_errors(self, s: float, x: float, y: float) -> tuple[float, float, float]:
+        """(e_s, e_d, psi_f) of the point (x, y) relative to the particle at s."""
+        px, py = self.point(s)
+        psi_f = self.tangent_angle(s)
+        dx, dy = x - px, y - py
+        c, sn = math.cos(psi_f), math.sin(psi_f)
+        return dx * c + dy * sn, -dx * sn + dy * c, psi_f
+
+    def sample(self, n: int = 400) -> np.ndarray:
+        """(n, 2) points along the path, for drawing."""
+        end = self.length_m if math.isfinite(self.length_m) else 200.0
+        return np.array([self.point(s) for s in np.linspace(0.0, end, n)])
+
+
+@dataclass(frozen=True)
+class Line(Path):
+    """The straight line through `start` with tangent angle `heading_rad`, s = 0 at `start`."""
+
+    start_x_m: float = 0.0
+    start_y_m: float = 0.0
+    heading_rad: float = 0.0
+    length_m: float = 1000.0  # for drawing and for the end of the line; the particle may go past it
+
+    def point(self, s):
+        return (self.start_x_m + s * math.cos(self.heading_rad), self.start_y_m + s * math.sin(self.heading_rad))
+
+    def tangent_angle(self, s):
+        return self.heading_rad
+
+    def curvature(self, s):
+        return 0.0
+
+    def closest_s(self, x, y, s_hint=None):
+        return (x - self.start_x_m) * math.cos(self.heading_rad) + (y - self.start_y_m) * math.sin(self.heading_rad)
+
+
+@dataclass(frozen=True)
+class Circle(Path):
+    """A circle; s = 0 at the point due north of the centre (angle `start_angle_rad` from north).
+
+    clockwise=True flies it clockwise seen from above (a right turn, Cc = +1/R).
+    """
+
+    centre_x_m: float = 0.0
+    centre_y_m: float = 0.0
+    radius_m: float = 20.0
+    clockwise: bool = True
+    start_angle_rad: float = 0.0
+    closed = True
+
+    def __post_init__(self):
+        object.__setattr__(self, "length_m", TWO_PI * self.radius_m)
+
+    @property
+    def _dir(self) -> float:
+        return 1.0 if self.clockwise else -1.0
+
+    def _angle(self, s):
+        return self.start_angle_rad + self._dir * s / self.radius_m
+
+    def point(self, s):
+        a = self._angle(s)
+        return self.centre_x_m + self.radius_m * math.cos(a), self.centre_y_m + self.radius_m * math.sin(a)
+
+    def tangent_angle(self, s):
+        return wrap_angle(self._angle(s) + self._dir * 0.5 * math.pi)
+
+    def curvature(self, s):
+        return self._dir / self.radius_m
+
+    def closest_s(self, x, y, s_hint=None):
+        a = math.atan2(y - self.centre_y_m, x - self.centre_x_m)
+        s = self._dir * wrap_angle(a - self.start_angle_rad) * self.radius_m % self.length_m
+        if s_hint is not None:  # the particle's s keeps counting laps: stay on the hint's lap
+            s += self.length_m * round((s_hint - s) / self.length_m)
+        return s
+
+
+class _TabulatedPath(Path):
+    """A path from segments or a parametric curve, tabulated once, with exact local geometry."""
+
+    _s: np.ndarray  # arc length table
+
+    def _locate(self, s: float) -> float:
+        if self.closed:
+            return s % self.length_m
+        return s
+
+    def closest_s(self, x, y, s_hint=None):
+        pts = self._table_points
+        d2 = (pts[:, 0] - x) ** 2 + (pts[:, 1] - y) ** 2
+        if s_hint is not None:  # search near the hint first: a figure-eight crosses itself
+            window = np.abs(self._wrap_diff(self._s, s_hint)) < 0.25 * self.length_m
+            if window.any():
+                d2 = np.where(window, d2, np.inf)
+        s = float(self._s[int(np.argmin(d2))])
+        for _ in range(20):  # Newton on d/ds |p - p(s)|^2 / 2 = -(p - p(s)) . t
+            e_s, _, _ = self.frenet_errors(s, x, y)
+            s_new = s + e_s / max(1.0 - self.curvature(s) * self.frenet_errors(s, x, y)[1], 0.1)
+            if abs(s_new - s) < 1e-10:
+                break
+            s = s_new
+        if self.closed and s_hint is not None:
+            s += self.length_m * round((s_hint - s) / self.length_m)
+        return s
+
+    def _wrap_diff(self, a, b):
+        d = a - (b % self.length_m if self.closed else b)
+        if self.closed:
+            d = (d + 0.5 * self.length_m) % self.length_m - 0.5 * self.length_m
+        return d
+
+
+@dataclass(frozen=True)
+class FigureEight(_TabulatedPath):
+    """A lemniscate of Gerono: (a sin u, -(a/2) sin 2u) in its own axes, rotated so that it crosses its
+    centre with tangent angle `heading_rad`; s = 0 at the crossing and the first lobe turns right.
+
+    Its tightest turn is min_turn_radius_m (about a / 4.8): size it for the airplane's bank limit.
+    """
+
+    centre_x_m: float = 0.0
+    centre_y_m: float = 0.0
+    half_length_m: float = 200.0
+    heading_rad: float = 0.0
+    closed = True
+    _n: int = field(default=20001, repr=False)
+
+    def __post_init__(self):
+        u = np.linspace(0.0, TWO_PI, self._n)
+        speed = np.array([math.hypot(*self._d1(ui)) for ui in u])
+        s = np.concatenate([[0.0], np.cumsum(0.5 * (speed[1:] + speed[:-1]) * np.diff(u))])
+        object.__setattr__(self, "_u", u)
+        object.__setattr__(self, "_s", s)
+        object.__setattr__(self, "length_m", float(s[-1]))
+        object.__setattr__(self, "_table_points", np.array([self._xy(ui) for ui in u]))
+
+    @property
+    def _rotation(self) -> float:  # the local tangent at the crossing points at -45 deg
+        return self.heading_rad + math.pi / 4
+
+    def _d1(self, u):
+        a = self.half_length_m
+        return a * math.cos(u), -a * math.cos(2 * u)
+
+    def _xy(self, u):
+        a = self.half_length_m
+        lx, ly = a * math.sin(u), -0.5 * a * math.sin(2 * u)
+        c, s = math.cos(self._rotation), math.sin(self._rotation)
+        return self.centre_x_m + c * lx - s * ly, self.centre_y_m + s * lx + c * ly
+
+    def _u_of(self, s):
+        return float(np.interp(self._locate(s), self._s, self._u))
+
+    def point(self, s):
+        return self._xy(self._u_of(s))
+
+    def tangent_angle(self, s):
+        x1, y1 = self._d1(self._u_of(s))
+        return wrap_angle(math.atan2(y1, x1) + self._rotation)
+
+    def curvature(self, s):
+        u = self._u_of(s)
+        a = self.half_length_m
+        x1, y1 = self._d1(u)
+        x2, y2 = -a * math.sin(u), 2 * a * math.sin(2 * u)
+        return (x1 * y2 - y1 * x2) / (x1 * x1 + y1 * y1) ** 1.5
+
+    @property
+    def min_turn_radius_m(self) -> float:
+        return float(1.0 / max(abs(self.curvature(s)) for s in np.linspace(0, self.length_m, 2001)))
+
+
+@dataclass(frozen=True)
+class Waypoints(_TabulatedPath):
+    """A polyline through the waypoints with circular fillets of `fillet_radius_m` at the corners."""
+
+    points_m: tuple[tuple[float, float], ...] = ((0.0, 0.0), (200.0, 0.0), (200.0, 200.0))
+    fillet_radius_m: float = 40.0
+
+    def __post_init__(self):
+        segs = _fillet_segments(np.asarray(self.points_m, dtype=float), self.fillet_radius_m)
+        starts = np.concatenate([[0.0], np.cumsum([sg.length for sg in segs])])
+        object.__setattr__(self, "_segments", segs)
+        object.__setattr__(self, "_starts", starts)
+        object.__setattr__(self, "length_m", float(starts[-1]))
+        s_tab = np.linspace(0.0, self.length_m, max(200, int(self.length_m / 0.5)))
+        object.__setattr__(self, "_s", s_tab)
+        object.__setattr__(self, "_table_points", np.array([self.point(s) for s in s_tab]))
+
+    def _segment(self, s):
+        i = int(np.searchsorted(self._starts, s, side="right")) - 1
+        i = min(max(i, 0), len(self._segments) - 1)
+        return self._segments[i], s - self._starts[i]
+
+    def point(self, s):
+        seg, ds = self._segment(s)
+        return seg.point(ds)
+
+    def tangent_angle(self, s):
+        seg, ds = self._segment(s)
+        return seg.tangent(ds)
+
+    def curvature(self, s):
+        seg, ds = self._segment(s)
+        if ds < 0 or ds > seg.length:  # beyond the ends: the straight extension
+            return 0.0
+        return seg.curvature
+
+
+@dataclass(frozen=True)
+class _Straight:
+    x0: float
+    y0: float
+    heading: float
+    length: float
+    curvature: float = 0.0
+
+    def point(self, ds):
+        return self.x0 + ds * math.cos(self.heading), self.y0 + ds * math.sin(self.heading)
+
+    def tangent(self, ds):
+        return self.heading
+
+
+@dataclass(frozen=True)
+class _Arc:
+    cx: float
+    cy: float
+    radius: float
+    angle0: float  # of the start point, seen from the centre
+    direction: float  # +1 clockwise (right turn), -1 counter-clockwise
+    length: float
+
+    @property
+    def curvature(self):
+        return self.direction / self.radius
+
+    def point(self, ds):
+        if ds > self.length:  # past the end: straight on along the end tangent
+            x, y = self.point(self.length)
+            h = self.tangent(self.length)
+            return x + (ds - self.length) * math.cos(h), y + (ds - self.length) * math.sin(h)
+        a = self.angle0 + self.direction * ds / self.radius
+        return self.cx + self.radius * math.cos(a), self.cy + self.radius * math.sin(a)
+
+    def tangent(self, ds):
+        a = self.angle0 + self.direction * min(ds, self.length) / self.radius
+        return wrap_angle(a + self.direction * 0.5 * math.pi)
+
+
+def _fillet_segments(pts: np.ndarray, radius: float) -> list:
+    if len(pts) < 2:
+        raise ValueError("waypoints: need at least two points")
+    headings = [math.atan2(b[1] - a[1], b[0] - a[0]) for a, b in zip(pts[:-1], pts[1:], strict=True)]
+    segs: list = []
+    cursor = pts[0].copy()
+    for i in range(1, len(pts) - 1):
+        h_in, h_out = headings[i - 1], headings[i]
+        turn = wrap_angle(h_out - h_in)
+        if abs(turn) < 1e-9:
+            continue
+        cut = radius * math.tan(abs(turn) / 2.0)  # distance from the corner to each tangent point
+        leg_in = float(np.linalg.norm(pts[i] - cursor))
+        leg_out = float(np.linalg.norm(pts[i + 1] - pts[i]))
+        if cut > leg_in + 1e-9 or cut > leg_out + 1e-9:
+            raise ValueError(f"waypoints: fillet of radius {radius} m does not fit at corner {i}")
+        t_in = pts[i] - cut * np.array([math.cos(h_in), math.sin(h_in)])
+        if leg_in - cut > 1e-9:
+            segs.append(_Straight(cursor[0], cursor[1], h_in, leg_in - cut))
+        d = 1.0 if turn > 0 else -1.0
+        normal = h_in + d * 0.5 * math.pi  # towards the centre
+        cx, cy = t_in[0] + radius * math.cos(normal), t_in[1] + radius * math.sin(normal)
+        angle0 = math.atan2(t_in[1] - cy, t_in[0] - cx)
+        segs.append(_Arc(cx, cy, radius, angle0, d, radius * abs(turn)))
+        cursor = pts[i] + cut * np.array([math.cos(h_out), math.sin(h_out)])
+    last = float(np.linalg.norm(pts[-1] - cursor))
+    segs.append(_Straight(cursor[0], cursor[1], headings[-1], last))
+    return segs

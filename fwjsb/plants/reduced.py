@@ -1,0 +1,99 @@
+"""The paper's own plant: eq. model_longitudinal and model_lateral, integrated with RK4.
+
+    m v'       = T cos(alpha) - D - m g sin(gamma)
+    m v gamma' = T sin(alpha) + L - m g cos(gamma)
+    theta'     = q            (the paper prints "m theta' = q": a typo)
+    I_y q'     = tau
+    x' = v cos(psi),  y' = v sin(psi),  psi' = omega (+ the paper's disturbance d(t))
+    h' = v sin(gamma)         (not in the paper; kept so altitude can be reported)
+
+alpha = theta - gamma. L and D come from the same aircraft XML that JSBSim flies (fwjsb.airframe).
+The disturbance of Sec. IV ("on the psi state, a sinusoid of amplitude 20 and frequency 0.5 rad/s") is
+read as an additive heading-rate disturbance d(t) = A sin(w t): that is why the paper's k_omega = 20.25
+is just above 20, so that k_omega sign(.) dominates it.
+It takes the same Command as the JSBSim plant: thrust_n, tau_n_m and omega_rad_s are applied directly.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from fwjsb.airframe import G0, RHO_SL, Airframe
+from fwjsb.states import Command, ReducedState
+
+
+@dataclass(frozen=True)
+class HeadingDisturbance:
+    amplitude_rad_s: float = 0.0
+    frequency_rad_s: float = 0.5
+
+    def __call__(self, t: float) -> float:
+        return self.amplitude_rad_s * math.sin(self.frequency_rad_s * t)
+
+
+@dataclass(frozen=True)
+class ReducedInitial:
+    x_m: float = 10.0
+    y_m: float = -5.0
+    h_m: float = 100.0
+    v_mps: float = 1.0
+    gamma_rad: float = math.radians(8.0)
+    theta_rad: float = math.radians(8.0)
+    q_rad_s: float = 0.0
+    psi_rad: float = 0.0
+
+
+class ReducedPlant:
+    """State vector: [v, gamma, theta, q, x, y, psi, h]."""
+
+    def __init__(self, airframe: Airframe, rate_hz: float, disturbance: HeadingDisturbance = HeadingDisturbance(),
+                 g: float = G0, rho: float = RHO_SL, iyy_kg_m2: float | None = None):
+        self.airframe = airframe
+        self.dt = 1.0 / rate_hz
+        self.g = g
+        self.rho = rho
+        self.m = airframe.mass_kg
+        self.iyy = airframe.iyy_kg_m2 if iyy_kg_m2 is None else iyy_kg_m2
+        self.disturbance = disturbance
+        self.x = np.zeros(8)
+        self.t_s = 0.0
+        self._cmd = Command(0.0, 0.0, 0.0, 0.0)
+
+    def reset(self, initial: ReducedInitial) -> None:
+        i = initial
+        self.x = np.array([i.v_mps, i.gamma_rad, i.theta_rad, i.q_rad_s, i.x_m, i.y_m, i.psi_rad, i.h_m])
+        self.t_s = 0.0
+
+    def derivatives(self, t: float, x: np.ndarray, cmd: Command) -> np.ndarray:
+        v, gamma, theta, q, _, _, psi, _ = x
+        alpha = theta - gamma
+        lift, drag = self.airframe.lift_drag_n(alpha, v, self.rho)
+        m, g, thrust = self.m, self.g, cmd.thrust_n
+        v_dot = (thrust * math.cos(alpha) - drag - m * g * math.sin(gamma)) / m  # eq. model_longitudinal
+        gamma_dot = (thrust * math.sin(alpha) + lift - m * g * math.cos(gamma)) / (m * max(v, 1e-3))
+        return np.array([v_dot, gamma_dot, q, cmd.tau_n_m / self.iyy,
+                         v * math.cos(psi), v * math.sin(psi),  # eq. model_lateral
+                         cmd.omega_rad_s + self.disturbance(t), v * math.sin(gamma)])
+
+    def observe(self) -> ReducedState:
+        v, gamma, theta, q, x, y, psi, h = (float(e) for e in self.x)
+        return ReducedState(t_s=self.t_s, v_mps=v, gamma_rad=gamma, theta_rad=theta, q_rad_s=q,
+                            alpha_rad=theta - gamma, x_m=x, y_m=y, h_m=h, psi_rad=psi, course_rad=psi,
+                            ground_speed_mps=v * math.cos(gamma), thrust_n=self._cmd.thrust_n)
+
+    def apply(self, cmd: Command) -> None:
+        self._cmd = cmd
+
+    def step(self) -> bool:
+        """One RK4 step of dt with the command held. Returns False if the state stopped being finite."""
+        f, t, x, h, c = self.derivatives, self.t_s, self.x, self.dt, self._cmd
+        k1 = f(t, x, c)
+        k2 = f(t + 0.5 * h, x + 0.5 * h * k1, c)
+        k3 = f(t + 0.5 * h, x + 0.5 * h * k2, c)
+        k4 = f(t + h, x + h * k3, c)
+        self.x = x + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+        self.t_s = t + h
+        return bool(np.all(np.isfinite(self.x)))
