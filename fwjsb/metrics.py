@@ -1,0 +1,105 @@
+"""Flight metrics from the recorded time series (metrics.json, `fwjsb check`, the expect blocks).
+
+Tracking metrics count from `after_s` on (the scenario's expect.after_s): the approach to the path is
+a transient, the tracking after it is what a bound should hold.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pandas as pd
+
+METRIC_NAMES = [
+    "cross_track_rms_m", "cross_track_max_m", "along_track_rms_m", "along_track_max_m",
+    "airspeed_rms_mps", "airspeed_min_mps", "stall_margin_min", "gamma_rms_rad", "altitude_change_m",
+    "altitude_min_m", "settling_time_s", "bank_saturation_fraction", "throttle_saturation_fraction",
+    "omega_total_variation", "omega_max_rad_s", "omega_max_after_5s_rad_s", "omega_sign_switches_per_s",
+    "alpha_max_deg", "beta_max_deg", "lyapunov_max_rise_fraction", "steps", "sim_time_s", "wall_time_s",
+]
+SETTLE_BAND_M = 2.0  # settling: |e_d| stays inside this band for the rest of the flight
+
+
+def _rms(x: np.ndarray) -> float:
+    return float(np.sqrt(np.mean(np.square(x)))) if x.size else math.nan
+
+
+def _max_abs(x: np.ndarray) -> float:
+    return float(np.max(np.abs(x))) if x.size else math.nan
+
+
+def compute_metrics(df: pd.DataFrame, after_s: float, bank_limit_rad: float, stall_speed_mps: float,
+                    throttle_limits: tuple[float, float] | None, wall_time_s: float) -> dict:
+    t = df["t_s"].to_numpy()
+    late = t >= after_s
+    e_d = df["e_d_m"].to_numpy()
+    e_s = df["e_s_m"].to_numpy()
+    v = df["airspeed_mps"].to_numpy()
+    v_ref = df["airspeed_ref_mps"].to_numpy()
+    omega = df["omega_cmd_rad_s"].to_numpy()
+    outside = np.nonzero(np.abs(e_d) > SETTLE_BAND_M)[0]
+    if len(t) == 0:
+        settling = math.nan
+    elif outside.size == 0:
+        settling = 0.0
+    elif outside[-1] + 1 < len(t):
+        settling = float(t[outside[-1] + 1])
+    else:
+        settling = math.nan  # never settled
+    dt = float(np.median(np.diff(t))) if len(t) > 1 else math.nan
+    duration = float(t[-1] - t[0] + dt) if len(t) > 1 else 0.0
+    switches = int(np.sum(np.diff(np.sign(omega[t >= 5.0])) != 0)) if len(t) > 1 else 0
+    bank_sat = np.abs(df["phi_cmd_rad"].to_numpy()[late]) >= bank_limit_rad * 0.999
+    m = {
+        "after_s": after_s,
+        "cross_track_rms_m": _rms(e_d[late]),
+        "cross_track_max_m": _max_abs(e_d[late]),
+        "along_track_rms_m": _rms(e_s[late]),
+        "along_track_max_m": _max_abs(e_s[late]),
+        "airspeed_rms_mps": _rms((v - v_ref)[late]),
+        "airspeed_min_mps": float(np.min(v)) if v.size else math.nan,
+        "stall_margin_min": float(np.min(v) / stall_speed_mps) if v.size else math.nan,
+        "gamma_rms_rad": _rms((df["gamma_rad"] - df["gamma_ref_rad"]).to_numpy()[late]),
+        "altitude_change_m": float(df["h_m"].iloc[-1] - df["h_m"].iloc[0]) if len(t) else math.nan,
+        "altitude_min_m": float(df["h_m"].min()) if len(t) else math.nan,
+        "settling_time_s": settling,
+        "bank_saturation_fraction": float(np.mean(bank_sat)) if np.isfinite(df["phi_cmd_rad"]).any() and bank_sat.size else math.nan,
+        "throttle_saturation_fraction": math.nan,
+        "omega_total_variation": float(np.sum(np.abs(np.diff(omega))) / duration) if duration > 0 else math.nan,
+        "omega_max_rad_s": _max_abs(omega),
+        "omega_max_after_5s_rad_s": _max_abs(omega[t >= 5.0]),
+        "omega_sign_switches_per_s": switches / max(duration - 5.0, 1e-9) if duration > 5.0 else math.nan,
+        "alpha_max_deg": math.degrees(_max_abs(df["alpha_rad"].to_numpy())),
+        "beta_max_deg": math.degrees(_max_abs(df["beta_rad"].to_numpy())),
+        "lyapunov_max_rise_fraction": _lyapunov_rise(df["lyapunov_v"].to_numpy()),
+        "steps": int(len(t)),
+        "sim_time_s": duration,
+        "wall_time_s": wall_time_s,
+    }
+    if throttle_limits is not None:
+        thr = df["throttle"].to_numpy()[late]
+        lo, hi = throttle_limits
+        m["throttle_saturation_fraction"] = float(np.mean((thr <= lo + 1e-6) | (thr >= hi - 1e-6))) if thr.size else math.nan
+    return m
+
+
+def _lyapunov_rise(v: np.ndarray) -> float:
+    """Largest one-sample increase of V, as a fraction of V(0) (the proof says V never increases)."""
+    if v.size < 2 or not v[0] > 0:
+        return math.nan
+    return float(np.max(np.diff(v)) / v[0])
+
+
+def check_expectations(metrics: dict, fault: str | None, expect) -> list[tuple[str, str, float | str, bool]]:
+    """Rows (metric, bound, value, passed) for an expect block."""
+    rows = []
+    for name, bound in (expect.max or {}).items():
+        value = metrics.get(name, math.nan)
+        rows.append((name, f"<= {bound:g}", value, bool(value <= bound)))
+    for name, bound in (expect.min or {}).items():
+        value = metrics.get(name, math.nan)
+        rows.append((name, f">= {bound:g}", value, bool(value >= bound)))
+    expected = expect.fault
+    rows.append(("fault", str(expected) if expected else "none", fault or "none", (fault or None) == expected))
+    return rows

@@ -1,0 +1,169 @@
+"""The loop: `run(scenario) -> Flight`, a pure function of a picklable Scenario.
+
+Plant (JSBSim or the paper's point-mass model) -> ReducedState -> controller -> Command -> plant, with
+the guidance law at `controller.guidance_rate_hz` and the plant (and, on JSBSim, the inner loops) at
+`rate_hz`. No global state: thousands of flights can run in worker processes.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import pandas as pd
+
+from fwjsb.airframe import G0, Airframe, load_airframe
+from fwjsb.control.flores import AirplaneConstants, FloresController, Reference
+from fwjsb.control.modes import controller_settings
+from fwjsb.errors import FlightFault
+from fwjsb.faults import FaultMonitor
+from fwjsb.metrics import compute_metrics
+from fwjsb.paths import Circle, FigureEight, Line, Path, Waypoints
+from fwjsb.recorder import Recorder
+from fwjsb.scenario import Scenario
+
+NAN = math.nan
+
+
+@dataclass(frozen=True)
+class FaultRecord:
+    name: str
+    detail: str
+    t_s: float
+
+
+@dataclass
+class Flight:
+    scenario: Scenario
+    frame: pd.DataFrame
+    metrics: dict
+    status: str  # "completed", "fault" or "interrupted"
+    fault: FaultRecord | None
+    path: Path
+    airspeed_ref_mps: float
+    trim: object | None = None
+
+
+def build_path(spec) -> Path:
+    if spec.type == "circle":
+        return Circle(spec.centre_m[0], spec.centre_m[1], spec.radius_m, spec.clockwise,
+                      math.radians(spec.start_angle_deg))
+    if spec.type == "line":
+        return Line(spec.start_m[0], spec.start_m[1], math.radians(spec.heading_deg), spec.length_m)
+    if spec.type == "figure_eight":
+        return FigureEight(spec.centre_m[0], spec.centre_m[1], spec.half_length_m, math.radians(spec.heading_deg))
+    return Waypoints(spec.points_m, spec.fillet_radius_m)
+
+
+def design_airspeed_mps(scenario: Scenario, airframe: Airframe) -> float:
+    """v_d: given, or the paper's V_d = sqrt(m g / (C_L c)) with c = rho S / 2 (Sec. IV).
+
+    The paper's C_L is 0.96; with a realistic lift slope that is the edge of the stall, not the best-L/D
+    alpha of 6 deg it claims. By default C_L is the aircraft's C_L at its best-L/D alpha
+    (docs/paper-choices.md).
+    """
+    ref = scenario.references
+    if ref.airspeed_mps is not None:
+        return ref.airspeed_mps
+    cl = ref.cl_design if ref.cl_design is not None else float(airframe.cl_static(airframe.best_lift_to_drag_alpha_rad()))
+    return airframe.level_flight_airspeed_mps(cl)
+
+
+def _make_plant(sc: Scenario, airframe: Airframe):
+    ini = sc.initial
+    if sc.plant == "reduced":
+        from fwjsb.plants.reduced import HeadingDisturbance, ReducedInitial, ReducedPlant
+
+        env = sc.environment
+        plant = ReducedPlant(airframe, sc.rate_hz,
+                             HeadingDisturbance(env.psi_disturbance_amplitude, env.psi_disturbance_frequency_rad_s))
+        pitch = ini.pitch_deg if ini.pitch_deg is not None else 6.0 + ini.gamma_deg
+        plant.reset(ReducedInitial(ini.x_m, ini.y_m, ini.altitude_m, ini.airspeed_mps, math.radians(ini.gamma_deg),
+                                   math.radians(pitch), 0.0, math.radians(ini.heading_deg)))
+        return plant, None
+    from fwjsb.plants.jsbsim_plant import Environment6DOF, InitialState, InnerLoopSettings, JSBSimPlant
+
+    lim = sc.limits
+    inner = InnerLoopSettings(bank_limit_rad=math.radians(lim.bank_deg), elevator_mode=sc.controller.elevator,
+                              throttle_min=lim.throttle_min, throttle_max=lim.throttle_max,
+                              pitch_limit_rad=math.radians(lim.pitch_deg))
+    env = sc.environment
+    severity = {"none": 0, "light": 3, "moderate": 4, "severe": 6}[env.turbulence]
+    wind20 = {"none": 0.0, "light": 7.7, "moderate": 15.4, "severe": 23.1}[env.turbulence]  # 15/30/45 kt
+    plant = JSBSimPlant(sc.aircraft, sc.rate_hz, inner,
+                        environment=Environment6DOF(env.wind_ned_mps, severity, wind20, env.seed))
+    trim = plant.reset(InitialState(ini.x_m, ini.y_m, ini.altitude_m, ini.airspeed_mps, math.radians(ini.heading_deg),
+                                    math.radians(ini.gamma_deg),
+                                    None if ini.pitch_deg is None else math.radians(ini.pitch_deg),
+                                    ini.trimmed, ini.throttle))
+    return plant, trim
+
+
+def run(scenario: Scenario, on_progress: Callable[[float], None] | None = None,
+        should_stop: Callable[[], bool] | None = None) -> Flight:
+    """Fly the scenario. Faults end the flight early; the recorded part is returned either way."""
+    sc = scenario
+    wall0 = time.perf_counter()
+    airframe = load_airframe(sc.aircraft)
+    path = build_path(sc.path)
+    v_ref = design_airspeed_mps(sc, airframe)
+    gains, changes = controller_settings(sc.controller, sc.limits)
+    guidance_hz = sc.controller.guidance_rate_hz or sc.rate_hz
+    substeps = max(1, int(round(sc.rate_hz / guidance_hz)))
+    ref = sc.references
+    reference = Reference(v_ref, math.radians(ref.gamma_deg), ref.altitude_hold_m,
+                          math.radians(ref.altitude_gain_deg_per_m), math.radians(ref.gamma_limit_deg))
+    ctl = FloresController(path, reference, airframe, AirplaneConstants(airframe.mass_kg, airframe.iyy_kg_m2),
+                           substeps / sc.rate_hz, gains, changes, sc.initial.s0_m)
+    n_guidance = int(round(sc.duration_s * guidance_hz))
+    recorder = Recorder(n_guidance)
+    monitor = FaultMonitor(sc.faults, airframe.stall_alpha_rad, substeps / sc.rate_hz)
+    status, fault, trim = "completed", None, None
+    try:
+        plant, trim = _make_plant(sc, airframe)
+        six_dof = trim is not None or sc.plant == "jsbsim"
+        progress_every = max(1, n_guidance // 100)
+        for k in range(n_guidance):
+            if should_stop is not None and should_stop():
+                status = "interrupted"
+                break
+            st = plant.observe()
+            out = ctl.step(st)
+            cmd = out.command
+            plant.apply(cmd)
+            if six_dof:
+                act = plant.actuators
+                actuators = (act.phi_cmd_rad, act.throttle, act.elevator, act.aileron, act.rudder)
+                on_ground = plant.adapter.on_ground()
+            else:
+                actuators = (NAN, NAN, NAN, NAN, NAN)
+                on_ground = st.h_m <= 0.0
+            lt = out.lyapunov_terms
+            recorder.append((
+                st.t_s, st.x_m, st.y_m, st.h_m, st.v_mps, st.ground_speed_mps, st.gamma_rad, st.theta_rad,
+                st.alpha_rad, st.q_rad_s, st.phi_rad, st.beta_rad, st.p_rad_s, st.r_rad_s, st.psi_rad,
+                st.course_rad, st.thrust_n, out.e_s_m, out.e_d_m, out.s_m, out.psi_tilde_rad, out.delta_rad,
+                out.s_dot_mps, cmd.thrust_n, out.alpha_d_rad, cmd.theta_d_rad, cmd.q_d_rad_s, cmd.tau_n_m,
+                cmd.omega_rad_s, *actuators, v_ref, reference.gamma_d(st.h_m), out.lyapunov_v, *lt))
+            monitor.check(st, (cmd.thrust_n, cmd.theta_d_rad, cmd.tau_n_m, cmd.omega_rad_s), out.e_d_m, on_ground)
+            for _ in range(substeps):
+                if not plant.step():
+                    raise FlightFault("jsbsim_run_failed" if six_dof else "non_finite",
+                                      "the plant refused to step", plant.t_s)
+            if on_progress is not None and k % progress_every == 0:
+                on_progress(k / n_guidance)
+    except FlightFault as f:
+        status, fault = "fault", FaultRecord(f.name, f.detail, f.t_s)
+    frame = recorder.frame()
+    wall = time.perf_counter() - wall0
+    limits = (sc.limits.throttle_min, sc.limits.throttle_max) if sc.plant == "jsbsim" else None
+    metrics = compute_metrics(frame, sc.expect.after_s, math.radians(sc.limits.bank_deg),
+                              airframe.stall_speed_mps(), limits, wall)
+    metrics["fault"] = fault.name if fault else None
+    metrics["fault_detail"] = fault.detail if fault else None
+    metrics["status"] = status
+    metrics["airspeed_ref_mps"] = v_ref
+    metrics["g"] = G0
+    return Flight(sc, frame, metrics, status, fault, path, v_ref, trim)
