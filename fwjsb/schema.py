@@ -121,6 +121,12 @@ def convert(tp, value, where: str, meta: dict | None = None):
         return tuple(convert(a, v, f"{where}[{i}]", meta) for i, (a, v) in enumerate(zip(args, value, strict=True)))
     if dataclasses.is_dataclass(tp):
         return load_record(tp, value, where)
+    if tp is dict:
+        if not isinstance(value, dict):
+            raise InputError(where, f"must be a mapping, got {_show(value)}")
+        if len(value) > 200:
+            raise InputError(where, f"must have at most 200 keys, got {len(value)}")
+        return dict(value)
     raise TypeError(f"schema: unsupported type {tp!r} at {where}")
 
 

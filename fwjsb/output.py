@@ -1,0 +1,63 @@
+"""A flight on disk: DIR/timeseries.parquet, metrics.json, scenario.yaml (fully resolved), flight.rrd.
+
+Everything is written into DIR.incomplete/ and renamed to DIR when complete, so a killed run leaves a
+directory marked incomplete, never files that look finished. A run never overwrites another's directory.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import time
+from pathlib import Path
+
+from fwjsb.errors import InputError
+from fwjsb.scenario import dump_scenario
+
+INCOMPLETE_SUFFIX = ".incomplete"
+
+
+def default_run_dir(base: Path, name: str) -> Path:
+    stamp = time.strftime("%Y%m%d-%H%M%S")
+    candidate = base / f"{name}-{stamp}"
+    k = 1
+    while candidate.exists() or candidate.with_name(candidate.name + INCOMPLETE_SUFFIX).exists():
+        k += 1
+        candidate = base / f"{name}-{stamp}-{k}"
+    return candidate
+
+
+def claim_run_dir(out: Path) -> Path:
+    """Create DIR.incomplete for a new run in DIR; refuse a DIR that exists."""
+    if out.exists():
+        raise InputError("--out", f"{out} exists; fwjsb never overwrites a run (choose a new directory)")
+    tmp = out.with_name(out.name + INCOMPLETE_SUFFIX)
+    try:
+        tmp.mkdir(parents=True, exist_ok=False)
+    except FileExistsError:
+        raise InputError("--out", f"{tmp} exists (another run is writing there, or one was killed)") from None
+    except OSError as e:
+        raise InputError("--out", f"cannot create {tmp}: {e.strerror}") from None
+    return tmp
+
+
+def _json_safe(value):
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
+
+
+def write_flight(flight, out: Path, rrd: bool = True) -> Path:
+    tmp = claim_run_dir(out)
+    flight.frame.to_parquet(tmp / "timeseries.parquet", index=False)
+    metrics = {k: _json_safe(v) for k, v in flight.metrics.items()}
+    (tmp / "metrics.json").write_text(json.dumps(metrics, indent=2) + "\n")
+    (tmp / "scenario.yaml").write_text(dump_scenario(flight.scenario))
+    if rrd:
+        from fwjsb.rerun_sink import write_rrd
+
+        write_rrd(tmp / "flight.rrd", flight.scenario.name, flight.frame, flight.path.sample(),
+                  flight.scenario.initial.altitude_m)
+    os.replace(tmp, out)
+    return out

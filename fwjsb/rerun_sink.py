@@ -1,0 +1,128 @@
+"""Every flight in the Rerun viewer: columnar logging into a .rrd with a blueprint that opens ready to read.
+
+One RecordingStream per flight (no global state). The whole time series is sent with `send_columns` in
+chunks of `CHUNK_ROWS` rows: never one `rr.log` per step per channel (that costs ~100x more).
+World view in ENU (east, north, up): the desired path (green), the flown path (blue) and the airplane as
+a small wireframe posed by (phi, theta, psi) along the time line; the top view has north up.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import rerun as rr
+import rerun.blueprint as rrb
+
+CHUNK_ROWS = 4096
+
+# Telemetry panels: entity -> (series names, columns, scale). Angles are shown in degrees.
+DEG = 180.0 / math.pi
+PANELS = {
+    "airspeed": (("v", "v_d"), ("airspeed_mps", "airspeed_ref_mps"), 1.0),
+    "thrust": (("T command", "T measured"), ("thrust_cmd_n", "thrust_n"), 1.0),
+    "angles": (("alpha", "gamma", "theta", "theta_d"), ("alpha_rad", "gamma_rad", "theta_rad", "theta_cmd_rad"), DEG),
+    "tau": (("tau",), ("tau_cmd_n_m",), 1.0),
+    "omega": (("omega",), ("omega_cmd_rad_s",), 1.0),
+    "errors": (("e_s", "e_d"), ("e_s_m", "e_d_m"), 1.0),
+    "bank": (("phi", "phi_cmd"), ("phi_rad", "phi_cmd_rad"), DEG),
+    "actuators": (("throttle", "elevator", "aileron", "rudder"), ("throttle", "elevator", "aileron", "rudder"), 1.0),
+    "lyapunov": (("V",), ("lyapunov_v",), 1.0),
+}
+
+
+def _enu(x_north, y_east, h):
+    return np.column_stack([y_east, x_north, h]).astype(np.float32)
+
+
+def _airplane_wireframe(span_m: float = 2.0) -> list[np.ndarray]:
+    """A stick airplane in body axes (x forward, y right, z down), scaled 3x so it shows at path scale."""
+    k = 3.0 * span_m / 2.0
+    b = np.array
+    return [k * b([[0.4, 0, 0], [-0.9, 0, 0]]),  # fuselage
+            k * b([[0.05, -1, 0], [0.15, 0, 0], [0.05, 1, 0]]),  # wing (slight sweep for orientation)
+            k * b([[-0.8, -0.3, 0], [-0.8, 0.3, 0]]),  # tailplane
+            k * b([[-0.8, 0, 0], [-0.9, 0, -0.3]])]  # fin (up = -z)
+
+
+def _quaternions_enu_from_euler(phi, theta, psi) -> np.ndarray:
+    """xyzw quaternions rotating body axes into ENU, for arrays of Euler angles (ZYX, NED)."""
+    cph, sph = np.cos(phi), np.sin(phi)
+    cth, sth = np.cos(theta), np.sin(theta)
+    cps, sps = np.cos(psi), np.sin(psi)
+    n = len(phi)
+    r = np.empty((n, 3, 3))
+    r[:, 0, 0] = cth * cps
+    r[:, 0, 1] = sph * sth * cps - cph * sps
+    r[:, 0, 2] = cph * sth * cps + sph * sps
+    r[:, 1, 0] = cth * sps
+    r[:, 1, 1] = sph * sth * sps + cph * cps
+    r[:, 1, 2] = cph * sth * sps - sph * cps
+    r[:, 2, 0] = -sth
+    r[:, 2, 1] = sph * cth
+    r[:, 2, 2] = cph * cth
+    ned_to_enu = np.array([[0.0, 1, 0], [1, 0, 0], [0, 0, -1]])
+    m = ned_to_enu @ r  # body -> ENU; body points are also given in body axes (x fwd, y right, z down)
+    return _matrix_to_quaternion(m)
+
+
+def _matrix_to_quaternion(m: np.ndarray) -> np.ndarray:
+    w = np.sqrt(np.maximum(0.0, 1.0 + m[:, 0, 0] + m[:, 1, 1] + m[:, 2, 2])) / 2.0
+    x = np.sqrt(np.maximum(0.0, 1.0 + m[:, 0, 0] - m[:, 1, 1] - m[:, 2, 2])) / 2.0
+    y = np.sqrt(np.maximum(0.0, 1.0 - m[:, 0, 0] + m[:, 1, 1] - m[:, 2, 2])) / 2.0
+    z = np.sqrt(np.maximum(0.0, 1.0 - m[:, 0, 0] - m[:, 1, 1] + m[:, 2, 2])) / 2.0
+    x = np.copysign(x, m[:, 2, 1] - m[:, 1, 2])
+    y = np.copysign(y, m[:, 0, 2] - m[:, 2, 0])
+    z = np.copysign(z, m[:, 1, 0] - m[:, 0, 1])
+    q = np.column_stack([x, y, z, w])
+    return (q / np.linalg.norm(q, axis=1, keepdims=True)).astype(np.float32)
+
+
+def blueprint() -> rrb.Blueprint:
+    series = [rrb.TimeSeriesView(origin=f"/telemetry/{name}", name=name) for name in PANELS]
+    return rrb.Blueprint(
+        rrb.Horizontal(
+            rrb.Vertical(rrb.Spatial3DView(origin="/world", name="3D"),
+                         rrb.Spatial2DView(origin="/top", name="top view (north up)"), row_shares=[3, 2]),
+            rrb.Grid(*series),
+            column_shares=[2, 3],
+        ),
+        collapse_panels=True,
+    )
+
+
+def write_rrd(path: Path, name: str, frame: pd.DataFrame, desired_path: np.ndarray, altitude_m: float) -> None:
+    """Write one flight to `path` (.rrd), readable by `rerun path` and rerun.chunk.RrdReader."""
+    rec = rr.RecordingStream(application_id="fwjsb", recording_id=name)
+    rec.save(str(path), default_blueprint=blueprint())
+    rec.log("/world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
+    desired = _enu(desired_path[:, 0], desired_path[:, 1], np.full(len(desired_path), altitude_m))
+    rec.log("/world/desired_path", rr.LineStrips3D([desired], colors=[[60, 200, 60]]), static=True)
+    rec.log("/top/desired_path", rr.LineStrips2D([np.column_stack([desired_path[:, 1], -desired_path[:, 0]])],
+                                                 colors=[[60, 200, 60]]), static=True)
+    rec.log("/world/airplane/shape", rr.LineStrips3D(_airplane_wireframe(), colors=[[230, 80, 40]]), static=True)
+    for name_, (labels, _, _) in PANELS.items():
+        rec.log(f"/telemetry/{name_}", rr.SeriesLines(names=list(labels)), static=True)
+    t = frame["t_s"].to_numpy()
+    for lo in range(0, len(t), CHUNK_ROWS):
+        chunk = frame.iloc[lo: lo + CHUNK_ROWS]
+        times = [rr.TimeColumn("sim_time", duration=chunk["t_s"].to_numpy())]
+        pos = _enu(chunk["x_m"].to_numpy(), chunk["y_m"].to_numpy(), chunk["h_m"].to_numpy())
+        quat = _quaternions_enu_from_euler(chunk["phi_rad"].to_numpy(), chunk["theta_rad"].to_numpy(),
+                                           chunk["psi_rad"].to_numpy())
+        rec.send_columns("/world/airplane", indexes=times,
+                         columns=rr.Transform3D.columns(translation=pos, quaternion=quat))
+        rec.send_columns("/top/airplane", indexes=times,
+                         columns=rr.Points2D.columns(positions=np.column_stack([pos[:, 0], -pos[:, 1]]))
+                         .partition([1] * len(pos)))
+        for name_, (_, cols, scale) in PANELS.items():
+            values = chunk[list(cols)].to_numpy() * scale
+            rec.send_columns(f"/telemetry/{name_}", indexes=times, columns=rr.Scalars.columns(scalars=values))
+    flown = _enu(frame["x_m"].to_numpy(), frame["y_m"].to_numpy(), frame["h_m"].to_numpy())
+    rec.log("/world/flown_path", rr.LineStrips3D([flown], colors=[[40, 120, 230]]), static=True)
+    rec.log("/top/flown_path", rr.LineStrips2D([np.column_stack([flown[:, 0], -flown[:, 1]])],
+                                               colors=[[40, 120, 230]]), static=True)
+    rec.flush()
+    rec.disconnect()
