@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from fwjsb.errors import InputError
+from fwjsb.plants import properties as P
 from fwjsb.resources import AIRCRAFT_DIR
 
 G0 = 9.80665  # m/s^2, JSBSim's standard gravity
@@ -70,6 +71,7 @@ class Airframe:
     cl_de: float
     cd0: float
     k_induced: float
+    cd_de: float  # drag per rad of |elevator| (not in the paper's D)
     cm0: float
     cm_alpha: float
     cm_q: float
@@ -250,10 +252,10 @@ def load_airframe(name_or_path: str) -> Airframe:
         no_load_current_a=_number(motor_root.find("noloadcurrent"), "motor noloadcurrent"),
         max_volts=_number(motor_root.find("maxvolts"), "motor maxvolts"))
 
-    cl_rows = _function_table(root, "aero/coefficient/CL_alpha_table")
-    sep_rows = _function_table(root, "aero/coefficient/CD_separation")
+    cl_rows = _function_table(root, P.XML_CL_TABLE.name)
+    sep_rows = _function_table(root, P.XML_CD_SEPARATION.name)
     alpha = np.radians(cl_rows[:, 0])
-    cl_total = _function(root, "aero/coefficient/CL_total").findall("sum/product/value")
+    cl_total = _function(root, P.XML_CL_TOTAL.name).findall("sum/product/value")
     mb = root.find("mass_balance")
     metrics = root.find("metrics")
     return Airframe(
@@ -268,13 +270,14 @@ def load_airframe(name_or_path: str) -> Airframe:
         alpha_table_rad=alpha, cl_table=cl_rows[:, 1],
         cd_sep_table=np.interp(alpha, np.radians(sep_rows[:, 0]), sep_rows[:, 1]),
         cl_q=_number(cl_total[0], "CL_q"), cl_de=_number(cl_total[1], "CL_de"),
-        cd0=_function_gain(root, "aero/force/drag_basic"),
-        k_induced=_function_gain(root, "aero/force/drag_lift"),
-        cm0=_function_gain(root, "aero/moment/pitch_zero"),
-        cm_alpha=_function_gain(root, "aero/moment/pitch_alpha"),
-        cm_q=_function_gain(root, "aero/moment/pitch_q"),
-        cm_de=_function_gain(root, "aero/moment/pitch_elevator"),
-        elevator_max_rad=_scale_range(root, "fcs/elevator-demand-rad"),
-        aileron_max_rad=_scale_range(root, "fcs/aileron-demand-rad"),
-        rudder_max_rad=_scale_range(root, "fcs/rudder-demand-rad"),
+        cd0=_function_gain(root, P.XML_CD0.name),
+        k_induced=_function_gain(root, P.XML_CD_LIFT.name),
+        cd_de=_function_gain(root, P.XML_CD_ELEVATOR.name),
+        cm0=_function_gain(root, P.XML_CM0.name),
+        cm_alpha=_function_gain(root, P.XML_CM_ALPHA.name),
+        cm_q=_function_gain(root, P.XML_CM_Q.name),
+        cm_de=_function_gain(root, P.XML_CM_DE.name),
+        elevator_max_rad=_scale_range(root, P.XML_ELEVATOR_SCALE.name),
+        aileron_max_rad=_scale_range(root, P.XML_AILERON_SCALE.name),
+        rudder_max_rad=_scale_range(root, P.XML_RUDDER_SCALE.name),
         propeller=propeller, motor=motor)

@@ -167,12 +167,20 @@ class JSBSimPlant:
 
     def _trim(self, initial: InitialState) -> TrimResult:
         try:
-            self.nodes.trim.set_double_value(1)
+            # Through FGFDMExec, not the cached node: only this path turns JSBSim's C++ trim failure into
+            # a Python exception (through the node it aborts the process).
+            self.fdm.do_trim(1)
         except jsbsim.TrimFailureError:
             raise TrimError("initial", f"JSBSim cannot trim {self.airframe.name} at airspeed "
                             f"{initial.airspeed_mps:g} m/s, flight-path angle "
                             f"{math.degrees(initial.gamma_rad):g} deg (outside its flight envelope?)") from None
         n = self.nodes
+        # JSBSim's trim leaves its aileron and rudder solution in the *commands*, which the inner loops
+        # own; move it into the trim inputs so that the loops start from the trimmed surfaces.
+        for cmd_node, trim_node in ((n.aileron_cmd, n.roll_trim), (n.rudder_cmd, n.yaw_trim),
+                                    (n.elevator_cmd, n.pitch_trim)):
+            trim_node.set_double_value(trim_node.get_double_value() + cmd_node.get_double_value())
+            cmd_node.set_double_value(0.0)
         lift = n.lift_force.get_double_value()
         drag = n.drag_force.get_double_value()
         return TrimResult(

@@ -94,9 +94,6 @@ IC_Q = Property("ic/q-rad_sec", "rad/s", "initial pitch rate", True)
 IC_R = Property("ic/r-rad_sec", "rad/s", "initial yaw rate", True)
 TRIM = Property("simulation/do_simple_trim", "-", "run JSBSim's trim (0 longitudinal, 1 full)", True)
 
-CATALOGUE: tuple[Property, ...] = tuple(v for v in globals().values() if isinstance(v, Property))
-
-
 class PropertyNodes:
     """Every catalogue entry resolved to a JSBSim property node, once per FGFDMExec.
 
@@ -114,3 +111,22 @@ class PropertyNodes:
             setattr(self, attr, node)
         if missing:
             raise KeyError(f"JSBSim model lacks properties fwjsb needs: {', '.join(missing)}")
+
+
+# --- functions of the aircraft XML that fwjsb.airframe reads its coefficients from ------------------------
+# (they are properties of the loaded model as well; the test above checks they exist)
+XML_CL_TABLE = Property("aero/coefficient/CL_alpha_table", "-", "C_L(alpha) table with stall")
+XML_CL_TOTAL = Property("aero/coefficient/CL_total", "-", "C_L sum: table + CL_q + CL_de terms")
+XML_CD_SEPARATION = Property("aero/coefficient/CD_separation", "-", "post-stall drag table")
+XML_CD0 = Property("aero/force/drag_basic", "lbf", "zero-lift drag (gain C_D0)")
+XML_CD_LIFT = Property("aero/force/drag_lift", "lbf", "lift-dependent drag (gain k)")
+XML_CD_ELEVATOR = Property("aero/force/drag_elevator", "lbf", "drag due to elevator (gain C_D_de)")
+XML_CM0 = Property("aero/moment/pitch_zero", "lbf ft", "pitching moment at zero alpha (gain C_m0)")
+XML_CM_ALPHA = Property("aero/moment/pitch_alpha", "lbf ft", "pitch stiffness (gain C_m_alpha)")
+XML_CM_Q = Property("aero/moment/pitch_q", "lbf ft", "pitch damping (gain C_m_q)")
+XML_CM_DE = Property("aero/moment/pitch_elevator", "lbf ft", "elevator power (gain C_m_de)")
+XML_ELEVATOR_SCALE = Property("fcs/elevator-demand-rad", "rad", "elevator command -> angle scale")
+XML_AILERON_SCALE = Property("fcs/aileron-demand-rad", "rad", "aileron command -> angle scale")
+XML_RUDDER_SCALE = Property("fcs/rudder-demand-rad", "rad", "rudder command -> angle scale")
+
+CATALOGUE = tuple(v for v in globals().values() if isinstance(v, Property))

@@ -1,0 +1,88 @@
+"""fwjsb's own model of the airplane (fwjsb.airframe, read from the XML) agrees with what JSBSim computes."""
+
+import math
+
+import pytest
+
+from fwjsb.adapter import LBF_TO_N
+from fwjsb.airframe import load_airframe
+from fwjsb.errors import InputError, TrimError
+from fwjsb.plants.jsbsim_plant import InitialState, JSBSimPlant
+from fwjsb.states import Command
+
+
+def test_lift_and_drag_from_airframe_equal_jsbsim_at_trim(plant):
+    af = plant.airframe
+    for v in (10.0, 13.0, 18.0):
+        plant.reset(InitialState(airspeed_mps=v))
+        alpha = plant.nodes.alpha.get_double_value()
+        rho = plant.adapter.air_density_kg_m3()
+        lift, _ = af.lift_drag_n(alpha, v, rho)
+        de = plant.nodes.elevator_pos.get_double_value()
+        qs = 0.5 * rho * v * v * af.wing_area_m2
+        lift_with_elevator = lift + qs * af.cl_de * de
+        cl_total = lift_with_elevator / qs
+        jsb_lift = plant.nodes.lift_force.get_double_value() * LBF_TO_N
+        jsb_drag = plant.nodes.drag_force.get_double_value() * LBF_TO_N
+        assert lift_with_elevator == pytest.approx(jsb_lift, rel=2e-3), f"lift at {v} m/s"
+        # JSBSim's drag also has the elevator's lift and drag (0.1-4 %); the paper's D leaves them out
+        drag_with_elevator = qs * (af.cd(alpha, cl_total) + af.cd_de * abs(de))
+        assert drag_with_elevator == pytest.approx(jsb_drag, rel=2e-3), f"drag at {v} m/s"
+
+
+def test_best_lift_to_drag_alpha_is_6_deg_and_stall_past_it(airframe):
+    assert math.degrees(airframe.best_lift_to_drag_alpha_rad()) == pytest.approx(6.0, abs=0.2)
+    assert airframe.cl_static(0.0) == 0.0, "symmetric wing: C_L0 = 0"
+    a = airframe.stall_alpha_rad
+    assert airframe.cl_static(a + math.radians(5)) < airframe.cl_static(a), "lift falls past the stall"
+    cl_post = float(airframe.cl_static(a + math.radians(5)))
+    cl_pre = float(airframe.cl_static(math.radians(10)))
+    assert airframe.cd(a + math.radians(5), cl_post) > 2 * airframe.cd(math.radians(10), cl_pre), "drag rises"
+
+
+def test_steady_thrust_model_matches_jsbsim_motor_and_propeller(plant):
+    af = plant.airframe
+    for v in (10.0, 13.0, 16.0):
+        trim = plant.reset(InitialState(airspeed_mps=v))
+        model = af.steady_thrust_n(trim.throttle, v, plant.adapter.air_density_kg_m3())
+        assert model == pytest.approx(trim.thrust_n, rel=0.05, abs=0.1), f"thrust at {v} m/s"
+
+
+def test_thrust_falls_with_airspeed_at_fixed_throttle(airframe):
+    thrusts = [airframe.steady_thrust_n(0.8, v) for v in (0.0, 5.0, 10.0, 15.0, 20.0)]
+    assert all(a > b for a, b in zip(thrusts, thrusts[1:], strict=False)), f"thrust vs airspeed: {thrusts}"
+
+
+def test_thrust_lags_a_throttle_step(plant):
+    trim = plant.reset(InitialState(airspeed_mps=13.0))
+    plant.inner = plant.inner.__class__(throttle_min=trim.throttle + 0.2, throttle_max=trim.throttle + 0.2)
+    plant.apply(Command(thrust_n=trim.thrust_n, theta_d_rad=trim.theta_rad, tau_n_m=0.0, omega_rad_s=0.0))
+    thrust = []
+    for _ in range(120):
+        plant.step()
+        thrust.append(plant.nodes.thrust.get_double_value() * LBF_TO_N)
+    rise = (thrust[5] - trim.thrust_n) / (thrust[-1] - trim.thrust_n)
+    assert 0.0 < rise < 0.5, f"thrust rose {100 * rise:.0f} % of its step in 1/24 s: no rotor lag"
+    assert thrust[-1] > trim.thrust_n + 2.0
+
+
+def test_unknown_aircraft_is_one_clear_input_error():
+    with pytest.raises(InputError, match="unknown aircraft 'nosuch'") as e:
+        JSBSimPlant("nosuch")
+    assert "\n" not in str(e.value)
+
+
+def test_malformed_aircraft_xml_is_one_clear_input_error(tmp_path):
+    folder = tmp_path / "aircraft" / "broken"
+    folder.mkdir(parents=True)
+    (folder / "broken.xml").write_text("<fdm_config name='broken'><metrics></fdm_config>")
+    with pytest.raises(InputError, match="malformed XML") as e:
+        load_airframe(str(folder / "broken.xml"))
+    assert "\n" not in str(e.value)
+
+
+@pytest.mark.parametrize("airspeed", [4.0, 45.0])
+def test_airspeed_outside_the_trim_envelope_is_one_clear_trim_error(plant, airspeed):
+    with pytest.raises(TrimError, match="cannot trim") as e:
+        plant.reset(InitialState(airspeed_mps=airspeed))
+    assert "\n" not in str(e.value)

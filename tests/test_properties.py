@@ -1,0 +1,32 @@
+"""The property catalogue: every entry exists in the loaded model, and nothing else spells a property."""
+
+import re
+from pathlib import Path
+
+import jsbsim
+
+from fwjsb.plants.properties import CATALOGUE, PropertyNodes
+from fwjsb.resources import PACKAGE_DIR
+
+
+def test_every_catalogue_property_exists_in_the_loaded_model():
+    jsbsim.FGJSBBase().debug_lvl = 0
+    fdm = jsbsim.FGFDMExec(str(PACKAGE_DIR))
+    assert fdm.load_model("uav3kg")
+    pm = fdm.get_property_manager()
+    missing = [p.name for p in CATALOGUE if pm.get_node(p.name) is None]
+    assert not missing, f"catalogue entries missing from uav3kg: {missing}"
+    nodes = PropertyNodes(fdm)
+    assert nodes.airspeed is not None and nodes.throttle_cmd is not None
+
+
+def test_no_property_strings_outside_the_catalogue():
+    pattern = re.compile(r"['\"](velocities|aero|attitude|fcs|propulsion|position|atmosphere|flight-path|ic)/[a-z]")
+    offenders = []
+    for f in Path(PACKAGE_DIR).rglob("*.py"):
+        if f.name == "properties.py":
+            continue
+        for i, line in enumerate(f.read_text().splitlines(), 1):
+            if pattern.search(line) and ".find(" not in line:  # .find(): an XML element path, not a property
+                offenders.append(f"{f.relative_to(PACKAGE_DIR)}:{i}")
+    assert not offenders, f"JSBSim property strings outside plants/properties.py: {offenders}"
