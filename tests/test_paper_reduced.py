@@ -1,0 +1,104 @@
+"""The paper's Sec. IV, reproduced on its own point-mass model (scenarios/paper-sec4-reduced*.yaml)."""
+
+import math
+
+import numpy as np
+import pytest
+
+from fwjsb.resources import SCENARIO_DIR
+from fwjsb.scenario import load_scenario
+from fwjsb.sim import run
+
+
+@pytest.fixture(scope="module")
+def calm():
+    return run(load_scenario(SCENARIO_DIR / "paper-sec4-reduced.yaml"))
+
+
+@pytest.fixture(scope="module")
+def disturbed():
+    return run(load_scenario(SCENARIO_DIR / "paper-sec4-reduced-disturbed.yaml"))
+
+
+@pytest.fixture(scope="module")
+def boundary_layer():
+    return run(load_scenario(SCENARIO_DIR / "paper-sec4-reduced.yaml", ["controller.sign=tanh",
+                                                                        "controller.sign_epsilon=0.05"]))
+
+
+def _after(flight, t0):
+    return flight.frame[flight.frame.t_s >= t0]
+
+
+def test_sec4_setup_is_the_papers(calm):
+    sc = calm.scenario
+    assert (sc.initial.x_m, sc.initial.y_m, sc.initial.heading_deg) == (10.0, -5.0, 0.0)
+    assert (sc.initial.airspeed_mps, sc.initial.gamma_deg, sc.initial.pitch_deg) == (1.0, 8.0, 8.0)
+    assert sc.path.radius_m == 20.0 and sc.duration_s == 60.0 and sc.controller.mode == "paper"
+    assert calm.frame.t_s.iloc[-1] == pytest.approx(60.0, abs=2e-3)
+
+
+def test_airspeed_within_1_percent_of_v_d_by_5s(calm):
+    v = _after(calm, 5.0).airspeed_mps
+    worst = float(np.max(np.abs(v - calm.airspeed_ref_mps)) / calm.airspeed_ref_mps)
+    assert worst < 0.01, f"airspeed off v_d = {calm.airspeed_ref_mps:.3f} m/s by {100 * worst:.3f} % after 5 s"
+
+
+def test_gamma_within_0p1_deg_of_gamma_d_by_10s(calm):
+    late = _after(calm, 10.0)
+    worst = math.degrees(float(np.max(np.abs(late.gamma_rad - late.gamma_ref_rad))))
+    assert worst < 0.1, f"gamma off gamma_d by {worst:.4f} deg after 10 s"
+
+
+def test_theta_equals_alpha_plus_gamma(calm):
+    df = calm.frame
+    np.testing.assert_allclose(df.theta_rad, df.alpha_rad + df.gamma_rad, atol=1e-12)
+
+
+def test_alpha_converges_near_the_best_lift_to_drag_angle(calm, airframe):
+    alpha_end = math.degrees(calm.frame.alpha_rad.iloc[-1])
+    best = math.degrees(airframe.best_lift_to_drag_alpha_rad())
+    assert abs(alpha_end - best) < 0.3, f"alpha -> {alpha_end:.2f} deg; best L/D at {best:.2f} deg"
+
+
+def test_path_errors_below_5cm_after_20s_without_disturbance(calm):
+    late = _after(calm, 20.0)
+    e_d, e_s = float(np.max(np.abs(late.e_d_m))), float(np.max(np.abs(late.e_s_m)))
+    assert e_d < 0.05, f"|e_d| up to {e_d:.4f} m after 20 s"
+    assert e_s < 0.05, f"|e_s| up to {e_s:.4f} m after 20 s"
+
+
+def test_cross_track_below_10cm_after_20s_with_the_papers_psi_disturbance(disturbed):
+    late = _after(disturbed, 20.0)
+    e_d = float(np.max(np.abs(late.e_d_m)))
+    assert disturbed.scenario.environment.psi_disturbance_amplitude == 20.0
+    assert e_d < 0.1, f"|e_d| up to {e_d:.4f} m after 20 s with the 20 sin(0.5 t) heading disturbance"
+
+
+def test_lyapunov_function_never_increases_beyond_1e_4_of_v0_per_sample(calm):
+    v = calm.frame.lyapunov_v.to_numpy()
+    rise = float(np.max(np.diff(v)) / v[0])
+    assert rise <= 1e-4, f"V rose by {rise:.2e} V(0) in one sample"
+    assert v[-1] < 1e-3 * v[0]
+
+
+def test_the_pitch_term_of_v_alone_does_grow_while_theta_d_moves(calm):
+    """Said plainly: theta~' P theta~ is not monotone (theta_d = alpha_d + gamma_d moves as v and L change, and
+    the law sets q_d = 0); the total V still falls because the speed term falls faster."""
+    pitch = calm.frame.lyapunov_pitch.to_numpy()
+    rise = float(np.max(np.diff(pitch)))
+    assert rise > 1e-3, f"the pitch term's largest one-sample rise is {rise:.2e}"
+    first = int(np.argmax(np.diff(pitch)))
+    assert calm.frame.t_s.iloc[first] < 1.0, "it grows in the first second, while v climbs to v_d"
+
+
+def test_exact_sign_chatters_at_the_sample_rate(calm):
+    m = calm.metrics
+    assert m["omega_sign_switches_per_s"] > 0.5 * calm.scenario.rate_hz, m["omega_sign_switches_per_s"]
+    assert m["omega_max_after_5s_rad_s"] > 20.0, "omega switches across +-k_omega = 20.25 rad/s"
+
+
+def test_boundary_layer_of_0p05_keeps_omega_below_1_rad_s_after_5s(boundary_layer):
+    m = boundary_layer.metrics
+    assert m["omega_max_after_5s_rad_s"] < 1.0, f"max |omega| after 5 s: {m['omega_max_after_5s_rad_s']:.3f}"
+    assert m["cross_track_max_m"] < 0.05

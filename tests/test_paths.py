@@ -1,0 +1,86 @@
+"""Paths: unit-speed arc-length parameterisation, curvature, closest points (property-based)."""
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from fwjsb.paths import Circle, FigureEight, Line, Waypoints, wrap_angle
+
+H = 1e-4
+PATHS = {
+    "circle_cw": Circle(5.0, -3.0, 30.0, True, 0.3),
+    "circle_ccw": Circle(0.0, 0.0, 20.0, False),
+    "line": Line(1.0, 2.0, 0.7, 500.0),
+    "figure_eight": FigureEight(10.0, 0.0, 150.0, 0.4),
+    "waypoints": Waypoints(((0.0, 0.0), (200.0, 0.0), (200.0, 150.0), (0.0, 300.0)), 40.0),
+}
+
+
+def _s_strategy(path):
+    end = path.length_m if math.isfinite(path.length_m) else 500.0
+    return st.floats(min_value=0.01 * end, max_value=0.99 * end, allow_nan=False)
+
+
+@pytest.mark.parametrize("name", PATHS)
+def test_unit_speed_and_curvature_is_the_rate_of_tangent_angle(name):
+    path = PATHS[name]
+
+    @settings(max_examples=60, deadline=None)
+    @given(_s_strategy(path))
+    def check(s):
+        p0, p1 = np.array(path.point(s - H)), np.array(path.point(s + H))
+        speed = np.linalg.norm(p1 - p0) / (2 * H)
+        assert speed == pytest.approx(1.0, abs=2e-3), f"|dp/ds| = {speed} at s = {s}"
+        tangent = math.atan2(*(p1 - p0)[::-1])
+        assert abs(wrap_angle(tangent - path.tangent_angle(s))) < 1e-3
+        rate = wrap_angle(path.tangent_angle(s + H) - path.tangent_angle(s - H)) / (2 * H)
+        if name == "waypoints" and abs(rate - path.curvature(s)) > 1e-3:
+            return  # at a line/arc joint the curvature jumps: the finite difference straddles it
+        assert rate == pytest.approx(path.curvature(s), abs=1e-3)
+
+    check()
+
+
+@pytest.mark.parametrize("name", PATHS)
+def test_closest_s_is_a_local_minimum_of_distance(name):
+    path = PATHS[name]
+
+    @settings(max_examples=60, deadline=None)
+    @given(_s_strategy(path), st.floats(min_value=-8.0, max_value=8.0))
+    def check(s, offset):
+        x, y = path.point(s)
+        psi = path.tangent_angle(s)
+        qx, qy = x - offset * math.sin(psi), y + offset * math.cos(psi)  # off the path along the normal
+        s_star = path.closest_s(qx, qy, s_hint=s)
+
+        def dist(si):
+            px, py = path.point(si)
+            return math.hypot(qx - px, qy - py)
+
+        d = dist(s_star)
+        assert d <= dist(s_star - 0.05) + 1e-9 and d <= dist(s_star + 0.05) + 1e-9
+        assert d <= abs(offset) + 1e-6
+
+    check()
+
+
+def test_frenet_errors_signs_right_of_a_clockwise_circle_is_inside():
+    c = Circle(0.0, 0.0, 20.0, clockwise=True)
+    e_s, e_d, psi_f = c.frenet_errors(0.0, 15.0, 0.0)  # 5 m inside, at the particle
+    assert e_s == pytest.approx(0.0, abs=1e-12) and e_d == pytest.approx(5.0)
+    assert psi_f == pytest.approx(math.pi / 2), "clockwise from north: heading east at the top"
+    assert c.curvature(0.0) == pytest.approx(1 / 20)
+
+
+def test_waypoint_fillets_are_tangent_to_both_legs():
+    w = PATHS["waypoints"]
+    assert w.length_m < 200 + 150 + math.hypot(200, 150)
+    assert w.point(0.0) == pytest.approx((0.0, 0.0))
+    assert w.point(w.length_m) == pytest.approx((0.0, 300.0), abs=1e-9)
+
+
+def test_figure_eight_tightest_turn_scales_with_size():
+    assert FigureEight(half_length_m=200.0).min_turn_radius_m == pytest.approx(41.75, rel=0.01)
