@@ -88,7 +88,6 @@ def _draw_desired(ax, run: Path) -> None:
     if not scenario.is_file():
         return
     from fwjsb.scenario import load_scenario
-    from fwjsb.sim import build_path
 
-    pts = build_path(load_scenario(scenario).path).sample(800)
+    pts = load_scenario(scenario).path.build().sample(800)
     ax.plot(pts[:, 1], pts[:, 0], "g-", lw=1, alpha=0.7, label="desired")

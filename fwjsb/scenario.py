@@ -18,6 +18,7 @@ from typing import Literal
 
 import yaml
 
+from fwjsb import paths
 from fwjsb.errors import InputError
 from fwjsb.schema import dump_record, load_record, spec
 
@@ -63,6 +64,10 @@ class CirclePath:
     clockwise: bool = spec(True, doc="clockwise seen from above (heading increases)")
     start_angle_deg: float = spec(0.0, ge=-360.0, le=360.0, doc="where s = 0, seen from the centre, from north")
 
+    def build(self) -> paths.Path:
+        return paths.Circle(self.centre_m[0], self.centre_m[1], self.radius_m, self.clockwise,
+                            math.radians(self.start_angle_deg))
+
 
 @dataclass(frozen=True)
 class LinePath:
@@ -70,6 +75,9 @@ class LinePath:
     start_m: tuple[float, float] = spec((0.0, 0.0), ge=-1e5, le=1e5)
     heading_deg: float = spec(0.0, ge=-360.0, le=360.0)
     length_m: float = spec(2000.0, gt=0.0, le=1e6)
+
+    def build(self) -> paths.Path:
+        return paths.Line(self.start_m[0], self.start_m[1], math.radians(self.heading_deg), self.length_m)
 
 
 @dataclass(frozen=True)
@@ -79,6 +87,10 @@ class FigureEightPath:
     half_length_m: float = spec(200.0, gt=0.0, le=1e4, doc="tightest turn is about half_length / 4.8")
     heading_deg: float = spec(0.0, ge=-360.0, le=360.0, doc="tangent at the crossing")
 
+    def build(self) -> paths.Path:
+        return paths.FigureEight(self.centre_m[0], self.centre_m[1], self.half_length_m,
+                                 math.radians(self.heading_deg))
+
 
 @dataclass(frozen=True)
 class WaypointsPath:
@@ -86,6 +98,9 @@ class WaypointsPath:
     points_m: tuple[tuple[float, float], ...] = spec(((0.0, 0.0), (300.0, 0.0), (300.0, 300.0)),
                                                       ge=-1e5, le=1e5, max_items=1000)
     fillet_radius_m: float = spec(40.0, gt=0.0, le=1e4)
+
+    def build(self) -> paths.Path:
+        return paths.Waypoints(self.points_m, self.fillet_radius_m)
 
 
 PATH_TYPES = {"circle": CirclePath, "line": LinePath, "figure_eight": FigureEightPath,
@@ -200,6 +215,20 @@ class Scenario:
 
 
 # --- loading ----------------------------------------------------------------------------------------
+class _Loader(yaml.SafeLoader):
+    """yaml.SafeLoader that also reads 1e3 and 1.0e-3 as numbers (YAML 1.2; PyYAML's 1.1 wants 1.0e+3)."""
+
+
+_Loader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"""^(?:[-+]?(?:[0-9][0-9_]*)\.[0-9_]*(?:[eE][-+]?[0-9]+)?
+    |[-+]?(?:[0-9][0-9_]*)(?:[eE][-+]?[0-9]+)
+    |\.[0-9_]+(?:[eE][-+][0-9]+)?
+    |[-+]?\.(?:inf|Inf|INF)
+    |\.(?:nan|NaN|NAN))$""", re.X),
+    list("-+0123456789."))
+
+
 def _load_path(data, where: str):
     if data is None:
         raise InputError(where, "missing (required: a mapping with a type)")
@@ -211,15 +240,18 @@ def _load_path(data, where: str):
     return load_record(PATH_TYPES[kind], data, where)
 
 
-def _check_depth(node, depth=0):
+def _check_depth(node, depth=0, seen=None):
+    """Refuse deep nesting. Each container is visited once: aliases share them, and walking every alias
+    of an alias bomb would take exponential time."""
     if depth > MAX_DEPTH:
         raise InputError("document", f"nested deeper than {MAX_DEPTH} levels")
-    if isinstance(node, dict):
-        for v in node.values():
-            _check_depth(v, depth + 1)
-    elif isinstance(node, list):
-        for v in node:
-            _check_depth(v, depth + 1)
+    seen = set() if seen is None else seen
+    if isinstance(node, dict | list):
+        if id(node) in seen:
+            return
+        seen.add(id(node))
+        for v in node.values() if isinstance(node, dict) else node:
+            _check_depth(v, depth + 1, seen)
 
 
 def parse_yaml_text(raw: bytes) -> object:
@@ -231,10 +263,10 @@ def parse_yaml_text(raw: bytes) -> object:
     except UnicodeDecodeError as e:
         raise InputError("document", f"not UTF-8 text (byte 0x{raw[e.start]:02x} at offset {e.start})") from None
     try:
-        aliases = sum(isinstance(ev, yaml.AliasEvent) for ev in yaml.parse(text, Loader=yaml.SafeLoader))
+        aliases = sum(isinstance(ev, yaml.AliasEvent) for ev in yaml.parse(text, Loader=_Loader))
         if aliases > MAX_ALIASES:
             raise InputError("document", f"{aliases} YAML aliases; at most {MAX_ALIASES} are allowed")
-        data = yaml.safe_load(text)
+        data = yaml.load(text, Loader=_Loader)  # noqa: S506 - a SafeLoader subclass
     except yaml.YAMLError as e:
         mark = getattr(e, "problem_mark", None)
         where = f"line {mark.line + 1}, column {mark.column + 1}" if mark else "document"
@@ -256,7 +288,7 @@ def apply_overrides(data: dict, overrides: list[str]) -> dict:
         if not all(re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*", p) for p in parts):
             raise InputError("--set", f"not a dotted key: {key!r}")
         try:
-            value = yaml.safe_load(text) if text.strip() else None
+            value = yaml.load(text, Loader=_Loader) if text.strip() else None  # noqa: S506 (safe)
         except yaml.YAMLError:
             raise InputError(f"--set {key}", f"not a YAML value: {text!r}") from None
         if isinstance(value, dict | list) and len(str(value)) > 10000:
@@ -284,6 +316,10 @@ def scenario_from_data(data, where_file: str = "") -> Scenario:
         sc = load_record(Scenario, data)
         path = _load_path(path_data, "path")
         sc = replace(sc, path=path)
+        try:
+            path.build()
+        except ValueError as e:
+            raise InputError("path", str(e)) from None
         _check_consistency(sc)
         return sc
     except InputError as e:

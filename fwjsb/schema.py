@@ -44,19 +44,21 @@ def _type_name(tp) -> str:
 
 
 def _show(value) -> str:
+    if isinstance(value, float):
+        return f"{value:g}"
     text = repr(value)
     return text if len(text) <= 40 else text[:37] + "..."
 
 
 def _check_bounds(value: float, meta: dict, where: str) -> None:
     if meta.get("gt") is not None and not value > meta["gt"]:
-        raise InputError(where, f"must be > {meta['gt']}, got {_show(value)}")
+        raise InputError(where, f"must be > {meta['gt']:g}, got {_show(value)}")
     if meta.get("ge") is not None and not value >= meta["ge"]:
-        raise InputError(where, f"must be >= {meta['ge']}, got {_show(value)}")
+        raise InputError(where, f"must be >= {meta['ge']:g}, got {_show(value)}")
     if meta.get("lt") is not None and not value < meta["lt"]:
-        raise InputError(where, f"must be < {meta['lt']}, got {_show(value)}")
+        raise InputError(where, f"must be < {meta['lt']:g}, got {_show(value)}")
     if meta.get("le") is not None and not value <= meta["le"]:
-        raise InputError(where, f"must be <= {meta['le']}, got {_show(value)}")
+        raise InputError(where, f"must be <= {meta['le']:g}, got {_show(value)}")
 
 
 def convert(tp, value, where: str, meta: dict | None = None):

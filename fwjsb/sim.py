@@ -20,7 +20,7 @@ from fwjsb.control.modes import controller_settings
 from fwjsb.errors import FlightFault
 from fwjsb.faults import FaultMonitor
 from fwjsb.metrics import compute_metrics
-from fwjsb.paths import Circle, FigureEight, Line, Path, Waypoints
+from fwjsb.paths import Path
 from fwjsb.recorder import Recorder
 from fwjsb.scenario import Scenario
 
@@ -44,17 +44,6 @@ class Flight:
     path: Path
     airspeed_ref_mps: float
     trim: object | None = None
-
-
-def build_path(spec) -> Path:
-    if spec.type == "circle":
-        return Circle(spec.centre_m[0], spec.centre_m[1], spec.radius_m, spec.clockwise,
-                      math.radians(spec.start_angle_deg))
-    if spec.type == "line":
-        return Line(spec.start_m[0], spec.start_m[1], math.radians(spec.heading_deg), spec.length_m)
-    if spec.type == "figure_eight":
-        return FigureEight(spec.centre_m[0], spec.centre_m[1], spec.half_length_m, math.radians(spec.heading_deg))
-    return Waypoints(spec.points_m, spec.fillet_radius_m)
 
 
 def design_airspeed_mps(scenario: Scenario, airframe: Airframe) -> float:
@@ -107,7 +96,7 @@ def run(scenario: Scenario, on_progress: Callable[[float], None] | None = None,
     sc = scenario
     wall0 = time.perf_counter()
     airframe = load_airframe(sc.aircraft)
-    path = build_path(sc.path)
+    path = sc.path.build()
     v_ref = design_airspeed_mps(sc, airframe)
     gains, changes = controller_settings(sc.controller, sc.limits)
     guidance_hz = sc.controller.guidance_rate_hz or sc.rate_hz

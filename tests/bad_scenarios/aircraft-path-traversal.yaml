@@ -1,0 +1,4 @@
+# expect: aircraft: unknown aircraft '../../etc/passwd'
+name: bad
+aircraft: ../../etc/passwd
+path: {type: circle}

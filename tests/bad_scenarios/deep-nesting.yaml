@@ -1,0 +1,3 @@
+# expect: nested deeper than
+name: bad
+description: [[[[[[[[[[[[[[[[[[[[[[[[[[[1]]]]]]]]]]]]]]]]]]]]]]]]]]]

@@ -1,0 +1,1 @@
+# expect: must be a mapping

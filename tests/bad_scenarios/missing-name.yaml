@@ -1,0 +1,2 @@
+# expect: name: missing
+plant: jsbsim

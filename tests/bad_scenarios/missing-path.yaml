@@ -1,0 +1,3 @@
+# expect: path: missing
+name: bad
+path: null

@@ -1,0 +1,2 @@
+# expect: YAML syntax error
+name: !!python/object/apply:os.system ["echo pwned"]

@@ -1,0 +1,4 @@
+# expect: YAML syntax error
+name: bad
+initial:
+	x_m: 3

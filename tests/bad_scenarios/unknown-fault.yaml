@@ -1,0 +1,4 @@
+# expect: expect.fault: must be one of
+name: bad
+expect: {fault: explosion}
+path: {type: circle}

@@ -1,0 +1,3 @@
+# expect: path.type: must be one of
+name: bad
+path: {type: spiral}

@@ -1,0 +1,4 @@
+# expect: plant: must be one of jsbsim, reduced
+name: bad
+plant: xplane
+path: {type: circle}

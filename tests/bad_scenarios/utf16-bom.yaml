@@ -1,0 +1,1 @@
+ÿþ# expect: not UTF-8 text
