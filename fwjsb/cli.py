@@ -62,7 +62,9 @@ SUMMARY = ("cross_track_rms_m", "cross_track_max_m", "along_track_rms_m", "airsp
 def _print_summary(flight, out: Path | None) -> None:
     m = flight.metrics
     sc = flight.scenario
-    status = flight.status if not flight.fault else f"fault {flight.fault.name} at {flight.fault.t_s:.2f} s: {flight.fault.detail}"
+    status = flight.status
+    if flight.fault:
+        status = f"fault {flight.fault.name} at {flight.fault.t_s:.2f} s: {flight.fault.detail}"
     print(f"{sc.name} ({sc.plant}, {sc.controller.mode} mode): {status}")
     print(f"  metrics after {m['after_s']:g} s: " + ", ".join(f"{k} {_fmt(m.get(k))}" for k in SUMMARY))
     if out is not None:
@@ -152,7 +154,8 @@ def cmd_list(args) -> int:
     print("scenarios:")
     for p in scenario_files():
         sc = load_scenario(p)
-        print(f"  {p.name:34} {sc.plant:7} {sc.controller.mode:9} {sc.description.splitlines()[0] if sc.description else ''}")
+        first_line = sc.description.splitlines()[0] if sc.description else ""
+        print(f"  {p.name:34} {sc.plant:7} {sc.controller.mode:9} {first_line}")
     print("aircraft:")
     for name in aircraft_names():
         print(f"  {name}")

@@ -51,6 +51,7 @@ def compute_metrics(df: pd.DataFrame, after_s: float, bank_limit_rad: float, sta
     duration = float(t[-1] - t[0] + dt) if len(t) > 1 else 0.0
     switches = int(np.sum(np.diff(np.sign(omega[t >= 5.0])) != 0)) if len(t) > 1 else 0
     bank_sat = np.abs(df["phi_cmd_rad"].to_numpy()[late]) >= bank_limit_rad * 0.999
+    has_bank = bool(np.isfinite(df["phi_cmd_rad"]).any())  # the point-mass plant has no bank
     m = {
         "after_s": after_s,
         "cross_track_rms_m": _rms(e_d[late]),
@@ -64,7 +65,7 @@ def compute_metrics(df: pd.DataFrame, after_s: float, bank_limit_rad: float, sta
         "altitude_change_m": float(df["h_m"].iloc[-1] - df["h_m"].iloc[0]) if len(t) else math.nan,
         "altitude_min_m": float(df["h_m"].min()) if len(t) else math.nan,
         "settling_time_s": settling,
-        "bank_saturation_fraction": float(np.mean(bank_sat)) if np.isfinite(df["phi_cmd_rad"]).any() and bank_sat.size else math.nan,
+        "bank_saturation_fraction": float(np.mean(bank_sat)) if has_bank and bank_sat.size else math.nan,
         "throttle_saturation_fraction": math.nan,
         "omega_total_variation": float(np.sum(np.abs(np.diff(omega))) / duration) if duration > 0 else math.nan,
         "omega_max_rad_s": _max_abs(omega),
@@ -80,7 +81,8 @@ def compute_metrics(df: pd.DataFrame, after_s: float, bank_limit_rad: float, sta
     if throttle_limits is not None:
         thr = df["throttle"].to_numpy()[late]
         lo, hi = throttle_limits
-        m["throttle_saturation_fraction"] = float(np.mean((thr <= lo + 1e-6) | (thr >= hi - 1e-6))) if thr.size else math.nan
+        pinned = (thr <= lo + 1e-6) | (thr >= hi - 1e-6)
+        m["throttle_saturation_fraction"] = float(np.mean(pinned)) if thr.size else math.nan
     return m
 
 

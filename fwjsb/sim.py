@@ -56,7 +56,9 @@ def design_airspeed_mps(scenario: Scenario, airframe: Airframe) -> float:
     ref = scenario.references
     if ref.airspeed_mps is not None:
         return ref.airspeed_mps
-    cl = ref.cl_design if ref.cl_design is not None else float(airframe.cl_static(airframe.best_lift_to_drag_alpha_rad()))
+    cl = ref.cl_design
+    if cl is None:
+        cl = float(airframe.cl_static(airframe.best_lift_to_drag_alpha_rad()))
     return airframe.level_flight_airspeed_mps(cl)
 
 

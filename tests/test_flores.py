@@ -7,8 +7,16 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from fwjsb.control.flores import (AirplaneConstants, FloresGains, PracticalChanges, TanhApproach, lateral_law,
-                                  longitudinal_law, make_sign, sin_difference_ratio)
+from fwjsb.control.flores import (
+    AirplaneConstants,
+    FloresGains,
+    PracticalChanges,
+    TanhApproach,
+    lateral_law,
+    longitudinal_law,
+    make_sign,
+    sin_difference_ratio,
+)
 from fwjsb.control.lyapunov import pitch_lyapunov_matrix
 from fwjsb.paths import Circle, FigureEight, wrap_angle
 from fwjsb.plants.reduced import ReducedPlant

@@ -21,8 +21,6 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field, fields
 
-import numpy as np
-
 from fwjsb.airframe import G0, RHO_SL, Airframe
 from fwjsb.control.lyapunov import lyapunov_terms, pitch_lyapunov_matrix
 from fwjsb.paths import Path, wrap_angle

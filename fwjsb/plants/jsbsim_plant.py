@@ -96,8 +96,11 @@ class Environment6DOF:
 
 class JSBSimPlant:
     def __init__(self, aircraft: str = "uav3kg", rate_hz: float = 120.0,
-                 inner: InnerLoopSettings = InnerLoopSettings(), origin: GeoOrigin = GeoOrigin(),
-                 environment: Environment6DOF = Environment6DOF()):
+                 inner: InnerLoopSettings | None = None, origin: GeoOrigin | None = None,
+                 environment: Environment6DOF | None = None):
+        inner = inner or InnerLoopSettings()
+        origin = origin or GeoOrigin()
+        environment = environment or Environment6DOF()
         if not (20.0 <= rate_hz <= 2000.0):
             raise InputError("rate_hz", f"must be within 20..2000 for JSBSim, got {rate_hz}")
         _silence_jsbsim()
