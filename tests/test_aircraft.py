@@ -119,3 +119,10 @@ def test_x_north_y_east_positions_follow_heading(plant):
     s = plant.observe()
     assert s.y_m == pytest.approx(130.0, rel=0.02), f"flying east 10 s at 13 m/s reached y = {s.y_m:.1f} m"
     assert abs(s.x_m) < 5.0
+
+
+def test_the_trim_table_in_docs_is_current():
+    from fwjsb.tools.markdown import read_block
+    from fwjsb.tools.trim_table import DOC, trim_table
+
+    assert read_block(DOC, "trim-table") == trim_table().strip(), "run: python -m fwjsb.tools.trim_table"

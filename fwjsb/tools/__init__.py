@@ -1,0 +1,1 @@
+"""Scripts that regenerate the tables in README.md and docs/ from real runs (never typed by hand)."""
