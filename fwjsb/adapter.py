@@ -129,17 +129,46 @@ class JSBSimAdapter:
 
     def set_initial_conditions(self, x_m: float, y_m: float, h_m: float, airspeed_mps: float,
                                psi_rad: float, gamma_rad: float, alpha_rad: float, phi_rad: float = 0.0) -> None:
+        """Initial state in still air (the trim is found there)."""
+        n = self.nodes
+        self._set_ic_wind(0.0, 0.0)
+        self._set_ic_position(x_m, y_m, h_m)
+        n.ic_psi.set_double_value(psi_rad)
+        n.ic_phi.set_double_value(phi_rad)
+        n.ic_beta.set_double_value(0.0)
+        for node in (n.ic_p, n.ic_q, n.ic_r):
+            node.set_double_value(0.0)
+        # JSBSim's IC keeps what was set last: the air-relative velocity goes last.
+        n.ic_gamma.set_double_value(gamma_rad)
+        n.ic_alpha.set_double_value(alpha_rad)
+        n.ic_airspeed.set_double_value(airspeed_mps / FT_TO_M)
+
+    def set_initial_conditions_in_wind(self, x_m: float, y_m: float, h_m: float, airspeed_mps: float,
+                                       psi_rad: float, gamma_rad: float, theta_rad: float, phi_rad: float,
+                                       wind_ned_mps: tuple[float, float, float]) -> None:
+        """The same air-relative state (zero sideslip) in a steady horizontal wind: the inertial velocity is
+        the air velocity plus the wind. run_ic copies the IC wind to the atmosphere."""
+        n = self.nodes
+        north, east, _ = wind_ned_mps
+        self._set_ic_wind(north, east)
+        self._set_ic_position(x_m, y_m, h_m)
+        n.ic_psi.set_double_value(psi_rad)
+        n.ic_theta.set_double_value(theta_rad)
+        n.ic_phi.set_double_value(phi_rad)
+        v = airspeed_mps / FT_TO_M
+        n.ic_v_north.set_double_value(v * math.cos(gamma_rad) * math.cos(psi_rad) + north / FT_TO_M)
+        n.ic_v_east.set_double_value(v * math.cos(gamma_rad) * math.sin(psi_rad) + east / FT_TO_M)
+        n.ic_v_down.set_double_value(-v * math.sin(gamma_rad))
+
+    def _set_ic_wind(self, north_mps: float, east_mps: float) -> None:
+        n = self.nodes
+        n.ic_wind_speed.set_double_value(math.hypot(north_mps, east_mps) / FT_TO_M)
+        n.ic_wind_direction.set_double_value(math.degrees(math.atan2(east_mps, north_mps)))
+
+    def _set_ic_position(self, x_m: float, y_m: float, h_m: float) -> None:
         n = self.nodes
         lat, lon = self.origin.geodetic(x_m, y_m)
         n.ic_terrain.set_double_value(0.0)
         n.ic_latitude.set_double_value(lat)
         n.ic_longitude.set_double_value(lon)
         n.ic_altitude.set_double_value(h_m / FT_TO_M)
-        n.ic_airspeed.set_double_value(airspeed_mps / FT_TO_M)
-        n.ic_psi.set_double_value(psi_rad)
-        n.ic_gamma.set_double_value(gamma_rad)
-        n.ic_alpha.set_double_value(alpha_rad)
-        n.ic_beta.set_double_value(0.0)
-        n.ic_phi.set_double_value(phi_rad)
-        for node in (n.ic_p, n.ic_q, n.ic_r):
-            node.set_double_value(0.0)

@@ -53,3 +53,5 @@ class Command:
     tau_n_m: float
     omega_rad_s: float
     q_d_rad_s: float = 0.0
+    turn_speed_mps: float | None = None  # the speed omega turns (ground speed when omega is a course rate);
+    # None: the airspeed. The coordinated-turn bank is atan(turn_speed omega / g).

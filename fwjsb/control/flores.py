@@ -83,6 +83,7 @@ class PracticalChanges:
 
 
 PAPER = PracticalChanges()
+CROSS_TRACK_INTEGRAL_BAND_M = 3.0  # the cross-track integral only runs this close to the path
 
 
 # --------------------------------------------------------------------------------------------------
@@ -285,11 +286,13 @@ class FloresController:
                                e_s, e_d, psi_tilde, lat.delta_rad, self.p_matrix)
         out = FloresOutput(
             command=Command(thrust_n=lon.thrust_n, theta_d_rad=lon.theta_d_rad, tau_n_m=lon.tau_n_m,
-                            omega_rad_s=lat.omega_rad_s, q_d_rad_s=lon.q_d_rad_s),
+                            omega_rad_s=lat.omega_rad_s, q_d_rad_s=lon.q_d_rad_s,
+                            turn_speed_mps=v_lat if use_course else None),
             s_m=self.s, e_s_m=e_s, e_d_m=e_d, psi_tilde_rad=psi_tilde, delta_rad=lat.delta_rad,
             s_dot_mps=lat.s_dot_mps, alpha_d_rad=lon.alpha_d_rad, u1_n=lon.u1_n, u2_n=lon.u2_n,
             lyapunov_v=float(sum(terms)), lyapunov_terms=terms)
         self.s += lat.s_dot_mps * self.dt  # the virtual particle moves at s_dot (eq. sdot)
-        self.e_d_integral += e_d * self.dt
+        if abs(e_d) < CROSS_TRACK_INTEGRAL_BAND_M:  # trim out the steady offset, not the approach
+            self.e_d_integral += e_d * self.dt
         return out
 

@@ -27,7 +27,7 @@ PRACTICAL_CHANGES = PracticalChanges(
     cross_term_weight=0.0,
     heading_gain=1.0,
     course_and_ground_speed=True,
-    cross_track_integral=0.0,
+    cross_track_integral=0.05,
 )
 
 

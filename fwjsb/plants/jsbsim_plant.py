@@ -142,7 +142,6 @@ class JSBSimPlant:
         alpha0 = math.radians(6.0) if initial.theta_rad is None else initial.theta_rad - initial.gamma_rad
         ad.set_initial_conditions(initial.x_m, initial.y_m, initial.h_m, initial.airspeed_mps,
                                   initial.psi_rad, initial.gamma_rad, alpha0)
-        ad.set_wind_ned_mps(*env.wind_ned_mps)
         self.nodes.set_running.set_double_value(-1)
         self.fdm.run_ic()
         # Spin the rotor up before trimming: JSBSim's engine steady-state search starts from the
@@ -154,6 +153,16 @@ class JSBSimPlant:
                                   initial.psi_rad, initial.gamma_rad, alpha0)
         self.fdm.run_ic()
         trim = self._trim(initial) if initial.trimmed else None
+        if any(env.wind_ned_mps):
+            # Trimmed in still air (JSBSim's trim does not converge in wind); now the same air-relative state
+            # in the moving air mass. Surfaces, throttle and rotor keep their trimmed values.
+            n = self.nodes
+            theta = n.theta.get_double_value() if trim else alpha0 + initial.gamma_rad
+            ad.set_initial_conditions_in_wind(initial.x_m, initial.y_m, initial.h_m, initial.airspeed_mps,
+                                              initial.psi_rad, initial.gamma_rad, theta, n.phi.get_double_value(),
+                                              env.wind_ned_mps)
+            self.fdm.run_ic()
+            ad.set_wind_ned_mps(*env.wind_ned_mps)  # and the vertical part, which the IC wind does not carry
         if env.turbulence_severity:
             ad.set_milspec_turbulence(env.turbulence_wind_20ft_mps, env.turbulence_severity, env.seed)
         self.t_s = 0.0
@@ -206,7 +215,8 @@ class JSBSimPlant:
         self._cmd = cmd
         v = self.nodes.airspeed.get_double_value() * FT_TO_M
         self._throttle.set_command(cmd.thrust_n, v)
-        self.actuators.phi_cmd_rad = bank_from_yaw_rate(cmd.omega_rad_s, v, self.inner.bank_limit_rad)
+        speed = v if cmd.turn_speed_mps is None else cmd.turn_speed_mps
+        self.actuators.phi_cmd_rad = bank_from_yaw_rate(cmd.omega_rad_s, speed, self.inner.bank_limit_rad)
 
     def step(self) -> bool:
         """Advance one dt with the inner loops closed. Returns JSBSim's run() result."""
