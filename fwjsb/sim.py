@@ -154,6 +154,7 @@ def run(scenario: Scenario, on_progress: Callable[[float], None] | None = None,
                               airframe.stall_speed_mps(), limits, wall)
     metrics["fault"] = fault.name if fault else None
     metrics["fault_detail"] = fault.detail if fault else None
+    metrics["fault_t_s"] = fault.t_s if fault else None
     metrics["status"] = status
     metrics["airspeed_ref_mps"] = v_ref
     metrics["g"] = G0
