@@ -9,5 +9,5 @@ path: {type: circle, centre_m: [0, 0], radius_m: 40}
 controller: {mode: practical}
 expect:
   after_s: 30
-  max: {cross_track_rms_m: 0.5, cross_track_max_m: 1.0, bank_saturation_fraction: 0.05}
-  min: {stall_margin_min: 1.2}
+  max: {cross_track_rms_m: 0.1, cross_track_max_m: 0.25, bank_saturation_fraction: 0.05}
+  min: {stall_margin_min: 1.2, altitude_min_m: 50}

@@ -10,5 +10,5 @@ controller: {mode: practical}
 environment: {wind_ned_mps: [0, 3, 0], turbulence: light, seed: 2}
 expect:
   after_s: 30
-  max: {cross_track_rms_m: 1.0, cross_track_max_m: 3.0, airspeed_rms_mps: 0.7, bank_saturation_fraction: 0.05}
-  min: {stall_margin_min: 1.2}
+  max: {cross_track_rms_m: 0.8, cross_track_max_m: 2.5, airspeed_rms_mps: 0.6, bank_saturation_fraction: 0.05}
+  min: {stall_margin_min: 1.2, altitude_min_m: 50}

@@ -10,5 +10,5 @@ controller: {mode: practical}
 environment: {wind_ned_mps: [0, 3, 0]}
 expect:
   after_s: 30
-  max: {cross_track_rms_m: 1.0, cross_track_max_m: 1.5, bank_saturation_fraction: 0.05}
-  min: {stall_margin_min: 1.2}
+  max: {cross_track_rms_m: 0.4, cross_track_max_m: 0.7, bank_saturation_fraction: 0.05}
+  min: {stall_margin_min: 1.2, altitude_min_m: 50}

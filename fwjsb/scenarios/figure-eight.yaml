@@ -9,5 +9,5 @@ path: {type: figure_eight, centre_m: [0, 0], half_length_m: 200, heading_deg: 0}
 controller: {mode: practical}
 expect:
   after_s: 30
-  max: {cross_track_rms_m: 1.0, cross_track_max_m: 2.0, bank_saturation_fraction: 0.05}
-  min: {stall_margin_min: 1.2}
+  max: {cross_track_rms_m: 0.4, cross_track_max_m: 0.8, bank_saturation_fraction: 0.05}
+  min: {stall_margin_min: 1.2, altitude_min_m: 50}

@@ -9,5 +9,5 @@ path: {type: line, start_m: [0, 0], heading_deg: 0, length_m: 2000}
 controller: {mode: practical}
 expect:
   after_s: 12
-  max: {settling_time_s: 12, cross_track_rms_m: 0.3, bank_saturation_fraction: 0.05}
-  min: {stall_margin_min: 1.2}
+  max: {settling_time_s: 8, cross_track_rms_m: 0.25, bank_saturation_fraction: 0.05}
+  min: {stall_margin_min: 1.2, altitude_min_m: 50}

@@ -24,9 +24,9 @@ controller:
   mode: practical
 expect:
   after_s: 30
-  max:
-    cross_track_rms_m: 1.2
-    cross_track_max_m: 1.5
+  max:                          # measured 0.32 / 0.57 m (the issue's bounds: 1.2 / 1.5)
+    cross_track_rms_m: 0.5
+    cross_track_max_m: 0.8
     bank_saturation_fraction: 0.05
   min:
     stall_margin_min: 1.2

@@ -9,5 +9,5 @@ path: {type: waypoints, points_m: [[0, 0], [300, 0], [300, 300], [600, 300], [60
 controller: {mode: practical}
 expect:
   after_s: 20
-  max: {cross_track_rms_m: 1.0, cross_track_max_m: 3.0, bank_saturation_fraction: 0.05}
-  min: {stall_margin_min: 1.2}
+  max: {cross_track_rms_m: 0.6, cross_track_max_m: 2.0, bank_saturation_fraction: 0.05}
+  min: {stall_margin_min: 1.2, altitude_min_m: 50}
