@@ -59,10 +59,11 @@ def main() -> None:
         results["closed"].append(closed_loop())
     med = {k: statistics.median(v) for k, v in results.items()}
     print(f"steps per run: {STEPS} (100 s of flight at 120 Hz), medians of {REPEATS} interleaved runs")
-    print(f"bare fdm.run():                         {med['bare']:10.0f} steps/s")
-    print(f"plant + adapter + inner loops:          {med['inner']:10.0f} steps/s   ratio {med['inner'] / med['bare']:.2f}")
-    print(f"full closed loop (guidance at 120 Hz,   {med['closed']:10.0f} steps/s   ratio {med['closed'] / med['bare']:.2f}")
-    print(f"  controller, recorder, metrics, trim)  = {med['closed'] / 120:.0f}x real time")
+    bare_rate = med["bare"]
+    print(f"bare fdm.run():                          {bare_rate:10.0f} steps/s")
+    for label, key in (("plant + adapter + inner loops:", "inner"), ("full closed loop, guidance at 120 Hz", "closed")):
+        print(f"{label:41}{med[key]:10.0f} steps/s   ratio {med[key] / bare_rate:.2f}")
+    print(f"  (trim, controller, recorder, metrics)  = {med['closed'] / 120:.0f}x real time")
     assert math.isfinite(med["closed"])
 
 

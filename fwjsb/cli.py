@@ -82,7 +82,7 @@ def _fly(sc, stop: _Stop):
 
 
 def cmd_run(args) -> int:
-    from fwjsb.output import default_run_dir, write_flight
+    from fwjsb.output import default_run_dir, finish_run, start_run
     from fwjsb.scenario import load_scenario
 
     scenarios = [load_scenario(p, args.set) for p in args.scenarios]  # all validated before any flies
@@ -101,8 +101,9 @@ def cmd_run(args) -> int:
     stop.install()
     code = EXIT_OK
     for sc, out in zip(scenarios, outs, strict=True):
+        tmp = start_run(out, sc)
         flight = _fly(sc, stop)
-        write_flight(flight, out, rrd=not args.no_rrd)
+        finish_run(flight, tmp, out, rrd=not args.no_rrd)
         _print_summary(flight, out)
         if flight.status == "interrupted":
             return EXIT_SIGNAL.get(stop.signum, 130)

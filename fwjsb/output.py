@@ -48,12 +48,19 @@ def _json_safe(value):
     return value
 
 
-def write_flight(flight, out: Path, rrd: bool = True) -> Path:
+def start_run(out: Path, scenario) -> Path:
+    """Claim DIR.incomplete before flying, with the resolved scenario in it: a run killed mid-flight
+    leaves this directory, plainly marked incomplete."""
     tmp = claim_run_dir(out)
+    (tmp / "scenario.yaml").write_text(dump_scenario(scenario))
+    return tmp
+
+
+def finish_run(flight, tmp: Path, out: Path, rrd: bool = True) -> Path:
+    """Write the flight into DIR.incomplete, then rename it to DIR."""
     flight.frame.to_parquet(tmp / "timeseries.parquet", index=False)
     metrics = {k: _json_safe(v) for k, v in flight.metrics.items()}
     (tmp / "metrics.json").write_text(json.dumps(metrics, indent=2) + "\n")
-    (tmp / "scenario.yaml").write_text(dump_scenario(flight.scenario))
     if rrd:
         from fwjsb.rerun_sink import write_rrd
 

@@ -17,7 +17,7 @@ import pandas as pd
 from fwjsb.airframe import G0, Airframe, load_airframe
 from fwjsb.control.flores import AirplaneConstants, FloresController, Reference
 from fwjsb.control.modes import controller_settings
-from fwjsb.errors import FlightFault
+from fwjsb.errors import FlightFault, TrimError
 from fwjsb.faults import FaultMonitor
 from fwjsb.metrics import compute_metrics
 from fwjsb.paths import Path
@@ -113,7 +113,10 @@ def run(scenario: Scenario, on_progress: Callable[[float], None] | None = None,
     monitor = FaultMonitor(sc.faults, airframe.stall_alpha_rad, substeps / sc.rate_hz)
     status, fault, trim = "completed", None, None
     try:
-        plant, trim = _make_plant(sc, airframe)
+        try:
+            plant, trim = _make_plant(sc, airframe)
+        except TrimError as e:
+            raise FlightFault("trim_failure", e.what, 0.0) from None
         six_dof = trim is not None or sc.plant == "jsbsim"
         progress_every = max(1, n_guidance // 100)
         for k in range(n_guidance):

@@ -1,0 +1,65 @@
+"""Faults in flight: each injected, detected, named; the flight ends and what was flown is kept (exit 3)."""
+
+import json
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+import fwjsb.control.flores as flores
+from fwjsb.scenario import load_scenario
+from fwjsb.sim import run
+
+FAULTS = sorted((Path(__file__).parent / "fault_scenarios").glob("*.yaml"))
+GROUND = Path(__file__).parent / "fault_scenarios" / "ground.yaml"
+
+
+@pytest.mark.parametrize("path", FAULTS, ids=lambda p: p.stem)
+def test_injected_fault_is_detected_and_named(path):
+    sc = load_scenario(path)
+    flight = run(sc)
+    assert flight.status == "fault"
+    assert flight.fault.name == sc.expect.fault, f"{flight.fault.name}: {flight.fault.detail}"
+    assert "\n" not in flight.fault.detail
+    if sc.expect.fault != "trim_failure":
+        assert len(flight.frame) > 0 and flight.frame.t_s.iloc[-1] <= flight.fault.t_s + 1e-9
+
+
+def test_a_command_forced_to_nan_is_a_non_finite_fault(monkeypatch):
+    real = flores.longitudinal_law
+
+    def poisoned(*args, **kwargs):
+        out = real(*args, **kwargs)
+        return out.__class__(*([math.nan] + list(out.__getattribute__(f) for f in out.__slots__[1:])))
+
+    monkeypatch.setattr(flores, "longitudinal_law", poisoned)
+    sc = load_scenario(GROUND, ["expect.fault=non_finite", "duration_s=2"])
+    flight = run(sc)
+    assert flight.fault is not None and flight.fault.name == "non_finite"
+    assert flight.fault.t_s == 0.0
+
+
+def test_jsbsim_refusing_to_run_is_a_named_fault(monkeypatch):
+    from fwjsb.plants import jsbsim_plant
+
+    real_step = jsbsim_plant.JSBSimPlant.step
+    calls = {"n": 0}
+
+    def failing_step(self):
+        calls["n"] += 1
+        return real_step(self) and calls["n"] < 100
+
+    monkeypatch.setattr(jsbsim_plant.JSBSimPlant, "step", failing_step)
+    flight = run(load_scenario(GROUND, ["duration_s=2"]))
+    assert flight.fault.name == "jsbsim_run_failed"
+    assert len(flight.frame) == 100
+
+
+def test_cli_exits_3_on_a_fault_and_writes_metrics_with_the_fault(tmp_path):
+    r = subprocess.run([sys.executable, "-m", "fwjsb.cli", "run", str(FAULTS[0]), "--out", str(tmp_path / "r"),
+                        "--no-rrd"], capture_output=True, text=True)
+    assert r.returncode == 3, r.stdout + r.stderr
+    m = json.loads((tmp_path / "r" / "metrics.json").read_text())
+    assert m["status"] == "fault" and m["fault"] == load_scenario(FAULTS[0]).expect.fault
