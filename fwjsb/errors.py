@@ -9,9 +9,14 @@ class InputError(ValueError):
     """Bad input, reported as one located line (`where: what`)."""
 
     def __init__(self, where: str, what: str):
-        self.where = where
-        self.what = what
-        super().__init__(f"{where}: {what}" if where else what)
+        self.where = _one_line(where)
+        self.what = _one_line(what)
+        super().__init__(f"{self.where}: {self.what}" if self.where else self.what)
+
+
+def _one_line(text: str) -> str:
+    """User text (keys, values, file names) may hold newlines or control characters: escape them."""
+    return "".join(c if c.isprintable() else repr(c)[1:-1] for c in str(text))
 
 
 class TrimError(InputError):

@@ -235,7 +235,7 @@ def _load_path(data, where: str):
     if not isinstance(data, dict):
         raise InputError(where, f"must be a mapping with a type, got {data!r:.40}")
     kind = data.get("type", "circle")
-    if kind not in PATH_TYPES:
+    if not isinstance(kind, str) or kind not in PATH_TYPES:
         raise InputError(f"{where}.type", f"must be one of {', '.join(PATH_TYPES)}, got {kind!r:.40}")
     return load_record(PATH_TYPES[kind], data, where)
 

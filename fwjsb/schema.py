@@ -161,6 +161,8 @@ def load_record(cls, data, where: str = ""):
 
 
 def _join(where: str, key: str) -> str:
+    if not key.isprintable() or len(key) > 40:
+        key = repr(key[:40])
     return f"{where}.{key}" if where else key
 
 

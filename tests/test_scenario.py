@@ -83,3 +83,11 @@ def test_cli_validate_gives_exit_2_and_no_traceback(bad):
     assert r.returncode == 2, r.stderr
     assert "Traceback" not in r.stderr
     assert len(r.stderr.strip().splitlines()) == 1, r.stderr
+
+
+def test_fuzz_found_keys_with_newlines_and_unhashable_path_types_give_one_line():
+    with pytest.raises(InputError) as e:
+        scenario_from_data({"name": "x", "path": {"type": "circle"}, "bad\nkey": 1})
+    assert "\n" not in str(e.value) and "unknown key" in str(e.value)
+    with pytest.raises(InputError, match="path.type: must be one of"):
+        scenario_from_data({"name": "x", "path": {"type": ["circle"]}})
