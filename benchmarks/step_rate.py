@@ -8,7 +8,9 @@ from __future__ import annotations
 
 import math
 import statistics
+import sys
 import time
+from dataclasses import replace
 
 from fwjsb.plants.jsbsim_plant import InitialState, JSBSimPlant
 from fwjsb.scenario import scenario_from_data
@@ -45,26 +47,39 @@ SCENARIO = scenario_from_data({
     "controller": {"mode": "practical"}})
 
 
-def closed_loop() -> float:
-    flight = run(SCENARIO)
+def closed_loop(guidance_hz: float) -> float:
+    flight = run(replace(SCENARIO, controller=replace(SCENARIO.controller, guidance_rate_hz=guidance_hz)))
     return STEPS / flight.metrics["wall_time_s"]
 
 
 def main() -> None:
     plant = JSBSimPlant("uav3kg", 120)
-    results = {"bare": [], "inner": [], "closed": []}
+    guidance_rates = (120.0, 40.0, 20.0)
+    results: dict[str, list[float]] = {"bare": [], "inner": [], **{f"closed {g:g}": [] for g in guidance_rates}}
     for _ in range(REPEATS):
         results["bare"].append(bare(plant))
         results["inner"].append(inner_loops(plant))
-        results["closed"].append(closed_loop())
+        for g in guidance_rates:
+            results[f"closed {g:g}"].append(closed_loop(g))
     med = {k: statistics.median(v) for k, v in results.items()}
-    print(f"steps per run: {STEPS} (100 s of flight at 120 Hz), medians of {REPEATS} interleaved runs")
     bare_rate = med["bare"]
-    print(f"bare fdm.run():                          {bare_rate:10.0f} steps/s")
-    for label, key in (("plant + adapter + inner loops:", "inner"), ("full closed loop, guidance at 120 Hz", "closed")):
-        print(f"{label:41}{med[key]:10.0f} steps/s   ratio {med[key] / bare_rate:.2f}")
-    print(f"  (trim, controller, recorder, metrics)  = {med['closed'] / 120:.0f}x real time")
-    assert math.isfinite(med["closed"])
+    lines = [f"{STEPS} JSBSim steps (100 s of flight at 120 Hz) per run, medians of {REPEATS} interleaved runs",
+             f"{'bare fdm.run()':58}{bare_rate:9.0f} steps/s             {bare_rate / 120:6.0f} x real time",
+             f"{'plant + adapter + inner loops (120 Hz)':58}{med['inner']:9.0f} steps/s  "
+             f"ratio {med['inner'] / bare_rate:.2f}  {med['inner'] / 120:6.0f} x real time"]
+    for g in guidance_rates:
+        rate = med[f"closed {g:g}"]
+        label = f"full closed loop, guidance {g:g} Hz (incl. trim, metrics)"
+        lines.append(f"{label:58}{rate:9.0f} steps/s  ratio {rate / bare_rate:.2f}  {rate / 120:6.0f} x real time")
+    print("\n".join(lines))
+    if "--readme" in sys.argv:
+        from pathlib import Path
+
+        from fwjsb.tools.markdown import replace_block
+
+        readme = Path(__file__).resolve().parents[1] / "README.md"
+        replace_block(readme, "step-rate", "```\n" + "\n".join(lines) + "\n```")
+    assert all(math.isfinite(v) for v in med.values())
 
 
 if __name__ == "__main__":

@@ -8,6 +8,7 @@ equals what JSBSim computes on the loaded model.
 
 from __future__ import annotations
 
+import bisect
 import math
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
@@ -21,6 +22,22 @@ from fwjsb.plants import properties as P
 from fwjsb.resources import AIRCRAFT_DIR
 
 G0 = 9.80665  # m/s^2, JSBSim's standard gravity
+
+
+def interp_scalar(x: float, xs: tuple[float, ...], ys: tuple[float, ...]) -> float:
+    """np.interp for one float, ~5x cheaper (the controller calls it every step); clamps at the ends.
+    NaN in, NaN out (so that a non-finite state reaches the fault monitor)."""
+    if x != x:
+        return x
+    if x <= xs[0]:
+        return ys[0]
+    if x >= xs[-1]:
+        return ys[-1]
+    i = bisect.bisect_right(xs, x)
+    x0, x1 = xs[i - 1], xs[i]
+    if x1 == x0:
+        return ys[i]
+    return ys[i - 1] + (ys[i] - ys[i - 1]) * (x - x0) / (x1 - x0)
 RHO_SL = 1.225  # kg/m^3, ISA sea level
 
 
@@ -97,16 +114,31 @@ class Airframe:
 
     def lift_drag_n(self, alpha_rad: float, v_mps: float, rho: float = RHO_SL) -> tuple[float, float]:
         """Lift and drag (N) at alpha and airspeed, rate and elevator terms left out (the paper's L, D)."""
-        cl = float(self.cl_static(alpha_rad))
+        a, cl_t, sep_t = self._scalar_tables
+        cl = interp_scalar(alpha_rad, a, cl_t)
+        cd = self.cd0 + self.k_induced * cl * cl + interp_scalar(alpha_rad, a, sep_t)
         qs = 0.5 * rho * v_mps * v_mps * self.wing_area_m2
-        return qs * cl, qs * float(self.cd(alpha_rad, cl))
+        return qs * cl, qs * cd
+
+    @property
+    def _scalar_tables(self) -> tuple[tuple[float, ...], tuple[float, ...], tuple[float, ...]]:
+        tables = self.__dict__.get("_tables")
+        if tables is None:  # built once: tuples of floats for interp_scalar
+            tables = (tuple(map(float, self.alpha_table_rad)), tuple(map(float, self.cl_table)),
+                      tuple(map(float, self.cd_sep_table)))
+            object.__setattr__(self, "_tables", tables)
+        return tables
 
     @property
     def cl_alpha_per_rad(self) -> float:
         """Lift slope of the linear part of the table (around alpha = 0)."""
-        i = int(np.searchsorted(self.alpha_table_rad, 0.0))
-        return float((self.cl_table[i + 1] - self.cl_table[i]) / (self.alpha_table_rad[i + 1]
-                                                                    - self.alpha_table_rad[i]))
+        slope = self.__dict__.get("_cl_alpha")
+        if slope is None:
+            i = int(np.searchsorted(self.alpha_table_rad, 0.0))
+            slope = float((self.cl_table[i + 1] - self.cl_table[i]) / (self.alpha_table_rad[i + 1]
+                                                                       - self.alpha_table_rad[i]))
+            object.__setattr__(self, "_cl_alpha", slope)
+        return slope
 
     @property
     def stall_alpha_rad(self) -> float:

@@ -28,7 +28,7 @@ class FaultMonitor:
         t = st.t_s
         values = (st.v_mps, st.gamma_rad, st.theta_rad, st.q_rad_s, st.alpha_rad, st.x_m, st.y_m, st.h_m,
                   st.psi_rad, st.phi_rad, st.p_rad_s, st.r_rad_s) + command_values
-        if not all(math.isfinite(v) for v in values):
+        if not math.isfinite(math.fsum(values)) and not all(math.isfinite(v) for v in values):
             raise FlightFault("non_finite", "a state or command is NaN or infinite", t)
         if on_ground:
             raise FlightFault("ground_contact", f"touched the ground at {st.v_mps:.1f} m/s", t)

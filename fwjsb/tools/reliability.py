@@ -113,7 +113,8 @@ def table(examples: int) -> str:
              f"| fuzzed scenario documents (hypothesis: mutations, NaN/inf, huge numbers, deep nesting, encodings) | "
              f"{fz['examples']}: {fz['valid']} valid, {fz['rejected']} rejected with one located line, "
              f"{fz['defect']} other outcomes |",
-             f"| hand-written bad scenarios (tests/bad_scenarios) | {clean_bad} of {n_bad} rejected with one located line |",
+             f"| hand-written bad scenarios (tests/bad_scenarios) | {clean_bad} of {n_bad} rejected with one "
+             "located line |",
              f"| faults injected (tests/fault_scenarios) | {sum(ok for *_, ok in fl)} of {len(fl)} detected and named: "
              + ", ".join(f"{want}" + ("" if ok else f" (got {got})") for want, got, ok in fl) + " |"]
     for name, code, outcome, lost in sg:
