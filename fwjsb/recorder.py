@@ -1,6 +1,8 @@
 """The flight recorder: preallocated numpy columns, filled row by row, handed to pandas once.
 
-Column names are `t_s` then `quantity_unit` (DESIGN.md). One row per guidance step.
+Column names are `t_s` then `quantity_unit` (DESIGN.md). One row per guidance step. Stored column-major
+(one contiguous array per column), so pandas and pyarrow take the columns without copying them: a 1-hour
+flight at 120 Hz is 150 MB of data and is held once.
 """
 
 from __future__ import annotations
@@ -21,14 +23,17 @@ COLUMNS = (
 
 class Recorder:
     def __init__(self, rows: int):
-        self._data = np.full((rows, len(COLUMNS)), np.nan)
+        self._data = np.full((len(COLUMNS), max(rows, 1)), np.nan)
         self.count = 0
 
     def append(self, row: tuple[float, ...]) -> None:
-        if self.count >= len(self._data):  # a flight may run a step longer than planned by rounding
-            self._data = np.vstack([self._data, np.full_like(self._data[: max(16, len(self._data) // 4)], np.nan)])
-        self._data[self.count] = row
+        if self.count >= self._data.shape[1]:  # a flight may run a step longer than planned by rounding
+            extra = np.full((len(COLUMNS), max(16, self._data.shape[1] // 4)), np.nan)
+            self._data = np.hstack([self._data, extra])
+        self._data[:, self.count] = row
         self.count += 1
 
     def frame(self) -> pd.DataFrame:
-        return pd.DataFrame(self._data[: self.count].copy(), columns=list(COLUMNS))
+        """The recorded rows as a DataFrame over the same memory (no copy)."""
+        n = self.count
+        return pd.DataFrame({name: self._data[j, :n] for j, name in enumerate(COLUMNS)}, copy=False)

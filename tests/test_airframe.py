@@ -86,3 +86,20 @@ def test_airspeed_outside_the_trim_envelope_is_one_clear_trim_error(plant, airsp
     with pytest.raises(TrimError, match="cannot trim") as e:
         plant.reset(InitialState(airspeed_mps=airspeed))
     assert "\n" not in str(e.value)
+
+
+def test_fast_scalar_aerodynamics_equal_the_numpy_reference(airframe):
+    """lift_drag_n (the controller's fast path, pure-Python interpolation) against np.interp."""
+    import numpy as np
+
+    from fwjsb.airframe import interp_scalar
+
+    rng = np.random.default_rng(3)
+    for alpha in np.concatenate([rng.uniform(-2.0, 2.0, 500), airframe.alpha_table_rad, [-3.0, 3.0]]):
+        lift, drag = airframe.lift_drag_n(float(alpha), 12.0)
+        qs = 0.5 * 1.225 * 144.0 * airframe.wing_area_m2
+        cl = float(airframe.cl_static(alpha))
+        assert lift == pytest.approx(qs * cl, rel=1e-12, abs=1e-12)
+        assert drag == pytest.approx(qs * float(airframe.cd(alpha, cl)), rel=1e-12)
+        assert interp_scalar(float(alpha), (0.0, 1.0), (2.0, 4.0)) == pytest.approx(np.interp(alpha, [0, 1], [2, 4]))
+    assert math.isnan(interp_scalar(math.nan, (0.0, 1.0), (2.0, 4.0)))
