@@ -78,10 +78,21 @@ def scenario_documents(draw):
     return text
 
 
-def check_document(raw: bytes) -> tuple[str, str]:
-    """('valid', name) or ('rejected', the one-line message); anything else raises."""
+def check_document(raw: bytes, fly_s: float = 0.0) -> tuple[str, str]:
+    """('valid', name) or ('rejected', the one-line message); anything else raises.
+
+    With fly_s > 0 a valid document is also flown for that long: it must complete or end in a named fault.
+    """
     try:
         sc = scenario_from_data(parse_yaml_text(raw), "fuzz.yaml")
     except InputError as e:
         return "rejected", str(e)
+    if fly_s > 0:
+        from dataclasses import replace
+
+        from fwjsb.sim import run
+
+        flight = run(replace(sc, duration_s=min(sc.duration_s, fly_s)))
+        if flight.status not in ("completed", "fault"):
+            raise AssertionError(f"flight ended {flight.status}")
     return "valid", sc.name

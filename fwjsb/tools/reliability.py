@@ -37,7 +37,7 @@ def fuzz(examples: int) -> dict:
     @given(scenario_documents())
     def one(doc):
         try:
-            outcome, message = check_document(doc)
+            outcome, message = check_document(doc, fly_s=0.5)
             if outcome == "rejected" and ("\n" in message or ": " not in message):
                 outcome = "defect"
                 defects.append(message)
@@ -111,7 +111,8 @@ def table(examples: int) -> str:
     sg = signals()
     lines = ["| check | figure |", "|---|---|",
              f"| fuzzed scenario documents (hypothesis: mutations, NaN/inf, huge numbers, deep nesting, encodings) | "
-             f"{fz['examples']}: {fz['valid']} valid, {fz['rejected']} rejected with one located line, "
+             f"{fz['examples']}: {fz['valid']} valid (each flown 0.5 s), {fz['rejected']} rejected with one "
+             "located line, "
              f"{fz['defect']} other outcomes |",
              f"| hand-written bad scenarios (tests/bad_scenarios) | {clean_bad} of {n_bad} rejected with one "
              "located line |",
