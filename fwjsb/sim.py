@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import pandas as pd
 
-from fwjsb.airframe import G0, Airframe, load_airframe
+from fwjsb.airframe import Airframe, load_airframe
 from fwjsb.control.flores import AirplaneConstants, FloresController, Reference
 from fwjsb.control.modes import controller_settings
 from fwjsb.errors import FlightFault, TrimError
@@ -24,7 +24,7 @@ from fwjsb.paths import Path
 from fwjsb.recorder import Recorder
 from fwjsb.scenario import Scenario
 
-NAN = math.nan
+NO_ACTUATORS = (math.nan,) * 5  # the point-mass plant has no bank command, throttle or surfaces
 
 
 @dataclass(frozen=True)
@@ -92,6 +92,16 @@ def _make_plant(sc: Scenario, airframe: Airframe):
     return plant, trim
 
 
+def _row(st, out, actuators: tuple[float, ...], v_ref: float, gamma_ref: float) -> tuple[float, ...]:
+    """One recorder row, in the order of recorder.COLUMNS."""
+    cmd = out.command
+    return (st.t_s, st.x_m, st.y_m, st.h_m, st.v_mps, st.ground_speed_mps, st.gamma_rad, st.theta_rad,
+            st.alpha_rad, st.q_rad_s, st.phi_rad, st.beta_rad, st.p_rad_s, st.r_rad_s, st.psi_rad,
+            st.course_rad, st.thrust_n, out.e_s_m, out.e_d_m, out.s_m, out.psi_tilde_rad, out.delta_rad,
+            out.s_dot_mps, cmd.thrust_n, out.alpha_d_rad, cmd.theta_d_rad, cmd.q_d_rad_s, cmd.tau_n_m,
+            cmd.omega_rad_s, *actuators, v_ref, gamma_ref, out.lyapunov_v, *out.lyapunov_terms)
+
+
 def run(scenario: Scenario, on_progress: Callable[[float], None] | None = None,
         should_stop: Callable[[], bool] | None = None) -> Flight:
     """Fly the scenario. Faults end the flight early; the recorded part is returned either way."""
@@ -117,7 +127,7 @@ def run(scenario: Scenario, on_progress: Callable[[float], None] | None = None,
             plant, trim = _make_plant(sc, airframe)
         except TrimError as e:
             raise FlightFault("trim_failure", e.what, 0.0) from None
-        six_dof = trim is not None or sc.plant == "jsbsim"
+        step_fault = "jsbsim_run_failed" if sc.plant == "jsbsim" else "non_finite"
         progress_every = max(1, n_guidance // 100)
         for k in range(n_guidance):
             if should_stop is not None and should_stop():
@@ -127,25 +137,14 @@ def run(scenario: Scenario, on_progress: Callable[[float], None] | None = None,
             out = ctl.step(st)
             cmd = out.command
             plant.apply(cmd)
-            if six_dof:
-                act = plant.actuators
-                actuators = (act.phi_cmd_rad, act.throttle, act.elevator, act.aileron, act.rudder)
-                on_ground = plant.adapter.on_ground()
-            else:
-                actuators = (NAN, NAN, NAN, NAN, NAN)
-                on_ground = st.h_m <= 0.0
-            lt = out.lyapunov_terms
-            recorder.append((
-                st.t_s, st.x_m, st.y_m, st.h_m, st.v_mps, st.ground_speed_mps, st.gamma_rad, st.theta_rad,
-                st.alpha_rad, st.q_rad_s, st.phi_rad, st.beta_rad, st.p_rad_s, st.r_rad_s, st.psi_rad,
-                st.course_rad, st.thrust_n, out.e_s_m, out.e_d_m, out.s_m, out.psi_tilde_rad, out.delta_rad,
-                out.s_dot_mps, cmd.thrust_n, out.alpha_d_rad, cmd.theta_d_rad, cmd.q_d_rad_s, cmd.tau_n_m,
-                cmd.omega_rad_s, *actuators, v_ref, reference.gamma_d(st.h_m), out.lyapunov_v, *lt))
-            monitor.check(st, (cmd.thrust_n, cmd.theta_d_rad, cmd.tau_n_m, cmd.omega_rad_s), out.e_d_m, on_ground)
+            act = plant.actuators
+            actuators = (act.phi_cmd_rad, act.throttle, act.elevator, act.aileron, act.rudder) if act else NO_ACTUATORS
+            recorder.append(_row(st, out, actuators, v_ref, reference.gamma_d(st.h_m)))
+            monitor.check(st, (cmd.thrust_n, cmd.theta_d_rad, cmd.tau_n_m, cmd.omega_rad_s), out.e_d_m,
+                          plant.on_ground())
             for _ in range(substeps):
                 if not plant.step():
-                    raise FlightFault("jsbsim_run_failed" if six_dof else "non_finite",
-                                      "the plant refused to step", plant.t_s)
+                    raise FlightFault(step_fault, "the plant refused to step", plant.t_s)
             if on_progress is not None and k % progress_every == 0:
                 on_progress(k / n_guidance)
     except FlightFault as f:
@@ -160,5 +159,4 @@ def run(scenario: Scenario, on_progress: Callable[[float], None] | None = None,
     metrics["fault_t_s"] = fault.t_s if fault else None
     metrics["status"] = status
     metrics["airspeed_ref_mps"] = v_ref
-    metrics["g"] = G0
     return Flight(sc, frame, metrics, status, fault, path, v_ref, trim)

@@ -210,6 +210,9 @@ class JSBSimPlant:
     def observe(self) -> ReducedState:
         return self.adapter.read_state(self.t_s)
 
+    def on_ground(self) -> bool:
+        return self.adapter.on_ground()
+
     def apply(self, cmd: Command) -> None:
         """A new command from the guidance law (held until the next one)."""
         self._cmd = cmd

@@ -61,6 +61,7 @@ class ReducedPlant:
         self.x = np.zeros(8)
         self.t_s = 0.0
         self._cmd = Command(0.0, 0.0, 0.0, 0.0)
+        self.actuators = None  # the point-mass model takes T, tau and omega directly
 
     def reset(self, initial: ReducedInitial) -> None:
         i = initial
@@ -86,6 +87,9 @@ class ReducedPlant:
 
     def apply(self, cmd: Command) -> None:
         self._cmd = cmd
+
+    def on_ground(self) -> bool:
+        return self.x[7] <= 0.0
 
     def step(self) -> bool:
         """One RK4 step of dt with the command held. Returns False if the state stopped being finite."""
