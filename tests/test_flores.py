@@ -49,13 +49,22 @@ def test_longitudinal_law_gives_the_proofs_error_dynamics_when_alpha_equals_alph
     (eq. vv, vgamma): the m and g we restored are the ones the proof needs. Only while u1 > 0 (slower than
     v_d): see the next test."""
     gamma_d = math.radians(1.0)
-    alpha = 0.05
-    for _ in range(2000):  # damped iteration to the fixed point alpha = alpha_d(alpha) (L, D depend on alpha)
-        out = longitudinal_law(v, gamma, alpha + gamma, 0.0, alpha, 0.0, 13.0, gamma_d, 0.0, GAINS, airframe, K)
-        step = out.alpha_d_rad - alpha
-        if abs(step) < 1e-13:
-            break
-        alpha += 0.2 * step
+    def law(a):
+        return longitudinal_law(v, gamma, a + gamma, 0.0, a, 0.0, 13.0, gamma_d, 0.0, GAINS, airframe, K)
+
+    # the fixed point alpha = alpha_d(alpha) (L and D depend on alpha): bracket it, then bisect
+    grid = np.linspace(-0.2, 0.25, 91)
+    f = [law(a).alpha_d_rad - a for a in grid]
+    i = next(i for i in range(len(grid) - 1) if f[i] * f[i + 1] <= 0)
+    lo, hi = grid[i], grid[i + 1]
+    for _ in range(200):
+        mid = 0.5 * (lo + hi)
+        if (law(lo).alpha_d_rad - lo) * (law(mid).alpha_d_rad - mid) <= 0:
+            hi = mid
+        else:
+            lo = mid
+    alpha = 0.5 * (lo + hi)
+    out = law(alpha)
     assert abs(out.alpha_d_rad - alpha) < 1e-12, f"no fixed point alpha = alpha_d near {alpha}"
     plant = ReducedPlant(airframe, 100.0, g=K.g, rho=K.rho)
     d = plant.derivatives(0.0, np.array([v, gamma, alpha + gamma, 0.0, 0.0, 0.0, 0.0, 100.0]),

@@ -11,12 +11,12 @@ loops (throttle, elevator, aileron, rudder) closed at that rate.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import jsbsim
 
 from fwjsb.adapter import FT_TO_M, LBF_TO_N, GeoOrigin, JSBSimAdapter
-from fwjsb.airframe import G0, Airframe, aircraft_xml_path, load_airframe
+from fwjsb.airframe import G0, RHO_SL, Airframe, aircraft_xml_path, load_airframe
 from fwjsb.errors import InputError, TrimError
 from fwjsb.inner.aileron_from_bank import AileronFromBank
 from fwjsb.inner.bank_from_yaw_rate import bank_from_yaw_rate
@@ -91,7 +91,6 @@ class Environment6DOF:
     turbulence_severity: int = 0  # 0 off; Milspec 3 light, 4 moderate, 6 severe
     turbulence_wind_20ft_mps: float = 7.7  # Milspec reference (15 kt is the spec's light case)
     seed: int = 1
-    extra: dict = field(default_factory=dict)
 
 
 class JSBSimPlant:
@@ -120,7 +119,9 @@ class JSBSimPlant:
         self.inner = inner
         self.environment = environment
         af = self.airframe
-        qbar_ref = 0.5 * 1.225 * af.level_flight_airspeed_mps(float(af.cl_static(math.radians(6.0)))) ** 2
+        # the inner loops' gains are tuned at the cruise (best-L/D) dynamic pressure and scheduled from it
+        cruise_cl = float(af.cl_static(af.best_lift_to_drag_alpha_rad()))
+        qbar_ref = 0.5 * RHO_SL * af.level_flight_airspeed_mps(cruise_cl) ** 2
         self._aileron = AileronFromBank(self.dt, qbar_ref)
         self._rudder = RudderFromSideslip(self.dt, qbar_ref)
         self._pitch = ElevatorFromPitch(self.dt, qbar_ref)
@@ -128,7 +129,7 @@ class JSBSimPlant:
         self._throttle = ThrottleFromThrust(af, self.dt)
         self._use_tau = inner.elevator_mode == "tau"
         if inner.elevator_mode not in ("theta", "tau"):
-            raise InputError("controller.elevator_mode", f"must be theta or tau, got {inner.elevator_mode!r}")
+            raise InputError("controller.elevator", f"must be theta or tau, got {inner.elevator_mode!r}")
         self.actuators = Actuators()
         self.t_s = 0.0
         self._cmd = Command(0.0, 0.0, 0.0, 0.0)
