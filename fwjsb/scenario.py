@@ -25,6 +25,7 @@ from fwjsb.schema import dump_record, load_record, spec
 MAX_FILE_BYTES = 1_000_000  # a scenario is a few hundred bytes; anything this big is a mistake
 MAX_ALIASES = 100  # YAML alias bombs expand a few bytes into gigabytes of structure
 MAX_DEPTH = 20
+DEFAULT_GUIDANCE_HZ = 40.0  # on JSBSim; see Scenario.guidance_rate_hz
 MAX_STEPS = 20_000_000  # duration x rate: a 1-hour flight at 2 kHz is 7.2 M steps, well inside
 
 
@@ -141,7 +142,9 @@ class ControllerSpec:
     mode: Literal["paper", "practical"] = "paper"
     sign: Literal["exact", "tanh"] | None = spec(None, doc="null: exact in paper mode, tanh in practical")
     sign_epsilon: float = spec(0.05, gt=0.0, le=10.0)
-    guidance_rate_hz: float | None = spec(None, gt=0.0, le=10000.0, doc="null: every plant step")
+    guidance_rate_hz: float | None = spec(None, gt=0.0, le=10000.0,
+                                          doc="null: 40 Hz on JSBSim (where rate_hz allows), every step on the "
+                                          "point-mass model")
     elevator: Literal["theta", "tau"] = spec("theta", doc="6-DOF: track theta_d, or realise the paper's tau")
     gains: GainsSpec = spec(default_factory=GainsSpec)
     changes: ChangesSpec = spec(default_factory=ChangesSpec)
@@ -209,6 +212,22 @@ class Scenario:
     @property
     def steps(self) -> int:
         return int(round(self.duration_s * self.rate_hz))
+
+    @property
+    def guidance_rate_hz(self) -> float:
+        """The rate the control law runs at (and the recorder records at).
+
+        Default on JSBSim: 40 Hz, an autopilot's guidance rate (PX4 runs L1/TECS at 50 Hz). The path loop's
+        bandwidth is ~0.5 rad/s and the tracking metrics are the same from 120 Hz down to 20 Hz
+        (benchmarks/step_rate.py, README); the inner loops stay at rate_hz. On the point-mass model the law
+        runs every step: the exact-sign law is a continuous-time result (docs/paper-choices.md).
+        """
+        if self.controller.guidance_rate_hz is not None:
+            return self.controller.guidance_rate_hz
+        ratio = self.rate_hz / DEFAULT_GUIDANCE_HZ
+        if self.plant == "jsbsim" and abs(ratio - round(ratio)) < 1e-9:
+            return DEFAULT_GUIDANCE_HZ
+        return self.rate_hz
 
     def to_dict(self) -> dict:
         return dump_record(self)

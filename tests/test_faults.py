@@ -54,7 +54,7 @@ def test_jsbsim_refusing_to_run_is_a_named_fault(monkeypatch):
     monkeypatch.setattr(jsbsim_plant.JSBSimPlant, "step", failing_step)
     flight = run(load_scenario(GROUND, ["duration_s=2"]))
     assert flight.fault.name == "jsbsim_run_failed"
-    assert len(flight.frame) == 100
+    assert len(flight.frame) == 100 // 3 + 1  # rows at 40 Hz; the 100th 120 Hz step failed in row 34
 
 
 def test_cli_exits_3_on_a_fault_and_writes_metrics_with_the_fault(tmp_path):

@@ -14,7 +14,7 @@ from fwjsb.sim import run
 GOLDEN = Path(__file__).resolve().parents[2] / "tests" / "golden" / "circle-r40-calm-10s.csv"
 COLUMNS = ["t_s", "x_m", "y_m", "h_m", "airspeed_mps", "gamma_rad", "theta_rad", "phi_rad", "psi_rad", "e_s_m",
            "e_d_m", "thrust_cmd_n", "theta_cmd_rad", "omega_cmd_rad_s", "throttle", "elevator", "aileron", "rudder"]
-EVERY = 6  # rows: 20 Hz of the 120 Hz flight
+EVERY = 2  # rows: 20 Hz of the 40 Hz guidance
 
 
 def golden_flight():
