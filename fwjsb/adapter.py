@@ -59,6 +59,9 @@ class JSBSimAdapter:
             n.phi, n.p, n.theta, n.q, n.beta, n.r, n.alpha, n.airspeed, n.qbar, n.thrust))
         self._set_controls = (n.throttle_cmd.set_double_value, n.elevator_cmd.set_double_value,
                               n.aileron_cmd.set_double_value, n.rudder_cmd.set_double_value)
+        self._get_state = tuple(node.get_double_value for node in (
+            n.airspeed, n.gamma, n.theta, n.q, n.alpha, n.latitude, n.longitude, n.altitude, n.psi, n.course,
+            n.ground_speed, n.phi, n.beta, n.p, n.r, n.thrust))
 
     # --- the hot path (every JSBSim step) ---------------------------------------------------------------
     def read_inner(self) -> tuple[float, ...]:
@@ -82,25 +85,13 @@ class JSBSimAdapter:
         return x, y, n.altitude.get_double_value() * FT_TO_M
 
     def read_state(self, t_s: float) -> ReducedState:
-        n = self.nodes
-        x, y, h = self.position_m()
-        return ReducedState(
-            t_s=t_s,
-            v_mps=n.airspeed.get_double_value() * FT_TO_M,
-            gamma_rad=n.gamma.get_double_value(),
-            theta_rad=n.theta.get_double_value(),
-            q_rad_s=n.q.get_double_value(),
-            alpha_rad=n.alpha.get_double_value(),
-            x_m=x, y_m=y, h_m=h,
-            psi_rad=n.psi.get_double_value(),
-            course_rad=n.course.get_double_value(),
-            ground_speed_mps=n.ground_speed.get_double_value() * FT_TO_M,
-            phi_rad=n.phi.get_double_value(),
-            beta_rad=n.beta.get_double_value(),
-            p_rad_s=n.p.get_double_value(),
-            r_rad_s=n.r.get_double_value(),
-            thrust_n=n.thrust.get_double_value() * LBF_TO_N,
-        )
+        (v, gamma, theta, q, alpha, lat, lon, h_ft, psi, course, vg, phi, beta, p, r,
+         thrust) = (get() for get in self._get_state)
+        return ReducedState(  # positional, in ReducedState's field order
+            t_s, v * FT_TO_M, gamma, theta, q, alpha,
+            (lat - self.origin.latitude_rad) * self._m_per_rad_lat,
+            (lon - self.origin.longitude_rad) * self._m_per_rad_lon,
+            h_ft * FT_TO_M, psi, course, vg * FT_TO_M, phi, beta, p, r, thrust * LBF_TO_N)
 
     def actuator_positions(self) -> tuple[float, float, float, float]:
         """(throttle 0..1, elevator, aileron, rudder [rad]) after the servos."""

@@ -8,11 +8,13 @@ for eq. model_lateral: x_dot = v cos(psi), y_dot = v sin(psi).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from typing import NamedTuple
+
+# Both records are NamedTuples: immutable, named, and ~5x cheaper to build than frozen dataclasses. They are
+# built at every guidance step.
 
 
-@dataclass(frozen=True, slots=True)
-class ReducedState:
+class ReducedState(NamedTuple):
     """The paper's reduced state (v, gamma, theta, q, alpha, x, y, psi) plus what a 6-DOF airplane adds.
 
     On the point-mass plant phi, beta, p, r are 0, course = psi and ground speed = v (no wind there).
@@ -37,8 +39,7 @@ class ReducedState:
     thrust_n: float = 0.0  # measured thrust
 
 
-@dataclass(frozen=True, slots=True)
-class Command:
+class Command(NamedTuple):
     """What the paper's controller asks of a plant.
 
     thrust_n: the propulsive force T (eq. T_control); theta_d_rad / q_d_rad_s: the pitch the longitudinal

@@ -32,7 +32,7 @@ def test_a_command_forced_to_nan_is_a_non_finite_fault(monkeypatch):
 
     def poisoned(*args, **kwargs):
         out = real(*args, **kwargs)
-        return out.__class__(*([math.nan] + list(out.__getattribute__(f) for f in out.__slots__[1:])))
+        return out._replace(thrust_n=math.nan)
 
     monkeypatch.setattr(flores, "longitudinal_law", poisoned)
     sc = load_scenario(GROUND, ["expect.fault=non_finite", "duration_s=2"])

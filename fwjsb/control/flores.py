@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field, fields
+from typing import NamedTuple
 
 from fwjsb.airframe import G0, RHO_SL, Airframe
 from fwjsb.control.lyapunov import lyapunov_terms, pitch_lyapunov_matrix
@@ -127,8 +128,7 @@ def sin_difference_ratio(a: float, b: float) -> float:
 # --------------------------------------------------------------------------------------------------
 # The laws
 # --------------------------------------------------------------------------------------------------
-@dataclass(frozen=True, slots=True)
-class LongitudinalOutput:
+class LongitudinalOutput(NamedTuple):
     thrust_n: float
     alpha_d_rad: float
     theta_d_rad: float
@@ -186,8 +186,7 @@ def longitudinal_law(v: float, gamma: float, theta: float, q: float, alpha: floa
     return LongitudinalOutput(thrust, alpha_d, theta_d, q_d, tau, u1, u2, v_err, gamma_err, theta1, theta2)
 
 
-@dataclass(frozen=True, slots=True)
-class LateralOutput:
+class LateralOutput(NamedTuple):
     omega_rad_s: float
     s_dot_mps: float
     psi_tilde_rad: float
@@ -214,8 +213,7 @@ def lateral_law(e_s: float, e_d: float, psi_tilde: float, v: float, curvature: f
 # --------------------------------------------------------------------------------------------------
 # The stateful wrapper
 # --------------------------------------------------------------------------------------------------
-@dataclass(frozen=True, slots=True)
-class FloresOutput:
+class FloresOutput(NamedTuple):
     command: Command
     s_m: float
     e_s_m: float
@@ -260,6 +258,7 @@ class FloresController:
         self.approach = TanhApproach(self.gains.psi_a, self.gains.k_delta)
         self.sign = make_sign(self.gains.sign, self.gains.sign_epsilon)
         self.p_matrix = pitch_lyapunov_matrix(self.gains.k_theta1, self.gains.k_theta2)
+        self._p = (float(self.p_matrix[0, 0]), float(self.p_matrix[0, 1]), float(self.p_matrix[1, 1]))
         self.reset()
 
     def reset(self) -> None:
@@ -283,7 +282,7 @@ class FloresController:
         lat = lateral_law(e_s, e_d, psi_tilde, v_lat, cc, self.gains, self.approach, self.sign,
                           self.changes, self.e_d_integral)
         terms = lyapunov_terms(lon.v_err_mps, lon.gamma_err_rad, lon.theta1_err_rad, lon.theta2_err_rad_s,
-                               e_s, e_d, psi_tilde, lat.delta_rad, self.p_matrix)
+                               e_s, e_d, psi_tilde, lat.delta_rad, self._p)
         out = FloresOutput(
             command=Command(thrust_n=lon.thrust_n, theta_d_rad=lon.theta_d_rad, tau_n_m=lon.tau_n_m,
                             omega_rad_s=lat.omega_rad_s, q_d_rad_s=lon.q_d_rad_s,

@@ -20,8 +20,12 @@ def pitch_lyapunov_matrix(k_theta1: float, k_theta2: float, q: np.ndarray | None
     return 0.5 * (p + p.T)
 
 
-def lyapunov_terms(v_err, gamma_err, theta1, theta2, e_s, e_d, psi_tilde, delta, p: np.ndarray):
-    """The six terms of V, in the order (speed, flight-path, pitch, along, cross, heading)."""
-    pitch = p[0, 0] * theta1 * theta1 + 2.0 * p[0, 1] * theta1 * theta2 + p[1, 1] * theta2 * theta2
+def lyapunov_terms(v_err, gamma_err, theta1, theta2, e_s, e_d, psi_tilde, delta, p: tuple[float, float, float]):
+    """The six terms of V, in the order (speed, flight-path, pitch, along, cross, heading).
+
+    p = (P11, P12, P22) as floats (numpy element access would cost more than the rest of V).
+    """
+    p11, p12, p22 = p
+    pitch = p11 * theta1 * theta1 + 2.0 * p12 * theta1 * theta2 + p22 * theta2 * theta2
     return (0.5 * v_err * v_err, 0.5 * gamma_err * gamma_err, pitch, 0.5 * e_s * e_s, 0.5 * e_d * e_d,
             0.5 * (psi_tilde - delta) ** 2)
