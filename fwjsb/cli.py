@@ -66,7 +66,8 @@ def _print_summary(flight, out: Path | None) -> None:
     if flight.fault:
         status = f"fault {flight.fault.name} at {flight.fault.t_s:.2f} s: {flight.fault.detail}"
     print(f"{sc.name} ({sc.plant}, {sc.controller.mode} mode): {status}")
-    print(f"  metrics after {m['after_s']:g} s: " + ", ".join(f"{k} {_fmt(m.get(k))}" for k in SUMMARY))
+    note = " (the flight ended before then: no tracking metrics)" if m["sim_time_s"] <= m["after_s"] else ""
+    print(f"  metrics after {m['after_s']:g} s{note}: " + ", ".join(f"{k} {_fmt(m.get(k))}" for k in SUMMARY))
     if out is not None:
         print(f"  wrote {out}")
 
@@ -164,6 +165,8 @@ def cmd_list(args) -> int:
 
 
 def _rrd_of(target: Path) -> Path:
+    if not target.exists():
+        raise InputError(str(target), "no such file or directory")
     rrd = target / "flight.rrd" if target.is_dir() else target
     if not rrd.is_file():
         raise InputError(str(target), "no flight.rrd there (was the run made with --no-rrd?)")
