@@ -71,7 +71,7 @@ class PracticalChanges:
     """Named departures from the printed law, each off in `paper` mode (docs/practical-changes.md)."""
 
     signed_thrust: bool = False  # T = u1 / cos(alpha), clipped at 0, instead of T = |u| (eq. T_control)
-    alpha_from_lift_slope: bool = False  # alpha_d = alpha + u2 / (qbar S CL_a + T cos a) (eq. alpha_comand)
+    alpha_from_lift_slope: bool = False  # alpha_d = alpha + (u2 - T sin a)/(qbar S CL_a + T cos a) (eq. alpha_comand)
     turn_compensation: bool = False  # normal force / cos(phi), theta_d = gamma_d + alpha_d cos(phi), q_d
     cross_term_weight: float = 1.0  # weight on -v e_d (sin psi~ - sin delta)/(psi~ - delta) (eq. control_omega)
     heading_gain: float = 0.0  # > 0: k (psi~ - delta) replaces k_omega sign(psi~ - delta) (eq. control_omega)
@@ -168,9 +168,11 @@ def longitudinal_law(v: float, gamma: float, theta: float, q: float, alpha: floa
         thrust = math.hypot(u1, u2)  # eq. T_control
     thrust = min(max(thrust, 0.0), gains.thrust_max_n)
     if changes.alpha_from_lift_slope:
-        # Give the normal-force shortfall u2 to lift: dL/dalpha = qbar S CL_alpha (+ T cos alpha).
+        # u2 is the normal force wanted beyond L(alpha); the thrust already gives T sin(alpha) of it. The
+        # shortfall goes to lift through the slope d(L + T sin alpha)/d alpha = qbar S CL_alpha + T cos alpha.
         qs = 0.5 * k.rho * v * v * airframe.wing_area_m2
-        alpha_d = alpha + u2 / (qs * airframe.cl_alpha_per_rad + thrust * math.cos(alpha) + 1e-9)
+        shortfall = u2 - thrust * math.sin(alpha)
+        alpha_d = alpha + shortfall / (qs * airframe.cl_alpha_per_rad + thrust * math.cos(alpha) + 1e-9)
     else:
         alpha_d = math.asin(max(-1.0, min(1.0, u2 / thrust))) if thrust > 0.0 else 0.0  # eq. alpha_comand
     alpha_d = min(max(alpha_d, gains.alpha_min_rad), gains.alpha_max_rad)
