@@ -198,8 +198,11 @@ class Scenario:
     description: str = ""
     plant: Literal["jsbsim", "reduced"] = "jsbsim"
     aircraft: str = "uav3kg"
-    duration_s: float = spec(60.0, gt=0.0, le=7200.0, doc="at most 2 h")
-    rate_hz: float = spec(120.0, ge=20.0, le=10000.0, doc="plant rate; JSBSim at most 2000")
+    duration_s: float = spec(60.0, gt=0.0, le=7200.0,
+                             doc="at most 2 h: a flight is held in memory (~53 kB per flight second at 120 Hz)")
+    rate_hz: float = spec(120.0, ge=20.0, le=10000.0,
+                          doc="plant rate; JSBSim at most 2000 Hz (below 20 Hz its integration is not trustworthy "
+                          "for a 3 kg airplane's fast modes; above 2 kHz only the cost grows)")
     initial: InitialSpec = spec(default_factory=InitialSpec)
     references: ReferencesSpec = spec(default_factory=ReferencesSpec)
     path: PathSpec = spec(default_factory=CirclePath)
