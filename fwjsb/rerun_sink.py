@@ -69,14 +69,33 @@ def _quaternions_enu_from_euler(phi, theta, psi) -> np.ndarray:
 
 
 def _matrix_to_quaternion(m: np.ndarray) -> np.ndarray:
-    w = np.sqrt(np.maximum(0.0, 1.0 + m[:, 0, 0] + m[:, 1, 1] + m[:, 2, 2])) / 2.0
-    x = np.sqrt(np.maximum(0.0, 1.0 + m[:, 0, 0] - m[:, 1, 1] - m[:, 2, 2])) / 2.0
-    y = np.sqrt(np.maximum(0.0, 1.0 - m[:, 0, 0] + m[:, 1, 1] - m[:, 2, 2])) / 2.0
-    z = np.sqrt(np.maximum(0.0, 1.0 - m[:, 0, 0] - m[:, 1, 1] + m[:, 2, 2])) / 2.0
-    x = np.copysign(x, m[:, 2, 1] - m[:, 1, 2])
-    y = np.copysign(y, m[:, 0, 2] - m[:, 2, 0])
-    z = np.copysign(z, m[:, 1, 0] - m[:, 0, 1])
-    q = np.column_stack([x, y, z, w])
+    """xyzw quaternions of rotation matrices (Shepperd's method: robust at 180 deg, where w -> 0)."""
+    n = len(m)
+    q = np.empty((n, 4))
+    tr = m[:, 0, 0] + m[:, 1, 1] + m[:, 2, 2]
+    diag = np.stack([tr, m[:, 0, 0], m[:, 1, 1], m[:, 2, 2]], axis=1)
+    pick = np.argmax(diag, axis=1)  # the largest of 4w^2-1, 4x^2-1, ... is computed directly
+    for k in range(4):
+        i = pick == k
+        if not i.any():
+            continue
+        a = m[i]
+        if k == 0:
+            s = 2.0 * np.sqrt(1.0 + tr[i])
+            q[i] = np.stack([(a[:, 2, 1] - a[:, 1, 2]) / s, (a[:, 0, 2] - a[:, 2, 0]) / s,
+                             (a[:, 1, 0] - a[:, 0, 1]) / s, 0.25 * s], axis=1)
+        elif k == 1:
+            s = 2.0 * np.sqrt(1.0 + a[:, 0, 0] - a[:, 1, 1] - a[:, 2, 2])
+            q[i] = np.stack([0.25 * s, (a[:, 0, 1] + a[:, 1, 0]) / s, (a[:, 0, 2] + a[:, 2, 0]) / s,
+                             (a[:, 2, 1] - a[:, 1, 2]) / s], axis=1)
+        elif k == 2:
+            s = 2.0 * np.sqrt(1.0 + a[:, 1, 1] - a[:, 0, 0] - a[:, 2, 2])
+            q[i] = np.stack([(a[:, 0, 1] + a[:, 1, 0]) / s, 0.25 * s, (a[:, 1, 2] + a[:, 2, 1]) / s,
+                             (a[:, 0, 2] - a[:, 2, 0]) / s], axis=1)
+        else:
+            s = 2.0 * np.sqrt(1.0 + a[:, 2, 2] - a[:, 0, 0] - a[:, 1, 1])
+            q[i] = np.stack([(a[:, 0, 2] + a[:, 2, 0]) / s, (a[:, 1, 2] + a[:, 2, 1]) / s, 0.25 * s,
+                             (a[:, 1, 0] - a[:, 0, 1]) / s], axis=1)
     return (q / np.linalg.norm(q, axis=1, keepdims=True)).astype(np.float32)
 
 

@@ -1,0 +1,99 @@
+"""Metrics on synthetic time series with known answers, and the Rerun pose convention."""
+
+import math
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from fwjsb.metrics import check_expectations, compute_metrics
+from fwjsb.recorder import COLUMNS
+from fwjsb.rerun_sink import _quaternions_enu_from_euler
+from fwjsb.scenario import ExpectSpec
+
+
+def _frame(n=1000, dt=0.1, **columns):
+    data = {c: np.zeros(n) for c in COLUMNS}
+    data["t_s"] = np.arange(n) * dt
+    data["airspeed_mps"] = np.full(n, 13.0)
+    data["airspeed_ref_mps"] = np.full(n, 13.0)
+    data["lyapunov_v"] = np.linspace(10.0, 0.0, n)
+    data.update(columns)
+    return pd.DataFrame(data)
+
+
+def test_tracking_metrics_count_from_after_s_only():
+    e_d = np.where(np.arange(1000) < 300, 10.0, 0.5 * np.sin(np.arange(1000)))
+    m = compute_metrics(_frame(e_d_m=e_d), after_s=30.0, bank_limit_rad=0.8, stall_speed_mps=8.5,
+                        throttle_limits=(0.0, 1.0), wall_time_s=1.0)
+    late = e_d[300:]
+    assert m["cross_track_rms_m"] == pytest.approx(np.sqrt(np.mean(late**2)))
+    assert m["cross_track_max_m"] == pytest.approx(np.max(np.abs(late)))
+    assert m["settling_time_s"] == pytest.approx(30.0)
+    assert m["steps"] == 1000 and m["sim_time_s"] == pytest.approx(100.0)
+
+
+def test_saturation_fractions_and_stall_margin():
+    phi_cmd = np.where(np.arange(1000) % 10 == 0, 0.8, 0.1)  # 10 % at the limit
+    throttle = np.where(np.arange(1000) % 4 == 0, 1.0, 0.5)  # 25 % pinned
+    v = np.full(1000, 13.0)
+    v[500] = 10.2
+    m = compute_metrics(_frame(phi_cmd_rad=phi_cmd, throttle=throttle, airspeed_mps=v), 0.0, 0.8, 8.5,
+                        (0.0, 1.0), 0.0)
+    assert m["bank_saturation_fraction"] == pytest.approx(0.1)
+    assert m["throttle_saturation_fraction"] == pytest.approx(0.25)
+    assert m["stall_margin_min"] == pytest.approx(10.2 / 8.5)
+    assert m["airspeed_min_mps"] == pytest.approx(10.2)
+
+
+def test_omega_switching_and_lyapunov_rise():
+    omega = np.where(np.arange(1000) % 2 == 0, 20.0, -20.0)
+    v = np.linspace(10.0, 0.0, 1000)
+    v[600] = v[599] + 0.5  # one rise of 0.5 = 5 % of V(0)
+    m = compute_metrics(_frame(omega_cmd_rad_s=omega, lyapunov_v=v), 0.0, 0.8, 8.5, None, 0.0)
+    assert m["omega_sign_switches_per_s"] == pytest.approx((1000 - 50 - 1) / 95.0, rel=1e-3)
+    assert m["omega_max_after_5s_rad_s"] == 20.0
+    assert m["lyapunov_max_rise_fraction"] == pytest.approx(0.5 / 10.0)
+
+
+def test_never_settling_is_nan_and_no_bank_is_nan():
+    m = compute_metrics(_frame(e_d_m=np.full(1000, 5.0), phi_cmd_rad=np.full(1000, np.nan)), 0.0, 0.8, 8.5,
+                        None, 0.0)
+    assert math.isnan(m["settling_time_s"]) and math.isnan(m["bank_saturation_fraction"])
+
+
+def test_expectations_compare_bounds_and_the_fault():
+    rows = check_expectations({"cross_track_rms_m": 0.4, "stall_margin_min": 1.1}, "stall",
+                              ExpectSpec(max={"cross_track_rms_m": 0.5}, min={"stall_margin_min": 1.2}, fault=None))
+    assert [r[3] for r in rows] == [True, False, False]
+
+
+@pytest.mark.parametrize("psi_deg, forward_enu", [(0, (0, 1, 0)), (90, (1, 0, 0)), (180, (0, -1, 0)),
+                                                  (-90, (-1, 0, 0)), (225, (-0.70710678, -0.70710678, 0))])
+def test_airplane_pose_points_its_nose_along_the_heading(psi_deg, forward_enu):
+    q = _quaternions_enu_from_euler(np.array([0.0]), np.array([0.0]), np.radians([psi_deg]))[0]
+    x, y, z, w = q
+    # rotate the body x axis (1, 0, 0) by q
+    r = np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+                  [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+                  [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+    np.testing.assert_allclose(r @ [1.0, 0.0, 0.0], forward_enu, atol=1e-6)
+    np.testing.assert_allclose(r @ [0.0, 0.0, 1.0], [0, 0, -1], atol=1e-6)  # body z (down) is ENU down
+
+
+def test_airplane_pose_quaternions_reproduce_random_attitudes():
+    """Against an independent construction: body -> NED is Rz(psi) Ry(theta) Rx(phi); NED -> ENU swaps x, y
+    and flips z."""
+    rng = np.random.default_rng(1)
+    phi, theta, psi = rng.uniform(-3, 3, 200), rng.uniform(-1.5, 1.5, 200), rng.uniform(-3.2, 3.2, 200)
+    q = _quaternions_enu_from_euler(phi, theta, psi).astype(float)
+    ned_to_enu = np.array([[0.0, 1, 0], [1, 0, 0], [0, 0, -1]])
+    for (x, y, z, w), a, b, c in zip(q, phi, theta, psi, strict=True):
+        rx = np.array([[1, 0, 0], [0, np.cos(a), -np.sin(a)], [0, np.sin(a), np.cos(a)]])
+        ry = np.array([[np.cos(b), 0, np.sin(b)], [0, 1, 0], [-np.sin(b), 0, np.cos(b)]])
+        rz = np.array([[np.cos(c), -np.sin(c), 0], [np.sin(c), np.cos(c), 0], [0, 0, 1]])
+        expected = ned_to_enu @ rz @ ry @ rx
+        r = np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+                      [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+                      [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+        np.testing.assert_allclose(r, expected, atol=2e-6)
