@@ -21,4 +21,4 @@ def test_shipped_scenario_meets_its_expect_block(path):
     rows = check_expectations(flight.metrics, flight.metrics["fault"], sc.expect)
     missed = [f"{metric} {bound}: measured {value}" for metric, bound, value, ok in rows if not ok]
     assert not missed, f"{sc.name}: " + "; ".join(missed)
-    assert len(rows) > 1, f"{sc.name}: an expect block with no bounds checks nothing"
+    assert sc.expect.max or sc.expect.min or sc.expect.fault, f"{sc.name}: an expect block that checks nothing"
