@@ -12,7 +12,7 @@ import sys
 import time
 from dataclasses import replace
 
-from fwjsb.plants.jsbsim_plant import InitialState, JSBSimPlant
+from fwjsb.plants.jsbsim_plant import InitialState, InnerLoopSettings, JSBSimPlant
 from fwjsb.scenario import scenario_from_data
 from fwjsb.sim import run
 from fwjsb.states import Command
@@ -31,6 +31,7 @@ def bare(plant: JSBSimPlant) -> float:
 
 
 def inner_loops(plant: JSBSimPlant) -> float:
+    """Plant + adapter + inner loops, wherever the plant runs them."""
     trim = plant.reset(InitialState(airspeed_mps=13.0))
     plant.apply(Command(trim.thrust_n, trim.theta_rad, 0.0, 0.1))
     step = plant.step
@@ -47,30 +48,38 @@ SCENARIO = scenario_from_data({
     "controller": {"mode": "practical"}})
 
 
-def closed_loop(guidance_hz: float) -> float:
-    flight = run(replace(SCENARIO, controller=replace(SCENARIO.controller, guidance_rate_hz=guidance_hz)))
+def closed_loop(guidance_hz: float, inner: str) -> float:
+    controller = replace(SCENARIO.controller, guidance_rate_hz=guidance_hz, inner_loops=inner)
+    flight = run(replace(SCENARIO, controller=controller))
     return STEPS / flight.metrics["wall_time_s"]
 
 
 def main() -> None:
-    plant = JSBSimPlant("uav3kg", 120)
+    plants = {where: JSBSimPlant("uav3kg", 120, InnerLoopSettings(where=where)) for where in ("python", "jsbsim")}
     guidance_rates = (120.0, 40.0, 20.0)
-    results: dict[str, list[float]] = {"bare": [], "inner": [], **{f"closed {g:g}": [] for g in guidance_rates}}
+    keys = ["bare"] + [f"inner {w}" for w in plants] + [f"closed {w} {g:g}" for w in plants for g in guidance_rates]
+    results: dict[str, list[float]] = {k: [] for k in keys}
     for _ in range(REPEATS):
-        results["bare"].append(bare(plant))
-        results["inner"].append(inner_loops(plant))
-        for g in guidance_rates:
-            results[f"closed {g:g}"].append(closed_loop(g))
+        results["bare"].append(bare(plants["python"]))
+        for w, plant in plants.items():
+            results[f"inner {w}"].append(inner_loops(plant))
+            for g in guidance_rates:
+                results[f"closed {w} {g:g}"].append(closed_loop(g, w))
     med = {k: statistics.median(v) for k, v in results.items()}
     bare_rate = med["bare"]
+
+    def line(label: str, rate: float, ratio: bool = True) -> str:
+        r = f"ratio {rate / bare_rate:.2f}" if ratio else " " * 10
+        return f"{label:62}{rate:9.0f} steps/s  {r}  {rate / 120:6.0f} x real time"
+
     lines = [f"{STEPS} JSBSim steps (100 s of flight at 120 Hz) per run, medians of {REPEATS} interleaved runs",
-             f"{'bare fdm.run()':58}{bare_rate:9.0f} steps/s             {bare_rate / 120:6.0f} x real time",
-             f"{'plant + adapter + inner loops (120 Hz)':58}{med['inner']:9.0f} steps/s  "
-             f"ratio {med['inner'] / bare_rate:.2f}  {med['inner'] / 120:6.0f} x real time"]
-    for g in guidance_rates:
-        rate = med[f"closed {g:g}"]
-        label = f"full closed loop, guidance {g:g} Hz (incl. trim, metrics)"
-        lines.append(f"{label:58}{rate:9.0f} steps/s  ratio {rate / bare_rate:.2f}  {rate / 120:6.0f} x real time")
+             line("bare fdm.run()", bare_rate, ratio=False)]
+    for w in plants:
+        lines.append(line(f"plant + adapter + inner loops in {w} (120 Hz)", med[f"inner {w}"]))
+    for w in plants:
+        for g in guidance_rates:
+            lines.append(line(f"closed loop, inner loops in {w}, guidance {g:g} Hz", med[f"closed {w} {g:g}"]))
+    lines.append("(closed loop: trim, controller, recorder and metrics included)")
     print("\n".join(lines))
     if "--readme" in sys.argv:
         from pathlib import Path

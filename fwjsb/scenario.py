@@ -146,6 +146,9 @@ class ControllerSpec:
                                           doc="null: 40 Hz on JSBSim (where rate_hz allows), every step on the "
                                           "point-mass model")
     elevator: Literal["theta", "tau"] = spec("theta", doc="6-DOF: track theta_d, or realise the paper's tau")
+    inner_loops: Literal["python", "jsbsim"] = spec(
+        "python", doc="6-DOF: the inner loops in Python (the reference) or as JSBSim components (faster; they see "
+        "the state one step fresher)")
     gains: GainsSpec = spec(default_factory=GainsSpec)
     changes: ChangesSpec = spec(default_factory=ChangesSpec)
 

@@ -23,7 +23,7 @@ def _thrust_table(airframe: Airframe, rho: float, v_grid: np.ndarray, thr_grid: 
 
 
 class ThrottleFromThrust:
-    __slots__ = ("_v_grid", "_thr_grid", "_thrust", "_rows", "_throttles", "integral", "_ff")
+    __slots__ = ("_v_grid", "_thr_grid", "_thrust", "_rows", "_throttles", "integral", "ff")
 
     def __init__(self, airframe: Airframe, dt: float, k_i: float = 0.05, integral_limit: float = 0.2,
                  rho: float = RHO_SL):
@@ -33,7 +33,7 @@ class ThrottleFromThrust:
         self._rows = [tuple(map(float, row)) for row in self._thrust]  # for interp_scalar
         self._throttles = tuple(map(float, self._thr_grid))
         self.integral = Integrator(k_i, integral_limit, dt)  # throttle per (N s)
-        self._ff = 0.0
+        self.ff = 0.0  # the current feed-forward throttle
 
     def reset(self, correction: float = 0.0) -> None:
         self.integral.reset(correction)
@@ -49,7 +49,7 @@ class ThrottleFromThrust:
 
     def set_command(self, thrust_n: float, v_mps: float) -> None:
         """Called when a new thrust command arrives (the guidance rate): recompute the feed-forward."""
-        self._ff = self.feed_forward(thrust_n, v_mps)
+        self.ff = self.feed_forward(thrust_n, v_mps)
 
     def update(self, thrust_cmd_n: float, thrust_measured_n: float) -> float:
-        return clip(self._ff + self.integral.update(thrust_cmd_n - thrust_measured_n), 0.0, 1.0)
+        return clip(self.ff + self.integral.update(thrust_cmd_n - thrust_measured_n), 0.0, 1.0)

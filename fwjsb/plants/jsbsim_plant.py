@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import jsbsim
 
-from fwjsb.adapter import FT_TO_M, LBF_TO_N, GeoOrigin, JSBSimAdapter
+from fwjsb.adapter import FT_TO_M, LBF_TO_N, PSF_TO_PA, GeoOrigin, JSBSimAdapter
 from fwjsb.airframe import G0, RHO_SL, Airframe, aircraft_xml_path, load_airframe
 from fwjsb.errors import InputError, TrimError
 from fwjsb.inner.aileron_from_bank import AileronFromBank
@@ -60,6 +60,9 @@ class InnerLoopSettings:
     throttle_min: float = 0.0
     throttle_max: float = 1.0
     pitch_limit_rad: float = math.radians(30.0)
+    # "python": the loops of fwjsb/inner/ run in Python at every step (the reference); "jsbsim": the same loops
+    # run as JSBSim components inside fdm.run() (the aircraft XML's "fwjsb inner loops" system), for speed.
+    where: str = "python"
 
 
 @dataclass(frozen=True)
@@ -130,6 +133,12 @@ class JSBSimPlant:
         self._use_tau = inner.elevator_mode == "tau"
         if inner.elevator_mode not in ("theta", "tau"):
             raise InputError("controller.elevator", f"must be theta or tau, got {inner.elevator_mode!r}")
+        self._in_jsbsim = inner.where == "jsbsim"
+        if self._in_jsbsim:
+            if self._use_tau:
+                raise InputError("controller.inner_loops", "jsbsim runs the theta elevator loop only; use "
+                                 "inner_loops: python with elevator: tau")
+            self._load_gains_into_jsbsim(qbar_ref)
         self.actuators = Actuators()
         self.t_s = 0.0
         self._cmd = Command(0.0, 0.0, 0.0, 0.0)
@@ -140,6 +149,7 @@ class JSBSimPlant:
         """Put the airplane at its initial state; trim it there if asked. Returns the trim found."""
         env = self.environment
         ad = self.adapter
+        self.nodes.ap_enabled.set_double_value(0.0)  # the loops inside JSBSim must not fight the trim
         alpha0 = math.radians(6.0) if initial.theta_rad is None else initial.theta_rad - initial.gamma_rad
         ad.set_initial_conditions(initial.x_m, initial.y_m, initial.h_m, initial.airspeed_mps,
                                   initial.psi_rad, initial.gamma_rad, alpha0)
@@ -176,7 +186,38 @@ class JSBSimPlant:
         self._pitch.reset()
         self._cmd = Command(thrust_n=thrust, theta_d_rad=theta, tau_n_m=0.0, omega_rad_s=0.0)
         self.actuators = Actuators(throttle=thr_now)
+        if self._in_jsbsim:
+            n = self.nodes
+            for node in (n.ap_aileron_i, n.ap_rudder_i, n.ap_elevator_i):
+                node.set_double_value(0.0)
+            n.ap_throttle_i.set_double_value(self._throttle.integral.value)
+            self._write_setpoints(self._cmd)
+            n.ap_enabled.set_double_value(1.0)
         return trim
+
+    def _load_gains_into_jsbsim(self, qbar_ref_pa: float) -> None:
+        """The Python loop objects are the one source of the gains; JSBSim's copy is set from them."""
+        n, a, r, e, t = self.nodes, self._aileron, self._rudder, self._pitch, self._throttle
+        for node, value in ((n.ap_qbar_ref, qbar_ref_pa / PSF_TO_PA),
+                            (n.ap_aileron_k_phi, a.k_phi), (n.ap_aileron_k_p, a.k_p),
+                            (n.ap_aileron_k_i, a.integral.gain), (n.ap_aileron_limit, a.integral.limit),
+                            (n.ap_aileron_band, a.integral.band),
+                            (n.ap_rudder_k_beta, r.k_beta), (n.ap_rudder_k_r, r.k_r), (n.ap_rudder_k_p, r.k_p),
+                            (n.ap_rudder_k_i, r.integral.gain), (n.ap_rudder_limit, r.integral.limit),
+                            (n.ap_elevator_k_theta, e.k_theta), (n.ap_elevator_k_q, e.k_q),
+                            (n.ap_elevator_k_i, e.integral.gain), (n.ap_elevator_limit, e.integral.limit),
+                            (n.ap_throttle_k_i, t.integral.gain), (n.ap_throttle_limit, t.integral.limit),
+                            (n.ap_throttle_min, self.inner.throttle_min), (n.ap_throttle_max, self.inner.throttle_max)):
+            node.set_double_value(min(value, 1e30))  # the bank band may be unbounded
+
+    def _write_setpoints(self, cmd: Command) -> None:
+        n = self.nodes
+        lim = self.inner.pitch_limit_rad
+        n.ap_phi_cmd.set_double_value(self.actuators.phi_cmd_rad)
+        n.ap_theta_cmd.set_double_value(lim if cmd.theta_d_rad > lim else max(cmd.theta_d_rad, -lim))
+        n.ap_q_cmd.set_double_value(cmd.q_d_rad_s)
+        n.ap_throttle_ff.set_double_value(self._throttle.ff)
+        n.ap_thrust_cmd.set_double_value(cmd.thrust_n)
 
     def _trim(self, initial: InitialState) -> TrimResult:
         try:
@@ -220,10 +261,22 @@ class JSBSimPlant:
         v = self.nodes.airspeed.get_double_value() * FT_TO_M
         self._throttle.set_command(cmd.thrust_n, v)
         speed = v if cmd.turn_speed_mps is None else cmd.turn_speed_mps
-        self.actuators.phi_cmd_rad = bank_from_yaw_rate(cmd.omega_rad_s, speed, self.inner.bank_limit_rad)
+        act = self.actuators
+        act.phi_cmd_rad = bank_from_yaw_rate(cmd.omega_rad_s, speed, self.inner.bank_limit_rad)
+        if self._in_jsbsim:
+            self._write_setpoints(cmd)
+            n = self.nodes  # what the loops inside JSBSim commanded at the last step
+            act.throttle = n.throttle_cmd.get_double_value()
+            act.elevator = n.elevator_cmd.get_double_value()
+            act.aileron = n.aileron_cmd.get_double_value()
+            act.rudder = n.rudder_cmd.get_double_value()
 
     def step(self) -> bool:
         """Advance one dt with the inner loops closed. Returns JSBSim's run() result."""
+        if self._in_jsbsim:  # the loops run inside fdm.run()
+            ok = self._run()
+            self.t_s += self.dt
+            return ok
         phi, p, theta, q, beta, r, alpha, v, qbar, thrust = self.adapter.read_inner()
         cmd = self._cmd
         act = self.actuators

@@ -119,6 +119,38 @@ class PropertyNodes:
             raise KeyError(f"JSBSim model lacks properties fwjsb needs: {', '.join(missing)}")
 
 
+# --- the inner loops as JSBSim components (aircraft XML, system "fwjsb inner loops") -----------------------
+AP_ENABLED = Property("fwjsb/ap/enabled", "0/1", "run the inner loops inside JSBSim", True)
+AP_PHI_CMD = Property("fwjsb/ap/phi-cmd-rad", "rad", "bank set-point", True)
+AP_THETA_CMD = Property("fwjsb/ap/theta-cmd-rad", "rad", "pitch set-point", True)
+AP_Q_CMD = Property("fwjsb/ap/q-cmd-rad_sec", "rad/s", "pitch-rate set-point", True)
+AP_THROTTLE_FF = Property("fwjsb/ap/throttle-ff", "0..1", "throttle feed-forward from the thrust inversion", True)
+AP_THRUST_CMD = Property("fwjsb/ap/thrust-cmd-n", "N", "thrust set-point", True)
+AP_THROTTLE_MIN = Property("fwjsb/ap/throttle-min", "0..1", "throttle limit", True)
+AP_THROTTLE_MAX = Property("fwjsb/ap/throttle-max", "0..1", "throttle limit", True)
+AP_QBAR_REF = Property("fwjsb/ap/qbar-ref-psf", "lbf/ft^2", "dynamic pressure the gains are tuned at", True)
+AP_AILERON_K_PHI = Property("fwjsb/ap/aileron/k-phi", "1/rad", "aileron per bank error", True)
+AP_AILERON_K_P = Property("fwjsb/ap/aileron/k-p", "s/rad", "aileron per roll rate", True)
+AP_AILERON_K_I = Property("fwjsb/ap/aileron/k-i", "1/(rad s)", "bank integral gain", True)
+AP_AILERON_LIMIT = Property("fwjsb/ap/aileron/limit", "-", "bank integral clamp", True)
+AP_AILERON_BAND = Property("fwjsb/ap/aileron/band", "rad", "bank integral runs inside this error", True)
+AP_AILERON_I = Property("fwjsb/ap/aileron/integral-state", "-", "bank integral", True)
+AP_RUDDER_K_BETA = Property("fwjsb/ap/rudder/k-beta", "1/rad", "rudder per sideslip", True)
+AP_RUDDER_K_R = Property("fwjsb/ap/rudder/k-r", "s/rad", "rudder per yaw-rate excess", True)
+AP_RUDDER_K_P = Property("fwjsb/ap/rudder/k-p", "s/rad", "rudder per roll rate", True)
+AP_RUDDER_K_I = Property("fwjsb/ap/rudder/k-i", "1/(rad s)", "sideslip integral gain", True)
+AP_RUDDER_LIMIT = Property("fwjsb/ap/rudder/limit", "-", "sideslip integral clamp", True)
+AP_RUDDER_I = Property("fwjsb/ap/rudder/integral-state", "-", "sideslip integral", True)
+AP_ELEVATOR_K_THETA = Property("fwjsb/ap/elevator/k-theta", "1/rad", "elevator per pitch error", True)
+AP_ELEVATOR_K_Q = Property("fwjsb/ap/elevator/k-q", "s/rad", "elevator per pitch-rate error", True)
+AP_ELEVATOR_K_I = Property("fwjsb/ap/elevator/k-i", "1/(rad s)", "pitch integral gain", True)
+AP_ELEVATOR_LIMIT = Property("fwjsb/ap/elevator/limit", "-", "pitch integral clamp", True)
+AP_ELEVATOR_I = Property("fwjsb/ap/elevator/integral-state", "-", "pitch integral", True)
+AP_THROTTLE_K_I = Property("fwjsb/ap/throttle/k-i", "1/(N s)", "thrust integral gain", True)
+AP_THROTTLE_LIMIT = Property("fwjsb/ap/throttle/limit", "-", "thrust integral clamp", True)
+AP_THROTTLE_I = Property("fwjsb/ap/throttle/integral-state", "-", "thrust integral", True)
+
+
 # --- functions of the aircraft XML that fwjsb.airframe reads its coefficients from ------------------------
 # (they are properties of the loaded model as well; the test above checks they exist)
 XML_CL_TABLE = Property("aero/coefficient/CL_alpha_table", "-", "C_L(alpha) table with stall")

@@ -118,6 +118,138 @@
     </tank>
   </propulsion>
 
+  <system name="fwjsb inner loops">
+    <!-- The inner loops of fwjsb/inner/ as JSBSim components, for speed (the Python loops are the reference:
+         tests/test_inner_loops_fcs.py flies both and compares the series). Off unless fwjsb/ap/enabled = 1;
+         fwjsb sets the gains below from its Python loop objects, the set-points at the guidance rate, and the
+         integrator states at reset. Each integral is clamped and runs only inside its band, exactly as
+         fwjsb.inner.pi.Integrator: the state property holds the previous step's value. -->
+    <property value="0"> fwjsb/ap/enabled </property>
+    <property value="0"> fwjsb/ap/phi-cmd-rad </property>
+    <property value="0"> fwjsb/ap/theta-cmd-rad </property>
+    <property value="0"> fwjsb/ap/q-cmd-rad_sec </property>
+    <property value="0"> fwjsb/ap/throttle-ff </property>
+    <property value="0"> fwjsb/ap/thrust-cmd-n </property>
+    <property value="0"> fwjsb/ap/throttle-min </property>
+    <property value="1"> fwjsb/ap/throttle-max </property>
+    <property value="1"> fwjsb/ap/qbar-ref-psf </property>
+    <property value="0"> fwjsb/ap/aileron/k-phi </property>
+    <property value="0"> fwjsb/ap/aileron/k-p </property>
+    <property value="0"> fwjsb/ap/aileron/k-i </property>
+    <property value="0"> fwjsb/ap/aileron/limit </property>
+    <property value="0"> fwjsb/ap/aileron/band </property>
+    <property value="0"> fwjsb/ap/aileron/integral-state </property>
+    <property value="0"> fwjsb/ap/rudder/k-beta </property>
+    <property value="0"> fwjsb/ap/rudder/k-r </property>
+    <property value="0"> fwjsb/ap/rudder/k-p </property>
+    <property value="0"> fwjsb/ap/rudder/k-i </property>
+    <property value="0"> fwjsb/ap/rudder/limit </property>
+    <property value="0"> fwjsb/ap/rudder/integral-state </property>
+    <property value="0"> fwjsb/ap/elevator/k-theta </property>
+    <property value="0"> fwjsb/ap/elevator/k-q </property>
+    <property value="0"> fwjsb/ap/elevator/k-i </property>
+    <property value="0"> fwjsb/ap/elevator/limit </property>
+    <property value="0"> fwjsb/ap/elevator/integral-state </property>
+    <property value="0"> fwjsb/ap/throttle/k-i </property>
+    <property value="0"> fwjsb/ap/throttle/limit </property>
+    <property value="0"> fwjsb/ap/throttle/integral-state </property>
+    <channel name="fwjsb inner loops" execute="fwjsb/ap/enabled">
+      <fcs_function name="fwjsb/ap/schedule">
+        <function><quotient><property> fwjsb/ap/qbar-ref-psf </property>
+          <max><property> aero/qbar-psf </property>
+               <product><value> 0.25 </value><property> fwjsb/ap/qbar-ref-psf </property></product></max>
+        </quotient></function>
+      </fcs_function>
+      <!-- aileron from bank -->
+      <fcs_function name="fwjsb/ap/aileron/error">
+        <function><difference><property> fwjsb/ap/phi-cmd-rad </property><property> attitude/phi-rad </property></difference></function>
+      </fcs_function>
+      <fcs_function name="fwjsb/ap/aileron/integral">
+        <function><ifthen>
+          <le><abs><property> fwjsb/ap/aileron/error </property></abs><property> fwjsb/ap/aileron/band </property></le>
+          <max><product><value> -1 </value><property> fwjsb/ap/aileron/limit </property></product>
+               <min><property> fwjsb/ap/aileron/limit </property>
+                    <sum><property> fwjsb/ap/aileron/integral-state </property>
+                         <product><property> fwjsb/ap/aileron/k-i </property><property> fwjsb/ap/aileron/error </property>
+                                  <property> simulation/dt </property></product></sum></min></max>
+          <property> fwjsb/ap/aileron/integral-state </property>
+        </ifthen></function>
+        <output> fwjsb/ap/aileron/integral-state </output>
+      </fcs_function>
+      <fcs_function name="fwjsb/ap/aileron/command">
+        <function><product><property> fwjsb/ap/schedule </property><sum>
+          <product><property> fwjsb/ap/aileron/k-phi </property><property> fwjsb/ap/aileron/error </property></product>
+          <product><value> -1 </value><property> fwjsb/ap/aileron/k-p </property><property> velocities/p-rad_sec </property></product>
+          <property> fwjsb/ap/aileron/integral-state </property></sum></product></function>
+        <clipto><min> -1 </min><max> 1 </max></clipto>
+        <output> fcs/aileron-cmd-norm </output>
+      </fcs_function>
+      <!-- rudder from sideslip (coordination, yaw damper about the turn rate, aileron-rudder interconnect) -->
+      <fcs_function name="fwjsb/ap/rudder/turn-rate">
+        <function><product><value> 9.80665 </value>
+          <quotient><sin><property> attitude/phi-rad </property></sin>
+                    <max><product><property> velocities/vt-fps </property><value> 0.3048 </value></product><value> 1 </value></max></quotient>
+          <cos><property> attitude/theta-rad </property></cos></product></function>
+      </fcs_function>
+      <fcs_function name="fwjsb/ap/rudder/integral">
+        <function><max><product><value> -1 </value><property> fwjsb/ap/rudder/limit </property></product>
+          <min><property> fwjsb/ap/rudder/limit </property>
+               <sum><property> fwjsb/ap/rudder/integral-state </property>
+                    <product><property> fwjsb/ap/rudder/k-i </property><property> aero/beta-rad </property>
+                             <property> simulation/dt </property></product></sum></min></max></function>
+        <output> fwjsb/ap/rudder/integral-state </output>
+      </fcs_function>
+      <fcs_function name="fwjsb/ap/rudder/command">
+        <function><product><property> fwjsb/ap/schedule </property><sum>
+          <product><value> -1 </value><property> fwjsb/ap/rudder/k-beta </property><property> aero/beta-rad </property></product>
+          <product><property> fwjsb/ap/rudder/k-r </property>
+                   <difference><property> velocities/r-rad_sec </property><property> fwjsb/ap/rudder/turn-rate </property></difference></product>
+          <product><value> -1 </value><property> fwjsb/ap/rudder/k-p </property><property> velocities/p-rad_sec </property></product>
+          <product><value> -1 </value><property> fwjsb/ap/rudder/integral-state </property></product></sum></product></function>
+        <clipto><min> -1 </min><max> 1 </max></clipto>
+        <output> fcs/rudder-cmd-norm </output>
+      </fcs_function>
+      <!-- elevator from pitch -->
+      <fcs_function name="fwjsb/ap/elevator/error">
+        <function><difference><property> fwjsb/ap/theta-cmd-rad </property><property> attitude/theta-rad </property></difference></function>
+      </fcs_function>
+      <fcs_function name="fwjsb/ap/elevator/integral">
+        <function><max><product><value> -1 </value><property> fwjsb/ap/elevator/limit </property></product>
+          <min><property> fwjsb/ap/elevator/limit </property>
+               <sum><property> fwjsb/ap/elevator/integral-state </property>
+                    <product><property> fwjsb/ap/elevator/k-i </property><property> fwjsb/ap/elevator/error </property>
+                             <property> simulation/dt </property></product></sum></min></max></function>
+        <output> fwjsb/ap/elevator/integral-state </output>
+      </fcs_function>
+      <fcs_function name="fwjsb/ap/elevator/command">
+        <function><product><value> -1 </value><property> fwjsb/ap/schedule </property><sum>
+          <product><property> fwjsb/ap/elevator/k-theta </property><property> fwjsb/ap/elevator/error </property></product>
+          <product><property> fwjsb/ap/elevator/k-q </property>
+                   <difference><property> fwjsb/ap/q-cmd-rad_sec </property><property> velocities/q-rad_sec </property></difference></product>
+          <property> fwjsb/ap/elevator/integral-state </property></sum></product></function>
+        <clipto><min> -1 </min><max> 1 </max></clipto>
+        <output> fcs/elevator-cmd-norm </output>
+      </fcs_function>
+      <!-- throttle from thrust: fwjsb's feed-forward (set at the guidance rate) + integral on measured thrust -->
+      <fcs_function name="fwjsb/ap/throttle/integral">
+        <function><max><product><value> -1 </value><property> fwjsb/ap/throttle/limit </property></product>
+          <min><property> fwjsb/ap/throttle/limit </property>
+               <sum><property> fwjsb/ap/throttle/integral-state </property>
+                    <product><property> fwjsb/ap/throttle/k-i </property><property> simulation/dt </property>
+                             <difference><property> fwjsb/ap/thrust-cmd-n </property>
+                                         <product><property> propulsion/engine/thrust-lbs </property><value> 4.4482216152605 </value></product></difference></product></sum></min></max></function>
+        <output> fwjsb/ap/throttle/integral-state </output>
+      </fcs_function>
+      <fcs_function name="fwjsb/ap/throttle/command">
+        <function><max><property> fwjsb/ap/throttle-min </property>
+          <min><property> fwjsb/ap/throttle-max </property>
+               <max><value> 0 </value><min><value> 1 </value>
+                    <sum><property> fwjsb/ap/throttle-ff </property><property> fwjsb/ap/throttle/integral-state </property></sum></min></max></min></max></function>
+        <output> fcs/throttle-cmd-norm </output>
+      </fcs_function>
+    </channel>
+  </system>
+
   <flight_control name="uav3kg servos">
     <!-- Command (normalised, -1..1) + trim -> surface angle -> servo (first-order lag of 50 ms
          and a 350 deg/s rate limit, typical of small digital servos). -->
