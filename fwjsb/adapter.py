@@ -85,8 +85,9 @@ class JSBSimAdapter:
         return x, y, n.altitude.get_double_value() * FT_TO_M
 
     def read_state(self, t_s: float) -> ReducedState:
-        (v, gamma, theta, q, alpha, lat, lon, h_ft, psi, course, vg, phi, beta, p, r,
-         thrust) = (get() for get in self._get_state)
+        g = self._get_state
+        v, gamma, theta, q, alpha, lat, lon, h_ft = g[0](), g[1](), g[2](), g[3](), g[4](), g[5](), g[6](), g[7]()
+        psi, course, vg, phi, beta, p, r, thrust = g[8](), g[9](), g[10](), g[11](), g[12](), g[13](), g[14](), g[15]()
         return ReducedState(  # positional, in ReducedState's field order
             t_s, v * FT_TO_M, gamma, theta, q, alpha,
             (lat - self.origin.latitude_rad) * self._m_per_rad_lat,

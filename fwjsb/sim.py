@@ -139,7 +139,7 @@ def run(scenario: Scenario, on_progress: Callable[[float], None] | None = None,
             plant.apply(cmd)
             act = plant.actuators
             actuators = (act.phi_cmd_rad, act.throttle, act.elevator, act.aileron, act.rudder) if act else NO_ACTUATORS
-            recorder.append(_row(st, out, actuators, v_ref, reference.gamma_d(st.h_m)))
+            recorder.append(_row(st, out, actuators, v_ref, out.gamma_d_rad))
             monitor.check(st, (cmd.thrust_n, cmd.theta_d_rad, cmd.tau_n_m, cmd.omega_rad_s), out.e_d_m,
                           plant.on_ground())
             for _ in range(substeps):

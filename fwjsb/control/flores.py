@@ -224,6 +224,7 @@ class FloresOutput(NamedTuple):
     delta_rad: float
     s_dot_mps: float
     alpha_d_rad: float
+    gamma_d_rad: float
     u1_n: float
     u2_n: float
     lyapunov_v: float
@@ -290,7 +291,7 @@ class FloresController:
                             omega_rad_s=lat.omega_rad_s, q_d_rad_s=lon.q_d_rad_s,
                             turn_speed_mps=v_lat if use_course else None),
             s_m=self.s, e_s_m=e_s, e_d_m=e_d, psi_tilde_rad=psi_tilde, delta_rad=lat.delta_rad,
-            s_dot_mps=lat.s_dot_mps, alpha_d_rad=lon.alpha_d_rad, u1_n=lon.u1_n, u2_n=lon.u2_n,
+            s_dot_mps=lat.s_dot_mps, alpha_d_rad=lon.alpha_d_rad, gamma_d_rad=gamma_d, u1_n=lon.u1_n, u2_n=lon.u2_n,
             lyapunov_v=float(sum(terms)), lyapunov_terms=terms)
         self.s += lat.s_dot_mps * self.dt  # the virtual particle moves at s_dot (eq. sdot)
         if abs(e_d) < CROSS_TRACK_INTEGRAL_BAND_M:  # trim out the steady offset, not the approach
