@@ -78,12 +78,6 @@ class JSBSimAdapter:
         s[3](rudder)
 
     # --- the guidance rate ------------------------------------------------------------------------------
-    def position_m(self) -> tuple[float, float, float]:
-        n = self.nodes
-        x = (n.latitude.get_double_value() - self.origin.latitude_rad) * self._m_per_rad_lat
-        y = (n.longitude.get_double_value() - self.origin.longitude_rad) * self._m_per_rad_lon
-        return x, y, n.altitude.get_double_value() * FT_TO_M
-
     def read_state(self, t_s: float) -> ReducedState:
         g = self._get_state
         v, gamma, theta, q, alpha, lat, lon, h_ft = g[0](), g[1](), g[2](), g[3](), g[4](), g[5](), g[6](), g[7]()
@@ -93,12 +87,6 @@ class JSBSimAdapter:
             (lat - self.origin.latitude_rad) * self._m_per_rad_lat,
             (lon - self.origin.longitude_rad) * self._m_per_rad_lon,
             h_ft * FT_TO_M, psi, course, vg * FT_TO_M, phi, beta, p, r, thrust * LBF_TO_N)
-
-    def actuator_positions(self) -> tuple[float, float, float, float]:
-        """(throttle 0..1, elevator, aileron, rudder [rad]) after the servos."""
-        n = self.nodes
-        return (n.throttle_pos.get_double_value(), n.elevator_pos.get_double_value(),
-                n.aileron_pos.get_double_value(), n.rudder_pos.get_double_value())
 
     def air_density_kg_m3(self) -> float:
         return self.nodes.rho.get_double_value() * SLUG_FT3_TO_KG_M3

@@ -408,7 +408,3 @@ def load_scenario(path: str | Path, overrides: list[str] | None = None) -> Scena
 
 def dump_scenario(sc: Scenario) -> str:
     return yaml.safe_dump(sc.to_dict(), sort_keys=False)
-
-
-def radians(deg: float | None) -> float | None:
-    return None if deg is None else math.radians(deg)
