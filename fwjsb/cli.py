@@ -83,21 +83,22 @@ def _fly(sc, stop: _Stop):
 
 
 def cmd_run(args) -> int:
-    from fwjsb.output import default_run_dir, finish_run, start_run
+    from fwjsb.output import default_run_dir, finish_run, refuse_existing, start_run
     from fwjsb.scenario import load_scenario
 
     scenarios = [load_scenario(p, args.set) for p in args.scenarios]  # all validated before any flies
-    outs = []
+    outs: list[Path] = []
     for sc in scenarios:
         if args.out is None:
-            outs.append(default_run_dir(Path("runs"), sc.name))
+            outs.append(default_run_dir(Path("runs"), sc.name, set(outs)))
         elif len(scenarios) == 1:
             outs.append(Path(args.out))
         else:
             outs.append(Path(args.out) / sc.name)
-    for out in outs:
-        if out.exists():
-            raise InputError("--out", f"{out} exists; fwjsb never overwrites a run (choose a new directory)")
+    if len(set(outs)) < len(outs):
+        raise InputError("--out", "two scenarios with the same name would write the same directory")
+    for out in outs:  # before anything flies
+        refuse_existing(out)
     stop = _Stop()
     stop.install()
     code = EXIT_OK

@@ -18,20 +18,26 @@ from fwjsb.scenario import dump_scenario
 INCOMPLETE_SUFFIX = ".incomplete"
 
 
-def default_run_dir(base: Path, name: str) -> Path:
+def default_run_dir(base: Path, name: str, taken: set[Path] = frozenset()) -> Path:
+    """runs/<name>-<timestamp>[-k]: new on disk and not among `taken` (the other runs of this command)."""
     stamp = time.strftime("%Y%m%d-%H%M%S")
     candidate = base / f"{name}-{stamp}"
     k = 1
-    while candidate.exists() or candidate.with_name(candidate.name + INCOMPLETE_SUFFIX).exists():
+    while (candidate in taken or candidate.exists()
+           or candidate.with_name(candidate.name + INCOMPLETE_SUFFIX).exists()):
         k += 1
         candidate = base / f"{name}-{stamp}-{k}"
     return candidate
 
 
-def claim_run_dir(out: Path) -> Path:
-    """Create DIR.incomplete for a new run in DIR; refuse a DIR that exists."""
+def refuse_existing(out: Path) -> None:
     if out.exists():
         raise InputError("--out", f"{out} exists; fwjsb never overwrites a run (choose a new directory)")
+
+
+def claim_run_dir(out: Path) -> Path:
+    """Create DIR.incomplete for a new run in DIR; refuse a DIR that exists."""
+    refuse_existing(out)
     tmp = out.with_name(out.name + INCOMPLETE_SUFFIX)
     try:
         tmp.mkdir(parents=True, exist_ok=False)
