@@ -112,36 +112,40 @@ def blueprint() -> rrb.Blueprint:
     )
 
 
+def _top(enu: np.ndarray) -> np.ndarray:
+    """ENU points -> the top view's 2D points (x east, y down the screen = south: north up)."""
+    return np.column_stack([enu[:, 0], -enu[:, 1]])
+
+
 def write_rrd(path: Path, name: str, frame: pd.DataFrame, desired_path: np.ndarray, altitude_m: float) -> None:
     """Write one flight to `path` (.rrd), readable by `rerun path` and rerun.chunk.RrdReader."""
     rec = rr.RecordingStream(application_id="fwjsb", recording_id=name)
     rec.save(str(path), default_blueprint=blueprint())
     rec.log("/world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
     desired = _enu(desired_path[:, 0], desired_path[:, 1], np.full(len(desired_path), altitude_m))
-    rec.log("/world/desired_path", rr.LineStrips3D([desired], colors=[[60, 200, 60]]), static=True)
-    rec.log("/top/desired_path", rr.LineStrips2D([np.column_stack([desired_path[:, 1], -desired_path[:, 0]])],
-                                                 colors=[[60, 200, 60]]), static=True)
+    flown = _enu(frame["x_m"].to_numpy(), frame["y_m"].to_numpy(), frame["h_m"].to_numpy())
+    pose = _quaternions_enu_from_euler(frame["phi_rad"].to_numpy(), frame["theta_rad"].to_numpy(),
+                                       frame["psi_rad"].to_numpy())
+    green, blue = [[60, 200, 60]], [[40, 120, 230]]
+    rec.log("/world/desired_path", rr.LineStrips3D([desired], colors=green), static=True)
+    rec.log("/top/desired_path", rr.LineStrips2D([_top(desired)], colors=green), static=True)
+    rec.log("/world/flown_path", rr.LineStrips3D([flown], colors=blue), static=True)
+    rec.log("/top/flown_path", rr.LineStrips2D([_top(flown)], colors=blue), static=True)
     rec.log("/world/airplane/shape", rr.LineStrips3D(_airplane_wireframe(), colors=[[230, 80, 40]]), static=True)
     for name_, (labels, _, _) in PANELS.items():
         rec.log(f"/telemetry/{name_}", rr.SeriesLines(names=list(labels)), static=True)
     t = frame["t_s"].to_numpy()
     for lo in range(0, len(t), CHUNK_ROWS):
-        chunk = frame.iloc[lo: lo + CHUNK_ROWS]
-        times = [rr.TimeColumn("sim_time", duration=chunk["t_s"].to_numpy())]
-        pos = _enu(chunk["x_m"].to_numpy(), chunk["y_m"].to_numpy(), chunk["h_m"].to_numpy())
-        quat = _quaternions_enu_from_euler(chunk["phi_rad"].to_numpy(), chunk["theta_rad"].to_numpy(),
-                                           chunk["psi_rad"].to_numpy())
+        rows = slice(lo, lo + CHUNK_ROWS)
+        times = [rr.TimeColumn("sim_time", duration=t[rows])]
+        pos = flown[rows]
         rec.send_columns("/world/airplane", indexes=times,
-                         columns=rr.Transform3D.columns(translation=pos, quaternion=quat))
+                         columns=rr.Transform3D.columns(translation=pos, quaternion=pose[rows]))
         rec.send_columns("/top/airplane", indexes=times,
-                         columns=rr.Points2D.columns(positions=np.column_stack([pos[:, 0], -pos[:, 1]]))
-                         .partition([1] * len(pos)))
+                         columns=rr.Points2D.columns(positions=_top(pos)).partition([1] * len(pos)))
+        chunk = frame.iloc[rows]
         for name_, (_, cols, scale) in PANELS.items():
             values = chunk[list(cols)].to_numpy() * scale
             rec.send_columns(f"/telemetry/{name_}", indexes=times, columns=rr.Scalars.columns(scalars=values))
-    flown = _enu(frame["x_m"].to_numpy(), frame["y_m"].to_numpy(), frame["h_m"].to_numpy())
-    rec.log("/world/flown_path", rr.LineStrips3D([flown], colors=[[40, 120, 230]]), static=True)
-    rec.log("/top/flown_path", rr.LineStrips2D([np.column_stack([flown[:, 0], -flown[:, 1]])],
-                                               colors=[[40, 120, 230]]), static=True)
     rec.flush()
     rec.disconnect()
