@@ -360,6 +360,13 @@ def _check_consistency(sc: Scenario) -> None:
         raise InputError("rate_hz", f"JSBSim runs at most 2000 Hz, got {sc.rate_hz:g}")
     if sc.steps > MAX_STEPS:
         raise InputError("duration_s", f"duration x rate = {sc.steps} steps; at most {MAX_STEPS}")
+    env = sc.environment
+    if sc.plant == "reduced" and (any(env.wind_ned_mps) or env.turbulence != "none"):
+        key = "environment.wind_ned_mps" if any(env.wind_ned_mps) else "environment.turbulence"
+        raise InputError(key, "the point-mass plant (eq. model_lateral) has no air mass; use plant: jsbsim")
+    if sc.plant == "jsbsim" and env.psi_disturbance_amplitude:
+        raise InputError("environment.psi_disturbance_amplitude", "the paper's heading-rate disturbance acts on the "
+                         "point-mass plant only; on jsbsim use wind or turbulence")
     if sc.limits.throttle_min >= sc.limits.throttle_max:
         raise InputError("limits.throttle_min", "must be below limits.throttle_max")
     g = sc.controller.guidance_rate_hz
