@@ -12,26 +12,27 @@ import numpy as np
 from fwjsb.airframe import RHO_SL, Airframe, interp_scalar
 from fwjsb.inner.pi import Integrator, clip
 
-_TABLES: dict[tuple, np.ndarray] = {}  # steady thrust tables, by (aircraft file, density): a pure memo
+V_GRID_MPS = np.arange(0.0, 36.0)  # airspeed rows, 1 m/s apart (feed_forward relies on the spacing)
+THROTTLE_GRID = np.linspace(0.0, 1.0, 41)
+_ROWS: dict[tuple, list[tuple[float, ...]]] = {}  # steady thrust per airspeed row, by (aircraft file, density)
 
 
-def _thrust_table(airframe: Airframe, rho: float, v_grid: np.ndarray, thr_grid: np.ndarray) -> np.ndarray:
+def _thrust_rows(airframe: Airframe, rho: float) -> list[tuple[float, ...]]:
+    """Steady thrust over THROTTLE_GRID for each airspeed of V_GRID_MPS; computed once per aircraft (a memo)."""
     key = (str(airframe.xml_path), rho)
-    if key not in _TABLES:
-        _TABLES[key] = np.array([[airframe.steady_thrust_n(t, v, rho) for t in thr_grid] for v in v_grid])
-    return _TABLES[key]
+    if key not in _ROWS:
+        _ROWS[key] = [tuple(airframe.steady_thrust_n(float(t), float(v), rho) for t in THROTTLE_GRID)
+                      for v in V_GRID_MPS]
+    return _ROWS[key]
 
 
 class ThrottleFromThrust:
-    __slots__ = ("_v_grid", "_thr_grid", "_thrust", "_rows", "_throttles", "integral", "ff")
+    __slots__ = ("_rows", "_throttles", "integral", "ff")
 
     def __init__(self, airframe: Airframe, dt: float, k_i: float = 0.05, integral_limit: float = 0.2,
                  rho: float = RHO_SL):
-        self._v_grid = np.linspace(0.0, 35.0, 36)
-        self._thr_grid = np.linspace(0.0, 1.0, 41)
-        self._thrust = _thrust_table(airframe, rho, self._v_grid, self._thr_grid)  # [airspeed, throttle]
-        self._rows = [tuple(map(float, row)) for row in self._thrust]  # for interp_scalar
-        self._throttles = tuple(map(float, self._thr_grid))
+        self._rows = _thrust_rows(airframe, rho)  # thrust rises with throttle along each row
+        self._throttles = tuple(map(float, THROTTLE_GRID))
         self.integral = Integrator(k_i, integral_limit, dt)  # throttle per (N s)
         self.ff = 0.0  # the current feed-forward throttle
 
@@ -40,7 +41,7 @@ class ThrottleFromThrust:
 
     def feed_forward(self, thrust_n: float, v_mps: float) -> float:
         """Throttle whose steady-state thrust at this airspeed is thrust_n (clipped to [0, 1])."""
-        v = clip(v_mps, 0.0, 34.999)
+        v = clip(v_mps, 0.0, V_GRID_MPS[-1] - 1e-3)
         i = int(v)  # 1 m/s grid: invert the two neighbouring airspeed rows, blend the throttles
         w = v - i
         thr = self._throttles
