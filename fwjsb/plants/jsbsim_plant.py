@@ -142,6 +142,7 @@ class JSBSimPlant:
         self.actuators = Actuators()
         self.t_s = 0.0
         self._cmd = Command(0.0, 0.0, 0.0, 0.0)
+        self._theta_d = 0.0  # the command's theta_d within the pitch limit (set by apply)
         self._run = self.fdm.run
 
     # --- set-up -------------------------------------------------------------------------------------
@@ -185,6 +186,7 @@ class JSBSimPlant:
         self._rudder.reset()
         self._pitch.reset()
         self._cmd = Command(thrust_n=thrust, theta_d_rad=theta, tau_n_m=0.0, omega_rad_s=0.0)
+        self._theta_d = theta
         self.actuators = Actuators(throttle=thr_now)
         if self._in_jsbsim:
             n = self.nodes
@@ -212,9 +214,8 @@ class JSBSimPlant:
 
     def _write_setpoints(self, cmd: Command) -> None:
         n = self.nodes
-        lim = self.inner.pitch_limit_rad
         n.ap_phi_cmd.set_double_value(self.actuators.phi_cmd_rad)
-        n.ap_theta_cmd.set_double_value(lim if cmd.theta_d_rad > lim else max(cmd.theta_d_rad, -lim))
+        n.ap_theta_cmd.set_double_value(self._theta_d)
         n.ap_q_cmd.set_double_value(cmd.q_d_rad_s)
         n.ap_throttle_ff.set_double_value(self._throttle.ff)
         n.ap_thrust_cmd.set_double_value(cmd.thrust_n)
@@ -258,6 +259,8 @@ class JSBSimPlant:
     def apply(self, cmd: Command) -> None:
         """A new command from the guidance law (held until the next one)."""
         self._cmd = cmd
+        lim = self.inner.pitch_limit_rad
+        self._theta_d = lim if cmd.theta_d_rad > lim else (-lim if cmd.theta_d_rad < -lim else cmd.theta_d_rad)
         v = self.nodes.airspeed.get_double_value() * FT_TO_M
         self._throttle.set_command(cmd.thrust_n, v)
         speed = v if cmd.turn_speed_mps is None else cmd.turn_speed_mps
@@ -280,15 +283,13 @@ class JSBSimPlant:
         phi, p, theta, q, beta, r, alpha, v, qbar, thrust = self.adapter.read_inner()
         cmd = self._cmd
         act = self.actuators
-        lim = self.inner.pitch_limit_rad
         act.aileron = self._aileron.update(act.phi_cmd_rad, phi, p, qbar)
         r_turn = G0 / max(v, 1.0) * math.sin(phi) * math.cos(theta)
         act.rudder = self._rudder.update(beta, r, r_turn, p, qbar)
         if self._use_tau:
             act.elevator = self._torque.update(cmd.tau_n_m, alpha, q, v, qbar)
         else:
-            theta_d = lim if cmd.theta_d_rad > lim else (-lim if cmd.theta_d_rad < -lim else cmd.theta_d_rad)
-            act.elevator = self._pitch.update(theta_d, theta, cmd.q_d_rad_s, q, qbar)
+            act.elevator = self._pitch.update(self._theta_d, theta, cmd.q_d_rad_s, q, qbar)
         thr = self._throttle.update(cmd.thrust_n, thrust)
         lo, hi = self.inner.throttle_min, self.inner.throttle_max
         act.throttle = lo if thr < lo else (hi if thr > hi else thr)
