@@ -78,18 +78,28 @@ LONG = ("name: long\nduration_s: 3000\ninitial: {x_m: 0, y_m: -40, s0_m: null}\n
         "controller: {mode: practical}\n")
 
 
+def start_long_flight(folder: Path, settle_s: float = 1.0) -> tuple[subprocess.Popen, Path]:
+    """`fwjsb run` of a 50-minute flight into folder/run, returned once it has been flying for settle_s."""
+    (folder / "long.yaml").write_text(LONG)
+    out = folder / "run"
+    proc = subprocess.Popen([sys.executable, "-m", "fwjsb.cli", "run", str(folder / "long.yaml"), "--out", str(out)],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.time() + 60
+    while not out.with_name("run.incomplete").exists():  # flying once the directory is claimed
+        if proc.poll() is not None or time.time() > deadline:
+            raise RuntimeError(f"the long flight did not start: {proc.communicate()}")
+        time.sleep(0.05)
+    time.sleep(settle_s)
+    return proc, out
+
+
 def signals() -> list[tuple[str, int, str, int]]:
     """(signal, exit code, outcome, rows lost) for SIGINT, SIGTERM and SIGKILL mid-flight."""
     rows = []
     for name, sig in (("SIGINT", signal.SIGINT), ("SIGTERM", signal.SIGTERM), ("SIGKILL", signal.SIGKILL)):
         with tempfile.TemporaryDirectory() as d:
             d = Path(d)
-            (d / "long.yaml").write_text(LONG)
-            proc = subprocess.Popen([sys.executable, "-m", "fwjsb.cli", "run", str(d / "long.yaml"), "--out",
-                                     str(d / "run")], stdout=subprocess.PIPE, stderr=subprocess.PIPE)
-            while not (d / "run.incomplete").exists() and proc.poll() is None:
-                time.sleep(0.05)
-            time.sleep(1.0)
+            proc, _ = start_long_flight(d)
             proc.send_signal(sig)
             proc.communicate(timeout=120)
             if sig == signal.SIGKILL:
