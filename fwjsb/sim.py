@@ -64,15 +64,16 @@ def design_airspeed_mps(scenario: Scenario, airframe: Airframe) -> float:
 
 def _make_plant(sc: Scenario, airframe: Airframe):
     ini = sc.initial
+    # untrimmed starts: the scenario's pitch, or alpha 6 deg (the best L/D) above the flight path
+    pitch = math.radians(ini.pitch_deg if ini.pitch_deg is not None else 6.0 + ini.gamma_deg)
     if sc.plant == "reduced":
         from fwjsb.plants.reduced import HeadingDisturbance, ReducedInitial, ReducedPlant
 
         env = sc.environment
         plant = ReducedPlant(airframe, sc.rate_hz,
                              HeadingDisturbance(env.psi_disturbance_amplitude, env.psi_disturbance_frequency_rad_s))
-        pitch = ini.pitch_deg if ini.pitch_deg is not None else 6.0 + ini.gamma_deg
         plant.reset(ReducedInitial(ini.x_m, ini.y_m, ini.altitude_m, ini.airspeed_mps, math.radians(ini.gamma_deg),
-                                   math.radians(pitch), 0.0, math.radians(ini.heading_deg)))
+                                   pitch, 0.0, math.radians(ini.heading_deg)))
         return plant, None
     from fwjsb.plants.jsbsim_plant import Environment6DOF, InitialState, InnerLoopSettings, JSBSimPlant
 
@@ -86,9 +87,7 @@ def _make_plant(sc: Scenario, airframe: Airframe):
     plant = JSBSimPlant(sc.aircraft, sc.rate_hz, inner,
                         environment=Environment6DOF(env.wind_ned_mps, severity, wind20, env.seed))
     trim = plant.reset(InitialState(ini.x_m, ini.y_m, ini.altitude_m, ini.airspeed_mps, math.radians(ini.heading_deg),
-                                    math.radians(ini.gamma_deg),
-                                    None if ini.pitch_deg is None else math.radians(ini.pitch_deg),
-                                    ini.trimmed, ini.throttle))
+                                    math.radians(ini.gamma_deg), pitch, ini.trimmed, ini.throttle))
     return plant, trim
 
 
