@@ -16,9 +16,8 @@ COLUMNS = (
     "e_s_m", "e_d_m", "s_m", "psi_tilde_rad", "delta_rad", "s_dot_mps",
     "thrust_cmd_n", "alpha_cmd_rad", "theta_cmd_rad", "q_cmd_rad_s", "tau_cmd_n_m", "omega_cmd_rad_s",
     "phi_cmd_rad", "throttle", "elevator", "aileron", "rudder",
-    "airspeed_ref_mps", "gamma_ref_rad", "lyapunov_v",
-    "lyapunov_speed", "lyapunov_gamma", "lyapunov_pitch", "lyapunov_along", "lyapunov_cross", "lyapunov_heading",
-)
+    "airspeed_ref_mps", "gamma_ref_rad",
+)  # sim.run appends the Lyapunov columns (control/lyapunov.LYAPUNOV_COLUMNS), computed after the flight
 
 
 class Recorder:

@@ -16,6 +16,7 @@ import pandas as pd
 
 from fwjsb.airframe import Airframe, load_airframe
 from fwjsb.control.flores import AirplaneConstants, FloresController, Reference
+from fwjsb.control.lyapunov import lyapunov_columns
 from fwjsb.control.modes import controller_settings
 from fwjsb.errors import FlightFault, TrimError
 from fwjsb.faults import FaultMonitor
@@ -98,7 +99,7 @@ def _row(st, out, actuators: tuple[float, ...], v_ref: float, gamma_ref: float) 
             st.alpha_rad, st.q_rad_s, st.phi_rad, st.beta_rad, st.p_rad_s, st.r_rad_s, st.psi_rad,
             st.course_rad, st.thrust_n, out.e_s_m, out.e_d_m, out.s_m, out.psi_tilde_rad, out.delta_rad,
             out.s_dot_mps, cmd.thrust_n, out.alpha_d_rad, cmd.theta_d_rad, cmd.q_d_rad_s, cmd.tau_n_m,
-            cmd.omega_rad_s, *actuators, v_ref, gamma_ref, out.lyapunov_v, *out.lyapunov_terms)
+            cmd.omega_rad_s, *actuators, v_ref, gamma_ref)
 
 
 def run(scenario: Scenario, on_progress: Callable[[float], None] | None = None,
@@ -149,6 +150,8 @@ def run(scenario: Scenario, on_progress: Callable[[float], None] | None = None,
     except FlightFault as f:
         status, fault = "fault", FaultRecord(f.name, f.detail, f.t_s)
     frame = recorder.frame()
+    for name, values in lyapunov_columns(frame, ctl.p_entries).items():
+        frame[name] = values  # in place: the recorded columns are not copied
     wall = time.perf_counter() - wall0
     limits = (sc.limits.throttle_min, sc.limits.throttle_max) if sc.plant == "jsbsim" else None
     metrics = compute_metrics(frame, sc.expect.after_s, math.radians(sc.limits.bank_deg),

@@ -5,6 +5,8 @@ import math
 import numpy as np
 import pytest
 
+from fwjsb.control.lyapunov import LYAPUNOV_COLUMNS, lyapunov_terms, pitch_lyapunov_matrix
+from fwjsb.control.modes import controller_settings
 from fwjsb.resources import SCENARIO_DIR
 from fwjsb.scenario import load_scenario
 from fwjsb.sim import run
@@ -80,6 +82,21 @@ def test_lyapunov_function_never_increases_beyond_1e_4_of_v0_per_sample(calm):
     rise = float(np.max(np.diff(v)) / v[0])
     assert rise <= 1e-4, f"V rose by {rise:.2e} V(0) in one sample"
     assert v[-1] < 1e-3 * v[0]
+
+
+def test_lyapunov_columns_equal_the_one_sample_reference_bit_for_bit(calm):
+    """V is computed from the recorded columns after the flight (fast path); lyapunov_terms per sample is the
+    reference. The errors are rebuilt from what the law saw: v - v_d, gamma - gamma_d, theta - theta_d, q - q_d."""
+    f = calm.frame
+    gains, _ = controller_settings(calm.scenario.controller, calm.scenario.limits)
+    p = pitch_lyapunov_matrix(gains.k_theta1, gains.k_theta2)
+    entries = (float(p[0, 0]), float(p[0, 1]), float(p[1, 1]))
+    for row in f.iloc[:: max(1, len(f) // 200)].itertuples():
+        terms = lyapunov_terms(row.airspeed_mps - row.airspeed_ref_mps, row.gamma_rad - row.gamma_ref_rad,
+                               row.theta_rad - row.theta_cmd_rad, row.q_rad_s - row.q_cmd_rad_s, row.e_s_m, row.e_d_m,
+                               row.psi_tilde_rad, row.delta_rad, entries)
+        recorded = tuple(getattr(row, name) for name in LYAPUNOV_COLUMNS)
+        assert recorded == (sum(terms), *terms), f"row at t = {row.t_s} s"
 
 
 def test_the_pitch_term_of_v_alone_does_grow_while_theta_d_moves(calm):

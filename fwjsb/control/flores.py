@@ -23,7 +23,7 @@ from dataclasses import dataclass, field, fields
 from typing import NamedTuple
 
 from fwjsb.airframe import G0, RHO_SL, Airframe
-from fwjsb.control.lyapunov import lyapunov_terms, pitch_lyapunov_matrix
+from fwjsb.control.lyapunov import pitch_lyapunov_matrix
 from fwjsb.paths import Path, wrap_angle
 from fwjsb.states import Command, ReducedState
 
@@ -227,8 +227,6 @@ class FloresOutput(NamedTuple):
     gamma_d_rad: float
     u1_n: float
     u2_n: float
-    lyapunov_v: float
-    lyapunov_terms: tuple[float, ...]
 
 
 @dataclass
@@ -261,7 +259,7 @@ class FloresController:
         self.approach = TanhApproach(self.gains.psi_a, self.gains.k_delta)
         self.sign = make_sign(self.gains.sign, self.gains.sign_epsilon)
         self.p_matrix = pitch_lyapunov_matrix(self.gains.k_theta1, self.gains.k_theta2)
-        self._p = (float(self.p_matrix[0, 0]), float(self.p_matrix[0, 1]), float(self.p_matrix[1, 1]))
+        self.p_entries = (float(self.p_matrix[0, 0]), float(self.p_matrix[0, 1]), float(self.p_matrix[1, 1]))
         self.reset()
 
     def reset(self) -> None:
@@ -284,15 +282,12 @@ class FloresController:
                                self.changes)
         lat = lateral_law(e_s, e_d, psi_tilde, v_lat, cc, self.gains, self.approach, self.sign,
                           self.changes, self.e_d_integral)
-        terms = lyapunov_terms(lon.v_err_mps, lon.gamma_err_rad, lon.theta1_err_rad, lon.theta2_err_rad_s,
-                               e_s, e_d, psi_tilde, lat.delta_rad, self._p)
         out = FloresOutput(
             command=Command(thrust_n=lon.thrust_n, theta_d_rad=lon.theta_d_rad, tau_n_m=lon.tau_n_m,
                             omega_rad_s=lat.omega_rad_s, q_d_rad_s=lon.q_d_rad_s,
                             turn_speed_mps=v_lat if use_course else None),
             s_m=self.s, e_s_m=e_s, e_d_m=e_d, psi_tilde_rad=psi_tilde, delta_rad=lat.delta_rad,
-            s_dot_mps=lat.s_dot_mps, alpha_d_rad=lon.alpha_d_rad, gamma_d_rad=gamma_d, u1_n=lon.u1_n, u2_n=lon.u2_n,
-            lyapunov_v=float(sum(terms)), lyapunov_terms=terms)
+            s_dot_mps=lat.s_dot_mps, alpha_d_rad=lon.alpha_d_rad, gamma_d_rad=gamma_d, u1_n=lon.u1_n, u2_n=lon.u2_n)
         self.s += lat.s_dot_mps * self.dt  # the virtual particle moves at s_dot (eq. sdot)
         if abs(e_d) < CROSS_TRACK_INTEGRAL_BAND_M:  # trim out the steady offset, not the approach
             self.e_d_integral += e_d * self.dt

@@ -3,11 +3,18 @@
 V(E) = 1/2 v~^2 + 1/2 gamma~^2 + theta~' P theta~ + 1/2 e_s^2 + 1/2 e_d^2 + 1/2 (psi~ - delta(e_d))^2,
 with P = P' > 0 solving P A~ + A~' P = -Q, A~ = [[0, 1], [-k_theta1, -k_theta2]] (eq. vtheta).
 The terms mix units (m/s, rad, m) exactly as the paper does.
+
+V is a diagnostic, not part of the law: every error it needs is recorded, so a flight computes it once
+afterwards, column by column (`lyapunov_columns`), instead of in the loop. `lyapunov_terms` is the
+one-sample reference the columns are tested against (same operations in the same order: equal bits).
 """
 
 from __future__ import annotations
 
 import numpy as np
+
+LYAPUNOV_COLUMNS = ("lyapunov_v", "lyapunov_speed", "lyapunov_gamma", "lyapunov_pitch", "lyapunov_along",
+                    "lyapunov_cross", "lyapunov_heading")
 
 
 def pitch_lyapunov_matrix(k_theta1: float, k_theta2: float, q: np.ndarray | None = None) -> np.ndarray:
@@ -29,3 +36,15 @@ def lyapunov_terms(v_err, gamma_err, theta1, theta2, e_s, e_d, psi_tilde, delta,
     pitch = p11 * theta1 * theta1 + 2.0 * p12 * theta1 * theta2 + p22 * theta2 * theta2
     return (0.5 * v_err * v_err, 0.5 * gamma_err * gamma_err, pitch, 0.5 * e_s * e_s, 0.5 * e_d * e_d,
             0.5 * (psi_tilde - delta) ** 2)
+
+
+def lyapunov_columns(frame, p: tuple[float, float, float]) -> dict[str, np.ndarray]:
+    """V and its six terms for every recorded row (columns of recorder.COLUMNS)."""
+    col = {name: frame[name].to_numpy() for name in (
+        "airspeed_mps", "airspeed_ref_mps", "gamma_rad", "gamma_ref_rad", "theta_rad", "theta_cmd_rad",
+        "q_rad_s", "q_cmd_rad_s", "e_s_m", "e_d_m", "psi_tilde_rad", "delta_rad")}
+    terms = lyapunov_terms(col["airspeed_mps"] - col["airspeed_ref_mps"], col["gamma_rad"] - col["gamma_ref_rad"],
+                           col["theta_rad"] - col["theta_cmd_rad"], col["q_rad_s"] - col["q_cmd_rad_s"],
+                           col["e_s_m"], col["e_d_m"], col["psi_tilde_rad"], col["delta_rad"], p)
+    total = terms[0] + terms[1] + terms[2] + terms[3] + terms[4] + terms[5]  # sum()'s order, left to right
+    return dict(zip(LYAPUNOV_COLUMNS, (total, *terms), strict=True))
