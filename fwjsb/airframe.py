@@ -11,7 +11,7 @@ from __future__ import annotations
 import bisect
 import math
 import xml.etree.ElementTree as ET
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import lru_cache
 from pathlib import Path
 
@@ -38,6 +38,22 @@ def interp_scalar(x: float, xs: tuple[float, ...], ys: tuple[float, ...]) -> flo
     if x1 == x0:
         return ys[i]
     return ys[i - 1] + (ys[i] - ys[i - 1]) * (x - x0) / (x1 - x0)
+
+
+def interp_pair(x: float, xs: tuple[float, ...], ys: tuple[float, ...], zs: tuple[float, ...]) -> tuple[float, float]:
+    """(interp_scalar(x, xs, ys), interp_scalar(x, xs, zs)) with one search: two tables on one grid."""
+    if x != x:
+        return x, x
+    if x <= xs[0]:
+        return ys[0], zs[0]
+    if x >= xs[-1]:
+        return ys[-1], zs[-1]
+    i = bisect.bisect_right(xs, x)
+    x0, x1 = xs[i - 1], xs[i]
+    if x1 == x0:
+        return ys[i], zs[i]
+    dx, width = x - x0, x1 - x0  # same operations as interp_scalar (same bits)
+    return ys[i - 1] + (ys[i] - ys[i - 1]) * dx / width, zs[i - 1] + (zs[i] - zs[i - 1]) * dx / width
 RHO_SL = 1.225  # kg/m^3, ISA sea level
 
 
@@ -98,6 +114,21 @@ class Airframe:
     rudder_max_rad: float
     propeller: Propeller
     motor: Motor
+    # derived once (__post_init__): the tables as tuples of floats for the per-step scalar interpolation,
+    # and the lift slope of the table's linear part (around alpha = 0), per rad
+    _alpha_tuple: tuple[float, ...] = field(init=False, repr=False, compare=False)
+    _cl_tuple: tuple[float, ...] = field(init=False, repr=False, compare=False)
+    _cd_sep_tuple: tuple[float, ...] = field(init=False, repr=False, compare=False)
+    cl_alpha_per_rad: float = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self):
+        derived = {"_alpha_tuple": self.alpha_table_rad, "_cl_tuple": self.cl_table,
+                   "_cd_sep_tuple": self.cd_sep_table}
+        for name, table in derived.items():
+            object.__setattr__(self, name, tuple(map(float, table)))
+        i = int(np.searchsorted(self.alpha_table_rad, 0.0))
+        slope = (self.cl_table[i + 1] - self.cl_table[i]) / (self.alpha_table_rad[i + 1] - self.alpha_table_rad[i])
+        object.__setattr__(self, "cl_alpha_per_rad", float(slope))
 
     # --- aerodynamics of the longitudinal plane (the paper's L and D) -------------------------------
     def cl_static(self, alpha_rad):
@@ -114,31 +145,10 @@ class Airframe:
 
     def lift_drag_n(self, alpha_rad: float, v_mps: float, rho: float = RHO_SL) -> tuple[float, float]:
         """Lift and drag (N) at alpha and airspeed, rate and elevator terms left out (the paper's L, D)."""
-        a, cl_t, sep_t = self._scalar_tables
-        cl = interp_scalar(alpha_rad, a, cl_t)
-        cd = self.cd0 + self.k_induced * cl * cl + interp_scalar(alpha_rad, a, sep_t)
+        cl, cd_sep = interp_pair(alpha_rad, self._alpha_tuple, self._cl_tuple, self._cd_sep_tuple)
+        cd = self.cd0 + self.k_induced * cl * cl + cd_sep
         qs = 0.5 * rho * v_mps * v_mps * self.wing_area_m2
         return qs * cl, qs * cd
-
-    @property
-    def _scalar_tables(self) -> tuple[tuple[float, ...], tuple[float, ...], tuple[float, ...]]:
-        tables = self.__dict__.get("_tables")
-        if tables is None:  # built once: tuples of floats for interp_scalar
-            tables = (tuple(map(float, self.alpha_table_rad)), tuple(map(float, self.cl_table)),
-                      tuple(map(float, self.cd_sep_table)))
-            object.__setattr__(self, "_tables", tables)
-        return tables
-
-    @property
-    def cl_alpha_per_rad(self) -> float:
-        """Lift slope of the linear part of the table (around alpha = 0)."""
-        slope = self.__dict__.get("_cl_alpha")
-        if slope is None:
-            i = int(np.searchsorted(self.alpha_table_rad, 0.0))
-            slope = float((self.cl_table[i + 1] - self.cl_table[i]) / (self.alpha_table_rad[i + 1]
-                                                                       - self.alpha_table_rad[i]))
-            object.__setattr__(self, "_cl_alpha", slope)
-        return slope
 
     @property
     def stall_alpha_rad(self) -> float:

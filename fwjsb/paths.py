@@ -45,13 +45,23 @@ class Path:
     def closest_s(self, x: float, y: float, s_hint: float | None = None) -> float:
         raise NotImplementedError
 
-    def frenet_errors(self, s: float, x: float, y: float) -> tuple[float, float, float]:
-        """(e_s, e_d, psi_f) of the point (x, y) relative to the particle at s."""
-        px, py = self.point(s)
-        psi_f = self.tangent_angle(s)
+    def geometry(self, s: float) -> tuple[float, float, float, float]:
+        """(x, y, psi_f, Cc) at s in one call: what the controller needs every step. Paths whose point,
+        tangent and curvature share work (the circle's angle, a table lookup) override it."""
+        x, y = self.point(s)
+        return x, y, self.tangent_angle(s), self.curvature(s)
+
+    def frenet(self, s: float, x: float, y: float) -> tuple[float, float, float, float]:
+        """(e_s, e_d, psi_f, Cc): the errors of the point (x, y) relative to the particle at s, and the
+        path's tangent angle and curvature there."""
+        px, py, psi_f, curvature = self.geometry(s)
         dx, dy = x - px, y - py
         c, sn = math.cos(psi_f), math.sin(psi_f)
-        return dx * c + dy * sn, -dx * sn + dy * c, psi_f
+        return dx * c + dy * sn, -dx * sn + dy * c, psi_f, curvature
+
+    def frenet_errors(self, s: float, x: float, y: float) -> tuple[float, float, float]:
+        """(e_s, e_d, psi_f) of the point (x, y) relative to the particle at s."""
+        return self.frenet(s, x, y)[:3]
 
     def sample(self, n: int = 400) -> np.ndarray:
         """(n, 2) points along the path, for drawing."""
@@ -114,6 +124,13 @@ class Circle(Path):
 
     def curvature(self, s):
         return self._dir / self.radius_m
+
+    def geometry(self, s):
+        d = 1.0 if self.clockwise else -1.0
+        r = self.radius_m
+        a = self.start_angle_rad + d * s / r
+        return (self.centre_x_m + r * math.cos(a), self.centre_y_m + r * math.sin(a),
+                wrap_angle(a + d * 0.5 * math.pi), d / r)
 
     def closest_s(self, x, y, s_hint=None):
         a = math.atan2(y - self.centre_y_m, x - self.centre_x_m)
@@ -207,11 +224,19 @@ class FigureEight(_TabulatedPath):
         return wrap_angle(math.atan2(y1, x1) + self._rotation)
 
     def curvature(self, s):
-        u = self._u_of(s)
+        return self._curvature_at(self._u_of(s))
+
+    def _curvature_at(self, u):
         a = self.half_length_m
         x1, y1 = self._d1(u)
         x2, y2 = -a * math.sin(u), 2 * a * math.sin(2 * u)
         return (x1 * y2 - y1 * x2) / (x1 * x1 + y1 * y1) ** 1.5
+
+    def geometry(self, s):
+        u = self._u_of(s)
+        x, y = self._xy(u)
+        x1, y1 = self._d1(u)
+        return x, y, wrap_angle(math.atan2(y1, x1) + self._rotation), self._curvature_at(u)
 
     @property
     def min_turn_radius_m(self) -> float:
@@ -250,9 +275,18 @@ class Waypoints(_TabulatedPath):
 
     def curvature(self, s):
         seg, ds = self._segment(s)
+        return self._segment_curvature(seg, ds)
+
+    @staticmethod
+    def _segment_curvature(seg, ds):
         if ds < 0 or ds > seg.length:  # beyond the ends: the straight extension
             return 0.0
         return seg.curvature
+
+    def geometry(self, s):
+        seg, ds = self._segment(s)
+        x, y = seg.point(ds)
+        return x, y, seg.tangent(ds), self._segment_curvature(seg, ds)
 
 
 @dataclass(frozen=True)

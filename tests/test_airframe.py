@@ -103,3 +103,15 @@ def test_fast_scalar_aerodynamics_equal_the_numpy_reference(airframe):
         assert drag == pytest.approx(qs * float(airframe.cd(alpha, cl)), rel=1e-12)
         assert interp_scalar(float(alpha), (0.0, 1.0), (2.0, 4.0)) == pytest.approx(np.interp(alpha, [0, 1], [2, 4]))
     assert math.isnan(interp_scalar(math.nan, (0.0, 1.0), (2.0, 4.0)))
+
+
+def test_interp_pair_is_two_interp_scalars_with_one_search(airframe):
+    import numpy as np
+
+    from fwjsb.airframe import interp_pair, interp_scalar
+
+    xs, ys, zs = airframe._alpha_tuple, airframe._cl_tuple, airframe._cd_sep_tuple
+    rng = np.random.default_rng(4)
+    for x in [*rng.uniform(-2.0, 2.0, 500), *xs, -3.0, 3.0]:
+        assert interp_pair(float(x), xs, ys, zs) == (interp_scalar(x, xs, ys), interp_scalar(x, xs, zs))
+    assert all(math.isnan(v) for v in interp_pair(math.nan, xs, ys, zs))

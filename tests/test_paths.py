@@ -19,6 +19,15 @@ PATHS = {
 }
 
 
+@pytest.mark.parametrize("name", PATHS)
+def test_geometry_in_one_call_equals_point_tangent_and_curvature(name):
+    """geometry(s) is the controller's fast path; point, tangent_angle and curvature are the reference."""
+    path = PATHS[name]
+    end = path.length_m if math.isfinite(path.length_m) else 500.0
+    for s in np.linspace(-0.2 * end, 1.2 * end, 301):  # beyond the ends too (open paths continue straight)
+        assert path.geometry(s) == (*path.point(s), path.tangent_angle(s), path.curvature(s)), f"s = {s}"
+
+
 def _s_strategy(path):
     end = path.length_m if math.isfinite(path.length_m) else 500.0
     return st.floats(min_value=0.01 * end, max_value=0.99 * end, allow_nan=False)

@@ -272,9 +272,8 @@ class FloresController:
         use_course = self.changes.course_and_ground_speed
         psi = st.course_rad if use_course else st.psi_rad
         v_lat = st.ground_speed_mps if use_course else st.v_mps
-        e_s, e_d, psi_f = self.path.frenet_errors(self.s, st.x_m, st.y_m)
+        e_s, e_d, psi_f, cc = self.path.frenet(self.s, st.x_m, st.y_m)
         psi_tilde = wrap_angle(psi - psi_f)
-        cc = self.path.curvature(self.s)
         ref = self.reference
         gamma_d = ref.gamma_d(st.h_m)
         lon = longitudinal_law(st.v_mps, st.gamma_rad, st.theta_rad, st.q_rad_s, st.alpha_rad, st.phi_rad,
