@@ -120,6 +120,7 @@ def test_approach_angle_points_back_to_the_path_and_its_derivative_is_right(e_d,
     h = 1e-6
     fd = (appr.value(e_d + h) - appr.value(e_d - h)) / (2 * h)
     assert appr.derivative(e_d) == pytest.approx(fd, abs=1e-5)
+    assert appr.value_and_derivative(e_d) == (appr.value(e_d), appr.derivative(e_d))  # the law's one-tanh path
 
 
 def test_sign_functions():

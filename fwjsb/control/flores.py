@@ -94,11 +94,17 @@ CROSS_TRACK_INTEGRAL_BAND_M = 3.0  # the cross-track integral only runs this clo
 class TanhApproach:
     """delta(e_d) = -psi_a tanh(k_delta e_d): saturated, and e_d delta(e_d) <= 0 for every e_d.
 
-    Any object with value(e_d) and derivative(e_d) satisfying that sign condition can replace it.
+    Any object with value(e_d), derivative(e_d) and value_and_derivative(e_d) satisfying that sign
+    condition can replace it.
     """
 
     psi_a: float
     k_delta: float
+
+    def value_and_derivative(self, e_d: float) -> tuple[float, float]:
+        """(value, derivative) with one tanh: what the law needs every step."""
+        t = math.tanh(self.k_delta * e_d)
+        return -self.psi_a * t, -self.psi_a * self.k_delta * (1.0 - t * t)
 
     def value(self, e_d: float) -> float:
         return -self.psi_a * math.tanh(self.k_delta * e_d)
@@ -198,11 +204,11 @@ class LateralOutput(NamedTuple):
 def lateral_law(e_s: float, e_d: float, psi_tilde: float, v: float, curvature: float, gains: FloresGains,
                 approach, sign, changes: PracticalChanges = PAPER, e_d_integral: float = 0.0) -> LateralOutput:
     e_d_eff = e_d + changes.cross_track_integral * e_d_integral
-    delta = approach.value(e_d_eff)
-    d_delta = approach.derivative(e_d_eff)
+    delta, d_delta = approach.value_and_derivative(e_d_eff)
     s_dot = gains.k_s * sign(e_s) + v * math.cos(psi_tilde)  # eq. sdot
     e_d_rate = v * math.sin(psi_tilde) - curvature * e_s * s_dot  # eq. error_changed_model
-    cross = changes.cross_term_weight * v * e_d * sin_difference_ratio(psi_tilde, delta)
+    weight = changes.cross_term_weight
+    cross = weight * v * e_d * sin_difference_ratio(psi_tilde, delta) if weight else 0.0
     heading_err = wrap_angle(psi_tilde - delta)
     if changes.heading_gain > 0.0:
         heading = changes.heading_gain * heading_err
@@ -281,12 +287,11 @@ class FloresController:
                                self.changes)
         lat = lateral_law(e_s, e_d, psi_tilde, v_lat, cc, self.gains, self.approach, self.sign,
                           self.changes, self.e_d_integral)
-        out = FloresOutput(
-            command=Command(thrust_n=lon.thrust_n, theta_d_rad=lon.theta_d_rad, tau_n_m=lon.tau_n_m,
-                            omega_rad_s=lat.omega_rad_s, q_d_rad_s=lon.q_d_rad_s,
-                            turn_speed_mps=v_lat if use_course else None),
-            s_m=self.s, e_s_m=e_s, e_d_m=e_d, psi_tilde_rad=psi_tilde, delta_rad=lat.delta_rad,
-            s_dot_mps=lat.s_dot_mps, alpha_d_rad=lon.alpha_d_rad, gamma_d_rad=gamma_d, u1_n=lon.u1_n, u2_n=lon.u2_n)
+        # positional, in field order: NamedTuples built with keywords cost ~3x more, and this runs every step
+        command = Command(lon.thrust_n, lon.theta_d_rad, lon.tau_n_m, lat.omega_rad_s, lon.q_d_rad_s,
+                          v_lat if use_course else None)
+        out = FloresOutput(command, self.s, e_s, e_d, psi_tilde, lat.delta_rad, lat.s_dot_mps, lon.alpha_d_rad,
+                           gamma_d, lon.u1_n, lon.u2_n)
         self.s += lat.s_dot_mps * self.dt  # the virtual particle moves at s_dot (eq. sdot)
         if abs(e_d) < CROSS_TRACK_INTEGRAL_BAND_M:  # trim out the steady offset, not the approach
             self.e_d_integral += e_d * self.dt
