@@ -3,9 +3,15 @@
 Column names are `t_s` then `quantity_unit` (DESIGN.md). One row per guidance step. Stored column-major
 (one contiguous array per column), so pandas and pyarrow take the columns without copying them: a 1-hour
 flight at 120 Hz is 150 MB of data and is held once.
+
+A row arrives as a tuple of floats. Writing it across 36 column arrays costs ~0.85 us; packing it into one
+contiguous row (struct.pack_into) costs ~0.35 us. So rows are packed into a small row-major block, and the
+block is transposed into the columns when it is full (and when the frame is taken).
 """
 
 from __future__ import annotations
+
+import struct
 
 import numpy as np
 import pandas as pd
@@ -19,20 +25,39 @@ COLUMNS = (
     "airspeed_ref_mps", "gamma_ref_rad",
 )  # sim.run appends the Lyapunov columns (control/lyapunov.LYAPUNOV_COLUMNS), computed after the flight
 
+BLOCK_ROWS = 1024  # 288 kB: stays in cache while it fills
+
 
 class Recorder:
     def __init__(self, rows: int):
         self._data = np.full((len(COLUMNS), max(rows, 1)), np.nan)
-        self.count = 0
+        self._block = np.empty((BLOCK_ROWS, len(COLUMNS)))
+        self._pack = struct.Struct(f"={len(COLUMNS)}d").pack_into
+        self._row_bytes = 8 * len(COLUMNS)
+        self._in_block = 0  # rows packed in the block, not yet in the columns
+        self._stored = 0  # rows in the columns
+
+    @property
+    def count(self) -> int:
+        return self._stored + self._in_block
 
     def append(self, row: tuple[float, ...]) -> None:
-        if self.count >= self._data.shape[1]:  # a flight may run a step longer than planned by rounding
-            extra = np.full((len(COLUMNS), max(16, self._data.shape[1] // 4)), np.nan)
+        self._pack(self._block, self._in_block * self._row_bytes, *row)
+        self._in_block += 1
+        if self._in_block == BLOCK_ROWS:
+            self._flush()
+
+    def _flush(self) -> None:
+        n, start = self._in_block, self._stored
+        if start + n > self._data.shape[1]:  # a flight may run a step longer than planned by rounding
+            extra = np.full((len(COLUMNS), max(n, self._data.shape[1] // 4)), np.nan)
             self._data = np.hstack([self._data, extra])
-        self._data[:, self.count] = row
-        self.count += 1
+        self._data[:, start:start + n] = self._block[:n].T
+        self._stored += n
+        self._in_block = 0
 
     def frame(self) -> pd.DataFrame:
         """The recorded rows as a DataFrame over the same memory (no copy)."""
-        n = self.count
+        self._flush()
+        n = self._stored
         return pd.DataFrame({name: self._data[j, :n] for j, name in enumerate(COLUMNS)}, copy=False)
