@@ -26,9 +26,9 @@ class FaultMonitor:
     def check(self, st: ReducedState, command_values: tuple[float, ...], e_d_m: float,
               on_ground: bool) -> None:
         t = st.t_s
-        values = (st.v_mps, st.gamma_rad, st.theta_rad, st.q_rad_s, st.alpha_rad, st.x_m, st.y_m, st.h_m,
-                  st.psi_rad, st.phi_rad, st.p_rad_s, st.r_rad_s) + command_values
-        if not math.isfinite(math.fsum(values)) and not all(math.isfinite(v) for v in values):
+        # One sum over the whole state and the command: NaN or infinity anywhere makes it non-finite. Only
+        # then (or if huge finite values overflow it) is each value looked at.
+        if not math.isfinite(sum(st) + sum(command_values)) and not all(map(math.isfinite, (*st, *command_values))):
             raise FlightFault("non_finite", "a state or command is NaN or infinite", t)
         if on_ground:
             raise FlightFault("ground_contact", f"touched the ground at {st.v_mps:.1f} m/s", t)

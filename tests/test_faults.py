@@ -63,3 +63,33 @@ def test_cli_exits_3_on_a_fault_and_writes_metrics_with_the_fault(tmp_path):
     assert r.returncode == 3, r.stdout + r.stderr
     m = json.loads((tmp_path / "r" / "metrics.json").read_text())
     assert m["status"] == "fault" and m["fault"] == load_scenario(FAULTS[0]).expect.fault
+
+
+def _monitor():
+    from fwjsb.faults import FaultMonitor
+    from fwjsb.scenario import FaultSpec
+
+    return FaultMonitor(FaultSpec(), math.radians(15.0), 0.025)
+
+
+STATE = dict(t_s=1.0, v_mps=13.0, gamma_rad=0.0, theta_rad=0.1, q_rad_s=0.0, alpha_rad=0.1, x_m=0.0, y_m=0.0,
+             h_m=100.0, psi_rad=0.0, course_rad=0.0, ground_speed_mps=13.0)
+
+
+@pytest.mark.parametrize("field", [*STATE, "phi_rad", "beta_rad", "p_rad_s", "r_rad_s", "thrust_n"])
+@pytest.mark.parametrize("bad", [math.nan, math.inf, -math.inf])
+def test_any_non_finite_state_value_is_named(field, bad):
+    from fwjsb.errors import FlightFault
+    from fwjsb.states import ReducedState
+
+    st = ReducedState(**{**STATE, field: bad})
+    with pytest.raises(FlightFault) as e:
+        _monitor().check(st, (1.0, 0.1, 0.0, 0.0), 0.0, False)
+    assert e.value.name == "non_finite"
+
+
+def test_huge_finite_values_that_overflow_the_sum_are_not_a_non_finite_fault():
+    from fwjsb.states import ReducedState
+
+    st = ReducedState(**{**STATE, "x_m": 1e308, "y_m": 1e308})  # the sum overflows; every value is finite
+    _monitor().check(st, (1.0, 0.1, 0.0, 0.0), 0.0, False)

@@ -144,6 +144,12 @@ class JSBSimPlant:
         self._cmd = Command(0.0, 0.0, 0.0, 0.0)
         self._theta_d = 0.0  # the command's theta_d within the pitch limit (set by apply)
         self._run = self.fdm.run
+        n = self.nodes  # bound methods fetched once: apply() runs at the guidance rate
+        self._set_setpoints = tuple(node.set_double_value for node in (
+            n.ap_phi_cmd, n.ap_theta_cmd, n.ap_q_cmd, n.ap_throttle_ff, n.ap_thrust_cmd))
+        self._get_commands = tuple(node.get_double_value for node in (
+            n.throttle_cmd, n.elevator_cmd, n.aileron_cmd, n.rudder_cmd))
+        self._get_airspeed = n.airspeed.get_double_value
 
     # --- set-up -------------------------------------------------------------------------------------
     def reset(self, initial: InitialState) -> TrimResult | None:
@@ -213,12 +219,12 @@ class JSBSimPlant:
             node.set_double_value(min(value, 1e30))  # the bank band may be unbounded
 
     def _write_setpoints(self, cmd: Command) -> None:
-        n = self.nodes
-        n.ap_phi_cmd.set_double_value(self.actuators.phi_cmd_rad)
-        n.ap_theta_cmd.set_double_value(self._theta_d)
-        n.ap_q_cmd.set_double_value(cmd.q_d_rad_s)
-        n.ap_throttle_ff.set_double_value(self._throttle.ff)
-        n.ap_thrust_cmd.set_double_value(cmd.thrust_n)
+        phi, theta, q, throttle_ff, thrust = self._set_setpoints
+        phi(self.actuators.phi_cmd_rad)
+        theta(self._theta_d)
+        q(cmd.q_d_rad_s)
+        throttle_ff(self._throttle.ff)
+        thrust(cmd.thrust_n)
 
     def _trim(self, initial: InitialState) -> TrimResult:
         try:
@@ -261,18 +267,15 @@ class JSBSimPlant:
         self._cmd = cmd
         lim = self.inner.pitch_limit_rad
         self._theta_d = lim if cmd.theta_d_rad > lim else (-lim if cmd.theta_d_rad < -lim else cmd.theta_d_rad)
-        v = self.nodes.airspeed.get_double_value() * FT_TO_M
+        v = self._get_airspeed() * FT_TO_M
         self._throttle.set_command(cmd.thrust_n, v)
         speed = v if cmd.turn_speed_mps is None else cmd.turn_speed_mps
         act = self.actuators
         act.phi_cmd_rad = bank_from_yaw_rate(cmd.omega_rad_s, speed, self.inner.bank_limit_rad)
         if self._in_jsbsim:
             self._write_setpoints(cmd)
-            n = self.nodes  # what the loops inside JSBSim commanded at the last step
-            act.throttle = n.throttle_cmd.get_double_value()
-            act.elevator = n.elevator_cmd.get_double_value()
-            act.aileron = n.aileron_cmd.get_double_value()
-            act.rudder = n.rudder_cmd.get_double_value()
+            throttle, elevator, aileron, rudder = self._get_commands  # what the loops in JSBSim commanded last
+            act.throttle, act.elevator, act.aileron, act.rudder = throttle(), elevator(), aileron(), rudder()
 
     def step(self) -> bool:
         """Advance one dt with the inner loops closed. Returns JSBSim's run() result."""
