@@ -142,9 +142,8 @@ def run(scenario: Scenario, on_progress: Callable[[float], None] | None = None,
             recorder.append(_row(st, out, actuators, v_ref, out.gamma_d_rad))
             monitor.check(st, (cmd.thrust_n, cmd.theta_d_rad, cmd.tau_n_m, cmd.omega_rad_s), out.e_d_m,
                           plant.on_ground())
-            for _ in range(substeps):
-                if not plant.step():
-                    raise FlightFault(step_fault, "the plant refused to step", plant.t_s)
+            if not plant.advance(substeps):
+                raise FlightFault(step_fault, "the plant refused to step", plant.t_s)
             if on_progress is not None and k % progress_every == 0:
                 on_progress(k / n_guidance)
     except FlightFault as f:

@@ -44,14 +44,14 @@ def test_a_command_forced_to_nan_is_a_non_finite_fault(monkeypatch):
 def test_jsbsim_refusing_to_run_is_a_named_fault(monkeypatch):
     from fwjsb.plants import jsbsim_plant
 
-    real_step = jsbsim_plant.JSBSimPlant.step
+    real_step = jsbsim_plant.JSBSimPlant._python_loops_and_run  # one 120 Hz step, ending in JSBSim's run()
     calls = {"n": 0}
 
     def failing_step(self):
         calls["n"] += 1
         return real_step(self) and calls["n"] < 100
 
-    monkeypatch.setattr(jsbsim_plant.JSBSimPlant, "step", failing_step)
+    monkeypatch.setattr(jsbsim_plant.JSBSimPlant, "_python_loops_and_run", failing_step)
     flight = run(load_scenario(GROUND, ["duration_s=2"]))
     assert flight.fault.name == "jsbsim_run_failed"
     assert len(flight.frame) == 100 // 3 + 1  # rows at 40 Hz; the 100th 120 Hz step failed in row 34

@@ -141,6 +141,7 @@ class JSBSimPlant:
             self._load_gains_into_jsbsim(qbar_ref)
         self.actuators = Actuators()
         self.t_s = 0.0
+        self._steps = 0  # JSBSim steps since reset; t_s = _steps dt
         self._cmd = Command(0.0, 0.0, 0.0, 0.0)
         self._theta_d = 0.0  # the command's theta_d within the pitch limit (set by apply)
         self._run = self.fdm.run
@@ -184,6 +185,7 @@ class JSBSimPlant:
         if env.turbulence_severity:
             ad.set_milspec_turbulence(env.turbulence_wind_20ft_mps, env.turbulence_severity, env.seed)
         self.t_s = 0.0
+        self._steps = 0
         phi, p, theta, q, beta, r, alpha, v, qbar, thrust = ad.read_inner()
         self._throttle.set_command(thrust, v)
         thr_now = self.nodes.throttle_cmd.get_double_value()
@@ -279,10 +281,22 @@ class JSBSimPlant:
 
     def step(self) -> bool:
         """Advance one dt with the inner loops closed. Returns JSBSim's run() result."""
-        if self._in_jsbsim:  # the loops run inside fdm.run()
-            ok = self._run()
-            self.t_s += self.dt
-            return ok
+        return self.advance(1)
+
+    def advance(self, steps: int) -> bool:
+        """Hold the current command for `steps` dt, the inner loops closed at every one (inside JSBSim's run()
+        or in Python before it). False as soon as JSBSim's run() fails."""
+        one_step = self._run if self._in_jsbsim else self._python_loops_and_run
+        done = steps
+        for i in range(steps):
+            if not one_step():
+                done = i + 1
+                break
+        self._steps += done
+        self.t_s = self._steps * self.dt  # a count of steps, not a running sum of dt: no drift
+        return done == steps
+
+    def _python_loops_and_run(self) -> bool:
         phi, p, theta, q, beta, r, alpha, v, qbar, thrust = self.adapter.read_inner()
         cmd = self._cmd
         act = self.actuators
@@ -297,6 +311,4 @@ class JSBSimPlant:
         lo, hi = self.inner.throttle_min, self.inner.throttle_max
         act.throttle = lo if thr < lo else (hi if thr > hi else thr)
         self.adapter.write_controls(act.throttle, act.elevator, act.aileron, act.rudder)
-        ok = self._run()
-        self.t_s += self.dt
-        return ok
+        return self._run()

@@ -101,3 +101,7 @@ class ReducedPlant:
         self.x = x + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
         self.t_s = t + h
         return bool(np.all(np.isfinite(self.x)))
+
+    def advance(self, steps: int) -> bool:
+        """`steps` RK4 steps with the command held; False as soon as the state stops being finite."""
+        return all(self.step() for _ in range(steps))
