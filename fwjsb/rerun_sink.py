@@ -135,6 +135,9 @@ def write_rrd(path: Path, name: str, frame: pd.DataFrame, desired_path: np.ndarr
     for name_, (labels, _, _) in PANELS.items():
         rec.log(f"/telemetry/{name_}", rr.SeriesLines(names=list(labels)), static=True)
     t = frame["t_s"].to_numpy()
+    # numpy once per column: indexing the DataFrame per chunk cost half of the whole write
+    panels = {name_: np.column_stack([frame[c].to_numpy() for c in cols]) * scale
+              for name_, (_, cols, scale) in PANELS.items()}
     for lo in range(0, len(t), CHUNK_ROWS):
         rows = slice(lo, lo + CHUNK_ROWS)
         times = [rr.TimeColumn("sim_time", duration=t[rows])]
@@ -143,9 +146,7 @@ def write_rrd(path: Path, name: str, frame: pd.DataFrame, desired_path: np.ndarr
                          columns=rr.Transform3D.columns(translation=pos, quaternion=pose[rows]))
         rec.send_columns("/top/airplane", indexes=times,
                          columns=rr.Points2D.columns(positions=_top(pos)).partition([1] * len(pos)))
-        chunk = frame.iloc[rows]
-        for name_, (_, cols, scale) in PANELS.items():
-            values = chunk[list(cols)].to_numpy() * scale
-            rec.send_columns(f"/telemetry/{name_}", indexes=times, columns=rr.Scalars.columns(scalars=values))
+        for name_, values in panels.items():
+            rec.send_columns(f"/telemetry/{name_}", indexes=times, columns=rr.Scalars.columns(scalars=values[rows]))
     rec.flush()
     rec.disconnect()
