@@ -173,24 +173,28 @@ class Airframe:
         return self.level_flight_airspeed_mps(self.cl_max, rho)
 
     # --- propulsion: steady-state thrust of motor + propeller ----------------------------------------
-    def steady_thrust_n(self, throttle: float, v_mps: float, rho: float = RHO_SL) -> float:
-        """Thrust once the rotor has settled at this throttle (solves the motor/propeller balance)."""
-        lo, hi = 1.0, self.motor.max_volts * self.motor.kv_rpm_per_v / 60.0 * 1.05  # rev/s
+    def steady_thrust_n(self, throttle, v_mps, rho: float = RHO_SL):
+        """Thrust once the rotor has settled at this throttle (solves the motor/propeller balance).
+
+        Scalars give a float; arrays (broadcast together) give an array, solved all at once."""
+        throttle, v = np.broadcast_arrays(np.asarray(throttle, dtype=float), np.asarray(v_mps, dtype=float))
+        lo = np.full(throttle.shape, 1.0)
+        hi = np.full(throttle.shape, self.motor.max_volts * self.motor.kv_rpm_per_v / 60.0 * 1.05)  # rev/s
         volts = throttle * self.motor.max_volts
         for _ in range(60):  # bisection on rotor speed: motor voltage demand rises with n
             n = 0.5 * (lo + hi)
-            if self._volts_for_rotor_speed(n, v_mps, rho) > volts:
-                hi = n
-            else:
-                lo = n
+            too_fast = self._volts_for_rotor_speed(n, v, rho) > volts
+            hi = np.where(too_fast, n, hi)
+            lo = np.where(too_fast, lo, n)
         n = 0.5 * (lo + hi)
         d = self.propeller.diameter_m
-        return float(self.propeller.ct(v_mps / (n * d)) * rho * n * n * d**4)
+        thrust = self.propeller.ct(v / (n * d)) * rho * n * n * d**4
+        return float(thrust) if thrust.ndim == 0 else thrust
 
-    def _volts_for_rotor_speed(self, n_rev_s: float, v_mps: float, rho: float) -> float:
+    def _volts_for_rotor_speed(self, n_rev_s, v_mps, rho: float):
         d = self.propeller.diameter_m
         j = v_mps / (n_rev_s * d)
-        torque = abs(float(self.propeller.cp(j))) * rho * n_rev_s**2 * d**5 / (2.0 * math.pi)
+        torque = np.abs(self.propeller.cp(j)) * rho * n_rev_s**2 * d**5 / (2.0 * math.pi)
         current = torque / self.motor.torque_constant_nm_per_a + self.motor.no_load_current_a
         return n_rev_s * 60.0 / self.motor.kv_rpm_per_v + current * self.motor.resistance_ohm
 

@@ -172,7 +172,7 @@ def longitudinal_law(v: float, gamma: float, theta: float, q: float, alpha: floa
         thrust = u1 / math.cos(alpha)  # the propeller pushes along the body axis; it cannot pull back
     else:
         thrust = math.hypot(u1, u2)  # eq. T_control
-    thrust = min(max(thrust, 0.0), gains.thrust_max_n)
+    thrust = 0.0 if thrust < 0.0 else (gains.thrust_max_n if thrust > gains.thrust_max_n else thrust)
     if changes.alpha_from_lift_slope:
         # u2 is the normal force wanted beyond L(alpha); the thrust already gives T sin(alpha) of it. The
         # shortfall goes to lift through the slope d(L + T sin alpha)/d alpha = qbar S CL_alpha + T cos alpha.
@@ -181,7 +181,8 @@ def longitudinal_law(v: float, gamma: float, theta: float, q: float, alpha: floa
         alpha_d = alpha + shortfall / (qs * airframe.cl_alpha_per_rad + thrust * math.cos(alpha) + 1e-9)
     else:
         alpha_d = math.asin(max(-1.0, min(1.0, u2 / thrust))) if thrust > 0.0 else 0.0  # eq. alpha_comand
-    alpha_d = min(max(alpha_d, gains.alpha_min_rad), gains.alpha_max_rad)
+    lo, hi = gains.alpha_min_rad, gains.alpha_max_rad
+    alpha_d = lo if alpha_d < lo else (hi if alpha_d > hi else alpha_d)
     if changes.turn_compensation:
         theta_d = gamma_d + alpha_d * math.cos(phi)  # pitch seen by the attitude is alpha cos(phi) in a bank
         q_d = g / max(v, 1.0) * math.sin(phi) * math.tan(phi) * math.cos(theta)  # steady-turn pitch rate

@@ -21,8 +21,8 @@ def _thrust_rows(airframe: Airframe, rho: float) -> list[tuple[float, ...]]:
     """Steady thrust over THROTTLE_GRID for each airspeed of V_GRID_MPS; computed once per aircraft (a memo)."""
     key = (str(airframe.xml_path), rho)
     if key not in _ROWS:
-        _ROWS[key] = [tuple(airframe.steady_thrust_n(float(t), float(v), rho) for t in THROTTLE_GRID)
-                      for v in V_GRID_MPS]
+        table = airframe.steady_thrust_n(THROTTLE_GRID[np.newaxis, :], V_GRID_MPS[:, np.newaxis], rho)
+        _ROWS[key] = [tuple(map(float, row)) for row in table]
     return _ROWS[key]
 
 
