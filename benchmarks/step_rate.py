@@ -1,7 +1,15 @@
 """Step rate: bare JSBSim fdm.run() vs the plant with adapter and inner loops vs the full closed loop.
 
-All in one process, on the same aircraft, alternating the variants and taking medians so that the
-ratios are measured under the same machine load. Run: python benchmarks/step_rate.py
+All in one process, on the same aircraft. Each repeat measures the bare rate and then every variant, and each
+variant's ratio is taken against the bare rate of its own repeat (the machine is shared: its speed drifts
+between repeats, much less within one); the figures are medians over the repeats.
+
+The closed loop is a whole flight: JSBSim load and trim, controller, inner loops, recorder, metrics, and the
+Rerun recording written to a .rrd. For context, the same run measures bare fdm.run() on JSBSim's own c172p at
+60 Hz, the set-up jsbgym integrates its ~1,400 simulated seconds per wall second on (its agent acts at 5 Hz,
+every 12th step).
+
+    python benchmarks/step_rate.py [--readme]
 """
 
 from __future__ import annotations
@@ -9,16 +17,23 @@ from __future__ import annotations
 import math
 import statistics
 import sys
+import tempfile
 import time
 from dataclasses import replace
+from pathlib import Path
+
+import jsbsim
 
 from fwjsb.plants.jsbsim_plant import InitialState, InnerLoopSettings, JSBSimPlant
+from fwjsb.rerun_sink import write_rrd
 from fwjsb.scenario import scenario_from_data
 from fwjsb.sim import run
 from fwjsb.states import Command
 
 STEPS = 12_000  # 100 s at 120 Hz
-REPEATS = 5
+REPEATS = 7
+GUIDANCE_HZ = (120.0, 40.0, 20.0)
+WHERE = ("python", "jsbsim")
 
 
 def bare(plant: JSBSimPlant) -> float:
@@ -30,14 +45,27 @@ def bare(plant: JSBSimPlant) -> float:
     return STEPS / (time.perf_counter() - t0)
 
 
+def bare_c172p() -> float:
+    """JSBSim's c172p at 60 Hz, cruising: the aircraft and rate of jsbgym's figure."""
+    fdm = jsbsim.FGFDMExec(jsbsim.get_default_root_dir(), None)
+    fdm.load_model("c172p")
+    fdm.set_dt(1.0 / 60.0)
+    fdm["ic/h-sl-ft"], fdm["ic/vc-kts"] = 5000.0, 100.0
+    fdm.run_ic()
+    fdm["propulsion/set-running"] = -1
+    fdm_run = fdm.run
+    t0 = time.perf_counter()
+    for _ in range(STEPS):
+        fdm_run()
+    return STEPS / (time.perf_counter() - t0)
+
+
 def inner_loops(plant: JSBSimPlant) -> float:
     """Plant + adapter + inner loops, wherever the plant runs them."""
     trim = plant.reset(InitialState(airspeed_mps=13.0))
     plant.apply(Command(trim.thrust_n, trim.theta_rad, 0.0, 0.1))
-    step = plant.step
     t0 = time.perf_counter()
-    for _ in range(STEPS):
-        step()
+    plant.advance(STEPS)
     return STEPS / (time.perf_counter() - t0)
 
 
@@ -48,47 +76,57 @@ SCENARIO = scenario_from_data({
     "controller": {"mode": "practical"}})
 
 
-def closed_loop(guidance_hz: float, inner: str) -> float:
+def closed_loop(guidance_hz: float, inner: str, out_dir: str) -> float:
     controller = replace(SCENARIO.controller, guidance_rate_hz=guidance_hz, inner_loops=inner)
+    t0 = time.perf_counter()
     flight = run(replace(SCENARIO, controller=controller))
-    return STEPS / flight.metrics["wall_time_s"]
+    write_rrd(Path(out_dir) / "bench.rrd", "bench", flight.frame, flight.path.sample(), 100.0)
+    return STEPS / (time.perf_counter() - t0)
 
 
 def main() -> None:
-    plants = {where: JSBSimPlant("uav3kg", 120, InnerLoopSettings(where=where)) for where in ("python", "jsbsim")}
-    guidance_rates = (120.0, 40.0, 20.0)
-    keys = ["bare"] + [f"inner {w}" for w in plants] + [f"closed {w} {g:g}" for w in plants for g in guidance_rates]
-    results: dict[str, list[float]] = {k: [] for k in keys}
-    for _ in range(REPEATS):
-        results["bare"].append(bare(plants["python"]))
-        for w, plant in plants.items():
-            results[f"inner {w}"].append(inner_loops(plant))
-            for g in guidance_rates:
-                results[f"closed {w} {g:g}"].append(closed_loop(g, w))
-    med = {k: statistics.median(v) for k, v in results.items()}
-    bare_rate = med["bare"]
+    plants = {w: JSBSimPlant("uav3kg", 120, InnerLoopSettings(where=w)) for w in WHERE}
+    rates: dict[str, list[float]] = {}
+    ratios: dict[str, list[float]] = {}
 
-    def line(label: str, rate: float, ratio: bool = True) -> str:
-        r = f"ratio {rate / bare_rate:.2f}" if ratio else " " * 10
-        return f"{label:62}{rate:9.0f} steps/s  {r}  {rate / 120:6.0f} x real time"
+    def record(key: str, rate: float, bare_rate: float) -> None:
+        rates.setdefault(key, []).append(rate)
+        ratios.setdefault(key, []).append(rate / bare_rate)
 
-    lines = [f"{STEPS} JSBSim steps (100 s of flight at 120 Hz) per run, medians of {REPEATS} interleaved runs",
-             line("bare fdm.run()", bare_rate, ratio=False)]
-    for w in plants:
-        lines.append(line(f"plant + adapter + inner loops in {w} (120 Hz)", med[f"inner {w}"]))
-    for w in plants:
-        for g in guidance_rates:
-            lines.append(line(f"closed loop, inner loops in {w}, guidance {g:g} Hz", med[f"closed {w} {g:g}"]))
-    lines.append("(closed loop: trim, controller, recorder and metrics included)")
+    with tempfile.TemporaryDirectory() as d:
+        for _ in range(REPEATS):
+            b = bare(plants["python"])  # the inner-loop channel is off in this plant: JSBSim alone
+            record("bare", b, b)
+            record("c172p", bare_c172p(), b)
+            for w in WHERE:
+                record(f"inner {w}", inner_loops(plants[w]), b)
+                for g in GUIDANCE_HZ:
+                    record(f"closed {w} {g:g}", closed_loop(g, w, d), b)
+    rate = {k: statistics.median(v) for k, v in rates.items()}
+    ratio = {k: statistics.median(v) for k, v in ratios.items()}
+
+    def line(label: str, key: str, hz: float = 120.0, show_ratio: bool = True) -> str:
+        r = f"ratio {ratio[key]:.2f}" if show_ratio else " " * 10
+        return f"{label:64}{rate[key]:8.0f} steps/s  {r}  {rate[key] / hz:6.0f} x real time"
+
+    lines = [f"{STEPS} JSBSim steps (100 s of flight at 120 Hz) per run; medians of {REPEATS} repeats, each ratio "
+             "against the bare rate of its own repeat",
+             line("bare fdm.run(), uav3kg", "bare", show_ratio=False)]
+    for w in WHERE:
+        lines.append(line(f"plant + adapter + inner loops in {w}", f"inner {w}"))
+    for w in WHERE:
+        for g in GUIDANCE_HZ:
+            lines.append(line(f"closed loop, inner loops in {w}, guidance {g:g} Hz ({120 / g:g} steps/action)",
+                              f"closed {w} {g:g}"))
+    lines.append("(closed loop: a whole flight - load, trim, controller, inner loops, recorder, metrics, .rrd)")
+    lines.append(line("context: bare fdm.run(), JSBSim's c172p at 60 Hz (jsbgym's set-up)", "c172p", hz=60.0))
     print("\n".join(lines))
     if "--readme" in sys.argv:
-        from pathlib import Path
-
         from fwjsb.tools.markdown import replace_block
 
         readme = Path(__file__).resolve().parents[1] / "README.md"
         replace_block(readme, "step-rate", "```\n" + "\n".join(lines) + "\n```")
-    assert all(math.isfinite(v) for v in med.values())
+    assert all(math.isfinite(v) for v in rate.values())
 
 
 if __name__ == "__main__":

@@ -146,9 +146,9 @@ class ControllerSpec:
                                           doc="null: 40 Hz on JSBSim (where rate_hz allows), every step on the "
                                           "point-mass model")
     elevator: Literal["theta", "tau"] = spec("theta", doc="6-DOF: track theta_d, or realise the paper's tau")
-    inner_loops: Literal["python", "jsbsim"] = spec(
-        "python", doc="6-DOF: the inner loops in Python (the reference) or as JSBSim components (faster; they see "
-        "the state one step fresher)")
+    inner_loops: Literal["python", "jsbsim"] | None = spec(
+        None, doc="6-DOF: the inner loops as JSBSim components inside fdm.run() (faster; they see the state one "
+        "step fresher) or in Python between steps (the reference). null: jsbsim, or python with elevator: tau")
     gains: GainsSpec = spec(default_factory=GainsSpec)
     changes: ChangesSpec = spec(default_factory=ChangesSpec)
 
@@ -234,6 +234,16 @@ class Scenario:
         if self.plant == "jsbsim" and abs(ratio - round(ratio)) < 1e-9:
             return DEFAULT_GUIDANCE_HZ
         return self.rate_hz
+
+    @property
+    def inner_loops(self) -> str:
+        """Where the 6-DOF inner loops run. Default: inside JSBSim, as the components of the aircraft's
+        `fwjsb inner loops` system (the closed loop runs ~25 % faster, benchmarks/step_rate.py; metrics agree
+        with the Python loops within 5 %, tests/test_inner_loops_fcs.py), except with `elevator: tau`, whose
+        torque loop exists only in Python."""
+        if self.controller.inner_loops is not None:
+            return self.controller.inner_loops
+        return "python" if self.controller.elevator == "tau" else "jsbsim"
 
     def to_dict(self) -> dict:
         return dump_record(self)

@@ -81,7 +81,7 @@ def _make_plant(sc: Scenario, airframe: Airframe):
     lim = sc.limits
     inner = InnerLoopSettings(bank_limit_rad=math.radians(lim.bank_deg), elevator_mode=sc.controller.elevator,
                               throttle_min=lim.throttle_min, throttle_max=lim.throttle_max,
-                              pitch_limit_rad=math.radians(lim.pitch_deg), where=sc.controller.inner_loops)
+                              pitch_limit_rad=math.radians(lim.pitch_deg), where=sc.inner_loops)
     env = sc.environment
     severity = {"none": 0, "light": 3, "moderate": 4, "severe": 6}[env.turbulence]
     wind20 = {"none": 0.0, "light": 7.7, "moderate": 15.4, "severe": 23.1}[env.turbulence]  # 15/30/45 kt

@@ -41,18 +41,25 @@ def test_a_command_forced_to_nan_is_a_non_finite_fault(monkeypatch):
     assert flight.fault.t_s == 0.0
 
 
-def test_jsbsim_refusing_to_run_is_a_named_fault(monkeypatch):
-    from fwjsb.plants import jsbsim_plant
+@pytest.mark.parametrize("inner_loops", ["python", "jsbsim"])
+def test_jsbsim_refusing_to_run_is_a_named_fault(monkeypatch, inner_loops):
+    from fwjsb.plants.jsbsim_plant import JSBSimPlant
 
-    real_step = jsbsim_plant.JSBSimPlant._python_loops_and_run  # one 120 Hz step, ending in JSBSim's run()
-    calls = {"n": 0}
+    real_reset = JSBSimPlant.reset
 
-    def failing_step(self):
-        calls["n"] += 1
-        return real_step(self) and calls["n"] < 100
+    def reset_then_fail_at_the_100th_run(self, initial):
+        trim = real_reset(self, initial)
+        real_run, calls = self._run, {"n": 0}
 
-    monkeypatch.setattr(jsbsim_plant.JSBSimPlant, "_python_loops_and_run", failing_step)
-    flight = run(load_scenario(GROUND, ["duration_s=2"]))
+        def run():  # JSBSim's fdm.run(), as the loop calls it
+            calls["n"] += 1
+            return real_run() and calls["n"] < 100
+
+        self._run = run
+        return trim
+
+    monkeypatch.setattr(JSBSimPlant, "reset", reset_then_fail_at_the_100th_run)
+    flight = run(load_scenario(GROUND, ["duration_s=2", f"controller.inner_loops={inner_loops}"]))
     assert flight.fault.name == "jsbsim_run_failed"
     assert len(flight.frame) == 100 // 3 + 1  # rows at 40 Hz; the 100th 120 Hz step failed in row 34
 

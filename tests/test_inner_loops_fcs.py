@@ -60,14 +60,22 @@ def test_jsbsim_copy_of_the_gains_comes_from_the_python_loops():
     assert python_plant.nodes.ap_enabled.get_double_value() == 0.0, "off unless asked for"
 
 
-@pytest.mark.parametrize("name", ["paper-circle", "circle-r40-wind-3mps-turbulence-seed1"])
+# the four where the two differ most (up to 3.7 %, waypoints airspeed RMS); all ten agree within 4 %
+@pytest.mark.parametrize("name", ["paper-circle", "circle-r40-wind-3mps-turbulence-seed1", "waypoints",
+                                  "figure-eight"])
 def test_scenario_metrics_agree_between_python_and_jsbsim_inner_loops(name):
     path = SCENARIO_DIR / f"{name}.yaml"
-    a = run(load_scenario(path)).metrics
+    a = run(load_scenario(path, ["controller.inner_loops=python"])).metrics
     b = run(load_scenario(path, ["controller.inner_loops=jsbsim"])).metrics
     for key in ("cross_track_rms_m", "cross_track_max_m", "airspeed_rms_mps", "gamma_rms_rad"):
         assert b[key] == pytest.approx(a[key], rel=0.05), f"{key}: python {a[key]:.4g}, jsbsim {b[key]:.4g}"
     assert a["fault"] is None and b["fault"] is None
+
+
+def test_the_inner_loops_run_in_jsbsim_by_default_and_in_python_for_the_tau_elevator():
+    assert load_scenario(SCENARIO_DIR / "paper-circle.yaml").inner_loops == "jsbsim"
+    assert load_scenario(SCENARIO_DIR / "paper-circle.yaml", ["controller.elevator=tau"]).inner_loops == "python"
+    assert load_scenario(SCENARIO_DIR / "paper-circle.yaml", ["controller.inner_loops=python"]).inner_loops == "python"
 
 
 def test_jsbsim_inner_loops_refuse_the_tau_elevator():
