@@ -1,5 +1,7 @@
 """Scaling: flights of 60, 600 and 3600 s (JSBSim, 120 Hz): wall time and peak RSS must grow linearly.
 Each flight runs in its own process (peak RSS is per process); the .rrd and parquet sizes are reported.
+The guidance law and the recorder run at 120 Hz too (every JSBSim step is a row): the most memory a
+flight of that length can take (at the 40 Hz default a flight records a third of the rows).
 
     python benchmarks/scaling.py [--readme]
 """
@@ -22,7 +24,7 @@ from fwjsb.output import finish_run, start_run
 from fwjsb.scenario import load_scenario
 from fwjsb.sim import run
 out = Path(sys.argv[2])
-sc = load_scenario(sys.argv[1], [f"duration_s={sys.argv[3]}"])
+sc = load_scenario(sys.argv[1], [f"duration_s={sys.argv[3]}", "controller.guidance_rate_hz=120"])
 t0 = time.perf_counter()
 tmp = start_run(out, sc)
 finish_run(run(sc), tmp, out)
