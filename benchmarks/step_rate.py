@@ -76,12 +76,14 @@ SCENARIO = scenario_from_data({
     "controller": {"mode": "practical"}})
 
 
-def closed_loop(guidance_hz: float, inner: str, out_dir: str) -> float:
+def closed_loop(guidance_hz: float, inner: str, out_dir: str, rate_hz: float = 120.0) -> tuple[float, float]:
+    """(steps/s of the whole flight, steps/s of its guidance loop alone)."""
     controller = replace(SCENARIO.controller, guidance_rate_hz=guidance_hz, inner_loops=inner)
     t0 = time.perf_counter()
-    flight = run(replace(SCENARIO, controller=controller))
+    flight = run(replace(SCENARIO, controller=controller, rate_hz=rate_hz))
     write_rrd(Path(out_dir) / "bench.rrd", "bench", flight.frame, flight.path.sample(), 100.0)
-    return STEPS / (time.perf_counter() - t0)
+    steps = SCENARIO.duration_s * rate_hz
+    return steps / (time.perf_counter() - t0), steps / flight.metrics["loop_wall_time_s"]
 
 
 def main() -> None:
@@ -101,7 +103,11 @@ def main() -> None:
             for w in WHERE:
                 record(f"inner {w}", inner_loops(plants[w]), b)
                 for g in GUIDANCE_HZ:
-                    record(f"closed {w} {g:g}", closed_loop(g, w, d), b)
+                    whole, loop = closed_loop(g, w, d)
+                    record(f"closed {w} {g:g}", whole, b)
+                    record(f"loop {w} {g:g}", loop, b)
+            whole, _ = closed_loop(5.0, "jsbsim", d, rate_hz=60.0)
+            record("jsbgym set-up", whole, b)
     rate = {k: statistics.median(v) for k, v in rates.items()}
     ratio = {k: statistics.median(v) for k, v in ratios.items()}
 
@@ -118,8 +124,12 @@ def main() -> None:
         for g in GUIDANCE_HZ:
             lines.append(line(f"closed loop, inner loops in {w}, guidance {g:g} Hz ({120 / g:g} steps/action)",
                               f"closed {w} {g:g}"))
-    lines.append("(closed loop: a whole flight - load, trim, controller, inner loops, recorder, metrics, .rrd)")
-    lines.append(line("context: bare fdm.run(), JSBSim's c172p at 60 Hz (jsbgym's set-up)", "c172p", hz=60.0))
+            lines.append(line("    of which the guidance loop alone", f"loop {w} {g:g}"))
+    lines.append("(closed loop: a whole flight - load, trim, controller, inner loops, recorder, metrics, .rrd;")
+    lines.append(" the loop alone: without JSBSim's load and trim, the metrics and the .rrd)")
+    lines.append("jsbgym's set-up, for comparison (its figure: ~1,400 x real time on its C172):")
+    lines.append(line("  bare fdm.run(), JSBSim's c172p at 60 Hz", "c172p", hz=60.0))
+    lines.append(line("  fwjsb closed loop at 60 Hz, guidance 5 Hz (12 steps/action)", "jsbgym set-up", hz=60.0))
     print("\n".join(lines))
     if "--readme" in sys.argv:
         from fwjsb.tools.markdown import replace_block

@@ -122,6 +122,7 @@ def run(scenario: Scenario, on_progress: Callable[[float], None] | None = None,
     recorder = Recorder(n_guidance)
     monitor = FaultMonitor(sc.faults, airframe.stall_alpha_rad, substeps / sc.rate_hz)
     status, fault, trim = "completed", None, None
+    loop0 = None  # when the guidance loop started (after JSBSim's load and trim)
     try:
         try:
             plant, trim = _make_plant(sc, airframe)
@@ -129,6 +130,7 @@ def run(scenario: Scenario, on_progress: Callable[[float], None] | None = None,
             raise FlightFault("trim_failure", e.what, 0.0) from None
         step_fault = "jsbsim_run_failed" if sc.plant == "jsbsim" else "non_finite"
         progress_every = max(1, n_guidance // 100)
+        loop0 = time.perf_counter()
         for k in range(n_guidance):
             if should_stop is not None and should_stop():
                 status = "interrupted"
@@ -148,6 +150,7 @@ def run(scenario: Scenario, on_progress: Callable[[float], None] | None = None,
                 on_progress(k / n_guidance)
     except FlightFault as f:
         status, fault = "fault", FaultRecord(f.name, f.detail, f.t_s)
+    loop_wall = time.perf_counter() - loop0 if loop0 is not None else 0.0
     frame = recorder.frame()
     for name, values in lyapunov_columns(frame, ctl.p_entries).items():
         frame[name] = values  # in place: the recorded columns are not copied
@@ -159,5 +162,6 @@ def run(scenario: Scenario, on_progress: Callable[[float], None] | None = None,
     metrics["fault_detail"] = fault.detail if fault else None
     metrics["fault_t_s"] = fault.t_s if fault else None
     metrics["status"] = status
+    metrics["loop_wall_time_s"] = loop_wall  # of wall_time_s, the part spent in the loop (no load, trim, metrics)
     metrics["airspeed_ref_mps"] = v_ref
     return Flight(sc, frame, metrics, status, fault, path, v_ref, trim)

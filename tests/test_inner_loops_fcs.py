@@ -1,9 +1,9 @@
 """The inner loops inside JSBSim (the aircraft XML's "fwjsb inner loops" system) against the Python reference.
 
-They are the same loops with the same gains (JSBSim's copy is loaded from the Python objects), but they do not
-give bit-identical series: inside fdm.run() JSBSim's components see the state after this step's propagation,
-while the Python loops, called between runs, see it one step (8.3 ms at 120 Hz) older. A maneuvering flight
-bounds the difference that latency makes; the tracking metrics of whole scenarios agree within a few per cent.
+They are the same loops with the same gains (JSBSim's copy is loaded from the Python objects), the same inputs
+(inside fdm.run() JSBSim propagates first, so its components read the attitude and rates sampled at the end of
+the last run, as the Python loops called between runs do; the throttle position is set with the command) and
+the same floating-point operations in the same order. So the two give the same series, bit for bit.
 """
 
 import math
@@ -11,7 +11,6 @@ import math
 import numpy as np
 import pytest
 
-from fwjsb.adapter import PSF_TO_PA
 from fwjsb.inner.bank_from_yaw_rate import yaw_rate_from_bank
 from fwjsb.plants.jsbsim_plant import InitialState, InnerLoopSettings, JSBSimPlant
 from fwjsb.resources import SCENARIO_DIR
@@ -36,14 +35,9 @@ def _maneuver(where: str) -> np.ndarray:
     return np.array(rows)
 
 
-def test_inner_loops_in_jsbsim_fly_like_the_python_reference():
+def test_inner_loops_in_jsbsim_fly_exactly_like_the_python_reference():
     py, fcs = _maneuver("python"), _maneuver("jsbsim")
-    diff = np.abs(py - fcs).max(axis=0)
-    bounds = {"phi (deg)": (math.degrees(diff[0]), 0.6), "theta (deg)": (math.degrees(diff[1]), 0.2),
-              "airspeed (m/s)": (diff[2], 0.02), "beta (deg)": (math.degrees(diff[3]), 0.15),
-              "altitude (m)": (diff[4], 0.05)}
-    over = {k: v for k, v in bounds.items() if v[0] > v[1]}
-    assert not over, f"python vs jsbsim inner loops, max difference (bound): {over}"
+    np.testing.assert_array_equal(fcs, py)
     assert np.abs(py[:, 0]).max() > math.radians(25), "the maneuver must actually bank"
 
 
@@ -54,22 +48,22 @@ def test_jsbsim_copy_of_the_gains_comes_from_the_python_loops():
     assert n.ap_rudder_k_beta.get_double_value() == plant._rudder.k_beta
     assert n.ap_elevator_k_q.get_double_value() == plant._pitch.k_q
     assert n.ap_throttle_k_i.get_double_value() == plant._throttle.integral.gain
-    assert n.ap_qbar_ref.get_double_value() * PSF_TO_PA == pytest.approx(plant._pitch.qbar_ref, rel=1e-12)
+    assert n.ap_qbar_ref.get_double_value() == plant._pitch.qbar_ref
     python_plant = JSBSimPlant()
     python_plant.reset(InitialState(airspeed_mps=13.0))
     assert python_plant.nodes.ap_enabled.get_double_value() == 0.0, "off unless asked for"
 
 
-# the four where the two differ most (up to 3.7 %, waypoints airspeed RMS); all ten agree within 4 %
-@pytest.mark.parametrize("name", ["paper-circle", "circle-r40-wind-3mps-turbulence-seed1", "waypoints",
-                                  "figure-eight"])
-def test_scenario_metrics_agree_between_python_and_jsbsim_inner_loops(name):
+# every shipped JSBSim scenario gives identical frames (checked when this was written); three in the tests:
+# calm, turbulent, and the waypoints' line/arc joints
+@pytest.mark.parametrize("name", ["paper-circle", "circle-r40-wind-3mps-turbulence-seed1", "waypoints"])
+def test_scenario_flights_are_identical_with_python_and_jsbsim_inner_loops(name):
     path = SCENARIO_DIR / f"{name}.yaml"
-    a = run(load_scenario(path, ["controller.inner_loops=python"])).metrics
-    b = run(load_scenario(path, ["controller.inner_loops=jsbsim"])).metrics
-    for key in ("cross_track_rms_m", "cross_track_max_m", "airspeed_rms_mps", "gamma_rms_rad"):
-        assert b[key] == pytest.approx(a[key], rel=0.05), f"{key}: python {a[key]:.4g}, jsbsim {b[key]:.4g}"
-    assert a["fault"] is None and b["fault"] is None
+    a = run(load_scenario(path, ["controller.inner_loops=python"]))
+    b = run(load_scenario(path, ["controller.inner_loops=jsbsim"]))
+    assert list(a.frame.columns) == list(b.frame.columns)
+    np.testing.assert_array_equal(b.frame.to_numpy(), a.frame.to_numpy())
+    assert a.fault is None and b.fault is None
 
 
 def test_the_inner_loops_run_in_jsbsim_by_default_and_in_python_for_the_tau_elevator():

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import jsbsim
 
-from fwjsb.adapter import FT_TO_M, LBF_TO_N, PSF_TO_PA, GeoOrigin, JSBSimAdapter
+from fwjsb.adapter import FT_TO_M, LBF_TO_N, GeoOrigin, JSBSimAdapter
 from fwjsb.airframe import G0, RHO_SL, Airframe, aircraft_xml_path, load_airframe
 from fwjsb.errors import InputError, TrimError
 from fwjsb.inner.aileron_from_bank import AileronFromBank
@@ -201,6 +201,9 @@ class JSBSimPlant:
             for node in (n.ap_aileron_i, n.ap_rudder_i, n.ap_elevator_i):
                 node.set_double_value(0.0)
             n.ap_throttle_i.set_double_value(self._throttle.integral.value)
+            for sampled, now in ((n.ap_sampled_phi, n.phi), (n.ap_sampled_theta, n.theta), (n.ap_sampled_p, n.p),
+                                 (n.ap_sampled_q, n.q), (n.ap_sampled_r, n.r)):
+                sampled.set_double_value(now.get_double_value())  # the loops' first step sees the reset state
             self._write_setpoints(self._cmd)
             n.ap_enabled.set_double_value(1.0)
         return trim
@@ -208,7 +211,7 @@ class JSBSimPlant:
     def _load_gains_into_jsbsim(self, qbar_ref_pa: float) -> None:
         """The Python loop objects are the one source of the gains; JSBSim's copy is set from them."""
         n, a, r, e, t = self.nodes, self._aileron, self._rudder, self._pitch, self._throttle
-        for node, value in ((n.ap_qbar_ref, qbar_ref_pa / PSF_TO_PA),
+        for node, value in ((n.ap_qbar_ref, qbar_ref_pa),
                             (n.ap_aileron_k_phi, a.k_phi), (n.ap_aileron_k_p, a.k_p),
                             (n.ap_aileron_k_i, a.integral.gain), (n.ap_aileron_limit, a.integral.limit),
                             (n.ap_aileron_band, a.integral.band),

@@ -128,7 +128,7 @@ AP_THROTTLE_FF = Property("fwjsb/ap/throttle-ff", "0..1", "throttle feed-forward
 AP_THRUST_CMD = Property("fwjsb/ap/thrust-cmd-n", "N", "thrust set-point", True)
 AP_THROTTLE_MIN = Property("fwjsb/ap/throttle-min", "0..1", "throttle limit", True)
 AP_THROTTLE_MAX = Property("fwjsb/ap/throttle-max", "0..1", "throttle limit", True)
-AP_QBAR_REF = Property("fwjsb/ap/qbar-ref-psf", "lbf/ft^2", "dynamic pressure the gains are tuned at", True)
+AP_QBAR_REF = Property("fwjsb/ap/qbar-ref-pa", "Pa", "dynamic pressure the gains are tuned at", True)
 AP_AILERON_K_PHI = Property("fwjsb/ap/aileron/k-phi", "1/rad", "aileron per bank error", True)
 AP_AILERON_K_P = Property("fwjsb/ap/aileron/k-p", "s/rad", "aileron per roll rate", True)
 AP_AILERON_K_I = Property("fwjsb/ap/aileron/k-i", "1/(rad s)", "bank integral gain", True)
@@ -149,6 +149,11 @@ AP_ELEVATOR_I = Property("fwjsb/ap/elevator/integral-state", "-", "pitch integra
 AP_THROTTLE_K_I = Property("fwjsb/ap/throttle/k-i", "1/(N s)", "thrust integral gain", True)
 AP_THROTTLE_LIMIT = Property("fwjsb/ap/throttle/limit", "-", "thrust integral clamp", True)
 AP_THROTTLE_I = Property("fwjsb/ap/throttle/integral-state", "-", "thrust integral", True)
+AP_SAMPLED_PHI = Property("fwjsb/ap/sampled/phi-rad", "rad", "bank at the end of the last run()", True)
+AP_SAMPLED_THETA = Property("fwjsb/ap/sampled/theta-rad", "rad", "pitch at the end of the last run()", True)
+AP_SAMPLED_P = Property("fwjsb/ap/sampled/p-rad_sec", "rad/s", "roll rate at the end of the last run()", True)
+AP_SAMPLED_Q = Property("fwjsb/ap/sampled/q-rad_sec", "rad/s", "pitch rate at the end of the last run()", True)
+AP_SAMPLED_R = Property("fwjsb/ap/sampled/r-rad_sec", "rad/s", "yaw rate at the end of the last run()", True)
 
 
 # --- functions of the aircraft XML that fwjsb.airframe reads its coefficients from ------------------------

@@ -132,7 +132,7 @@
     <property value="0"> fwjsb/ap/thrust-cmd-n </property>
     <property value="0"> fwjsb/ap/throttle-min </property>
     <property value="1"> fwjsb/ap/throttle-max </property>
-    <property value="1"> fwjsb/ap/qbar-ref-psf </property>
+    <property value="1"> fwjsb/ap/qbar-ref-pa </property>
     <property value="0"> fwjsb/ap/aileron/k-phi </property>
     <property value="0"> fwjsb/ap/aileron/k-p </property>
     <property value="0"> fwjsb/ap/aileron/k-i </property>
@@ -153,16 +153,21 @@
     <property value="0"> fwjsb/ap/throttle/k-i </property>
     <property value="0"> fwjsb/ap/throttle/limit </property>
     <property value="0"> fwjsb/ap/throttle/integral-state </property>
+    <property value="0"> fwjsb/ap/sampled/phi-rad </property>
+    <property value="0"> fwjsb/ap/sampled/theta-rad </property>
+    <property value="0"> fwjsb/ap/sampled/p-rad_sec </property>
+    <property value="0"> fwjsb/ap/sampled/q-rad_sec </property>
+    <property value="0"> fwjsb/ap/sampled/r-rad_sec </property>
     <channel name="fwjsb inner loops" execute="fwjsb/ap/enabled">
       <fcs_function name="fwjsb/ap/schedule">
-        <function><quotient><property> fwjsb/ap/qbar-ref-psf </property>
-          <max><property> aero/qbar-psf </property>
-               <product><value> 0.25 </value><property> fwjsb/ap/qbar-ref-psf </property></product></max>
+        <function><quotient><property> fwjsb/ap/qbar-ref-pa </property>
+          <max><product><property> aero/qbar-psf </property><value> 47.880258980335843 </value></product>
+               <product><value> 0.25 </value><property> fwjsb/ap/qbar-ref-pa </property></product></max>
         </quotient></function>
       </fcs_function>
       <!-- aileron from bank -->
       <fcs_function name="fwjsb/ap/aileron/error">
-        <function><difference><property> fwjsb/ap/phi-cmd-rad </property><property> attitude/phi-rad </property></difference></function>
+        <function><difference><property> fwjsb/ap/phi-cmd-rad </property><property> fwjsb/ap/sampled/phi-rad </property></difference></function>
       </fcs_function>
       <fcs_function name="fwjsb/ap/aileron/integral">
         <function><ifthen>
@@ -179,17 +184,18 @@
       <fcs_function name="fwjsb/ap/aileron/command">
         <function><product><property> fwjsb/ap/schedule </property><sum>
           <product><property> fwjsb/ap/aileron/k-phi </property><property> fwjsb/ap/aileron/error </property></product>
-          <product><value> -1 </value><property> fwjsb/ap/aileron/k-p </property><property> velocities/p-rad_sec </property></product>
+          <product><value> -1 </value><property> fwjsb/ap/aileron/k-p </property><property> fwjsb/ap/sampled/p-rad_sec </property></product>
           <property> fwjsb/ap/aileron/integral-state </property></sum></product></function>
         <clipto><min> -1 </min><max> 1 </max></clipto>
         <output> fcs/aileron-cmd-norm </output>
       </fcs_function>
       <!-- rudder from sideslip (coordination, yaw damper about the turn rate, aileron-rudder interconnect) -->
       <fcs_function name="fwjsb/ap/rudder/turn-rate">
-        <function><product><value> 9.80665 </value>
-          <quotient><sin><property> attitude/phi-rad </property></sin>
+        <function><product>
+          <quotient><value> 9.80665 </value>
                     <max><product><property> velocities/vt-fps </property><value> 0.3048 </value></product><value> 1 </value></max></quotient>
-          <cos><property> attitude/theta-rad </property></cos></product></function>
+          <sin><property> fwjsb/ap/sampled/phi-rad </property></sin>
+          <cos><property> fwjsb/ap/sampled/theta-rad </property></cos></product></function>
       </fcs_function>
       <fcs_function name="fwjsb/ap/rudder/integral">
         <function><max><product><value> -1 </value><property> fwjsb/ap/rudder/limit </property></product>
@@ -203,15 +209,15 @@
         <function><product><property> fwjsb/ap/schedule </property><sum>
           <product><value> -1 </value><property> fwjsb/ap/rudder/k-beta </property><property> aero/beta-rad </property></product>
           <product><property> fwjsb/ap/rudder/k-r </property>
-                   <difference><property> velocities/r-rad_sec </property><property> fwjsb/ap/rudder/turn-rate </property></difference></product>
-          <product><value> -1 </value><property> fwjsb/ap/rudder/k-p </property><property> velocities/p-rad_sec </property></product>
+                   <difference><property> fwjsb/ap/sampled/r-rad_sec </property><property> fwjsb/ap/rudder/turn-rate </property></difference></product>
+          <product><value> -1 </value><property> fwjsb/ap/rudder/k-p </property><property> fwjsb/ap/sampled/p-rad_sec </property></product>
           <product><value> -1 </value><property> fwjsb/ap/rudder/integral-state </property></product></sum></product></function>
         <clipto><min> -1 </min><max> 1 </max></clipto>
         <output> fcs/rudder-cmd-norm </output>
       </fcs_function>
       <!-- elevator from pitch -->
       <fcs_function name="fwjsb/ap/elevator/error">
-        <function><difference><property> fwjsb/ap/theta-cmd-rad </property><property> attitude/theta-rad </property></difference></function>
+        <function><difference><property> fwjsb/ap/theta-cmd-rad </property><property> fwjsb/ap/sampled/theta-rad </property></difference></function>
       </fcs_function>
       <fcs_function name="fwjsb/ap/elevator/integral">
         <function><max><product><value> -1 </value><property> fwjsb/ap/elevator/limit </property></product>
@@ -225,7 +231,7 @@
         <function><product><value> -1 </value><property> fwjsb/ap/schedule </property><sum>
           <product><property> fwjsb/ap/elevator/k-theta </property><property> fwjsb/ap/elevator/error </property></product>
           <product><property> fwjsb/ap/elevator/k-q </property>
-                   <difference><property> fwjsb/ap/q-cmd-rad_sec </property><property> velocities/q-rad_sec </property></difference></product>
+                   <difference><property> fwjsb/ap/q-cmd-rad_sec </property><property> fwjsb/ap/sampled/q-rad_sec </property></difference></product>
           <property> fwjsb/ap/elevator/integral-state </property></sum></product></function>
         <clipto><min> -1 </min><max> 1 </max></clipto>
         <output> fcs/elevator-cmd-norm </output>
@@ -235,9 +241,10 @@
         <function><max><product><value> -1 </value><property> fwjsb/ap/throttle/limit </property></product>
           <min><property> fwjsb/ap/throttle/limit </property>
                <sum><property> fwjsb/ap/throttle/integral-state </property>
-                    <product><property> fwjsb/ap/throttle/k-i </property><property> simulation/dt </property>
+                    <product><property> fwjsb/ap/throttle/k-i </property>
                              <difference><property> fwjsb/ap/thrust-cmd-n </property>
-                                         <product><property> propulsion/engine/thrust-lbs </property><value> 4.4482216152605 </value></product></difference></product></sum></min></max></function>
+                                         <product><property> propulsion/engine/thrust-lbs </property><value> 4.4482216152605 </value></product></difference>
+                             <property> simulation/dt </property></product></sum></min></max></function>
         <output> fwjsb/ap/throttle/integral-state </output>
       </fcs_function>
       <fcs_function name="fwjsb/ap/throttle/command">
@@ -246,7 +253,17 @@
                <max><value> 0 </value><min><value> 1 </value>
                     <sum><property> fwjsb/ap/throttle-ff </property><property> fwjsb/ap/throttle/integral-state </property></sum></min></max></min></max></function>
         <output> fcs/throttle-cmd-norm </output>
+        <output> fcs/throttle-pos-norm </output>
       </fcs_function>
+      <!-- Sample attitude and body rates for the next step's loops. Inside fdm.run() JSBSim propagates first, so
+           the components above would otherwise see this step's new attitude, while air data (alpha, beta, qbar,
+           airspeed) and thrust are still the last step's. With the samples, every input is the state at the end
+           of the last fdm.run(): exactly what the Python loops, called between runs, see. -->
+      <fcs_function name="fwjsb/ap/sampled/phi-rad"><function><property> attitude/phi-rad </property></function></fcs_function>
+      <fcs_function name="fwjsb/ap/sampled/theta-rad"><function><property> attitude/theta-rad </property></function></fcs_function>
+      <fcs_function name="fwjsb/ap/sampled/p-rad_sec"><function><property> velocities/p-rad_sec </property></function></fcs_function>
+      <fcs_function name="fwjsb/ap/sampled/q-rad_sec"><function><property> velocities/q-rad_sec </property></function></fcs_function>
+      <fcs_function name="fwjsb/ap/sampled/r-rad_sec"><function><property> velocities/r-rad_sec </property></function></fcs_function>
     </channel>
   </system>
 
