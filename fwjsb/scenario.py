@@ -147,8 +147,8 @@ class ControllerSpec:
                                           "point-mass model")
     elevator: Literal["theta", "tau"] = spec("theta", doc="6-DOF: track theta_d, or realise the paper's tau")
     inner_loops: Literal["python", "jsbsim"] | None = spec(
-        None, doc="6-DOF: the inner loops as JSBSim components inside fdm.run() (faster; they see the state one "
-        "step fresher) or in Python between steps (the reference). null: jsbsim, or python with elevator: tau")
+        None, doc="6-DOF: the inner loops as JSBSim components inside fdm.run() (faster) or in Python between "
+        "steps (the reference); the two fly identical series. null: jsbsim, or python with elevator: tau")
     gains: GainsSpec = spec(default_factory=GainsSpec)
     changes: ChangesSpec = spec(default_factory=ChangesSpec)
 
@@ -238,9 +238,9 @@ class Scenario:
     @property
     def inner_loops(self) -> str:
         """Where the 6-DOF inner loops run. Default: inside JSBSim, as the components of the aircraft's
-        `fwjsb inner loops` system (the closed loop runs ~25 % faster, benchmarks/step_rate.py; metrics agree
-        with the Python loops within 5 %, tests/test_inner_loops_fcs.py), except with `elevator: tau`, whose
-        torque loop exists only in Python."""
+        `fwjsb inner loops` system: the same series as the Python loops, bit for bit
+        (tests/test_inner_loops_fcs.py), and a faster closed loop (benchmarks/step_rate.py). Except with
+        `elevator: tau`, whose torque loop exists only in Python."""
         if self.controller.inner_loops is not None:
             return self.controller.inner_loops
         return "python" if self.controller.elevator == "tau" else "jsbsim"

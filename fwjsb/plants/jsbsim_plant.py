@@ -61,7 +61,8 @@ class InnerLoopSettings:
     throttle_max: float = 1.0
     pitch_limit_rad: float = math.radians(30.0)
     # "python": the loops of fwjsb/inner/ run in Python at every step (the reference); "jsbsim": the same loops
-    # run as JSBSim components inside fdm.run() (the aircraft XML's "fwjsb inner loops" system), for speed.
+    # run as JSBSim components inside fdm.run() (the aircraft XML's "fwjsb inner loops" system), for speed, with
+    # the same series bit for bit (tests/test_inner_loops_fcs.py). Scenarios default to jsbsim.
     where: str = "python"
 
 

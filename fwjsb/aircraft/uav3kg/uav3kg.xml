@@ -120,10 +120,12 @@
 
   <system name="fwjsb inner loops">
     <!-- The inner loops of fwjsb/inner/ as JSBSim components, for speed (the Python loops are the reference:
-         tests/test_inner_loops_fcs.py flies both and compares the series). Off unless fwjsb/ap/enabled = 1;
+         tests/test_inner_loops_fcs.py flies both and asserts identical series). Off unless fwjsb/ap/enabled = 1;
          fwjsb sets the gains below from its Python loop objects, the set-points at the guidance rate, and the
-         integrator states at reset. Each integral is clamped and runs only inside its band, exactly as
-         fwjsb.inner.pi.Integrator: the state property holds the previous step's value. -->
+         integrator states and attitude samples at reset. Each integral is clamped and runs only inside its band,
+         exactly as fwjsb.inner.pi.Integrator: the state property holds the previous step's value. Every
+         expression keeps the Python loop's order of operations and units (qbar in Pa), so that the results are
+         equal to the last bit. -->
     <property value="0"> fwjsb/ap/enabled </property>
     <property value="0"> fwjsb/ap/phi-cmd-rad </property>
     <property value="0"> fwjsb/ap/theta-cmd-rad </property>
