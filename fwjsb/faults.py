@@ -44,8 +44,9 @@ class FaultMonitor:
         if abs(st.phi_rad) > self.max_bank or abs(st.theta_rad) > self.max_pitch:
             raise FlightFault("loss_of_control", f"attitude bank {math.degrees(st.phi_rad):.0f} deg, pitch "
                               f"{math.degrees(st.theta_rad):.0f} deg past the bounds", t)
-        rate = max(abs(st.p_rad_s), abs(st.q_rad_s), abs(st.r_rad_s))
-        if rate > self.spec.max_body_rate_rad_s:
+        lim = self.spec.max_body_rate_rad_s
+        if abs(st.p_rad_s) > lim or abs(st.q_rad_s) > lim or abs(st.r_rad_s) > lim:
+            rate = max(abs(st.p_rad_s), abs(st.q_rad_s), abs(st.r_rad_s))
             raise FlightFault("loss_of_control", f"body rate {rate:.1f} rad/s > "
                               f"{self.spec.max_body_rate_rad_s:g} rad/s", t)
         if abs(e_d_m) > self.spec.max_cross_track_m:

@@ -223,10 +223,11 @@ class Scenario:
     def guidance_rate_hz(self) -> float:
         """The rate the control law runs at (and the recorder records at).
 
-        Default on JSBSim: 40 Hz, an autopilot's guidance rate (PX4 runs L1/TECS at 50 Hz). The path loop's
-        bandwidth is ~0.5 rad/s and the tracking metrics are the same from 120 Hz down to 20 Hz
-        (benchmarks/step_rate.py, README); the inner loops stay at rate_hz. On the point-mass model the law
-        runs every step: the exact-sign law is a continuous-time result (docs/paper-choices.md).
+        Default on JSBSim: 40 Hz, an autopilot's guidance rate (PX4 runs L1/TECS at 50 Hz), chosen by
+        measurement (benchmarks/guidance_rate.py, README): every shipped scenario's cross-track RMS is within
+        3 % of its value at 120 Hz, where 20 Hz costs up to 8 % and 10 Hz up to 19 % (the bank command is held
+        longer between updates). The inner loops stay at rate_hz. On the point-mass model the law runs every
+        step: the exact-sign law is a continuous-time result (docs/paper-choices.md).
         """
         if self.controller.guidance_rate_hz is not None:
             return self.controller.guidance_rate_hz
