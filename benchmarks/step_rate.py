@@ -86,6 +86,21 @@ def closed_loop(guidance_hz: float, inner: str, out_dir: str, rate_hz: float = 1
     return steps / (time.perf_counter() - t0), steps / flight.metrics["loop_wall_time_s"]
 
 
+def guidance_cycle_us() -> float:
+    """The Python part of one 40 Hz guidance cycle alone (observe, law, apply, record, fault checks): sim.run with
+    JSBSim's steps skipped, so the airplane stands still. Fastest of a few flights (a floor, not a median)."""
+    real_advance = JSBSimPlant.advance
+    JSBSimPlant.advance = lambda self, steps: True
+    try:
+        times = []
+        for _ in range(5):
+            flight = run(replace(SCENARIO, controller=replace(SCENARIO.controller, guidance_rate_hz=40.0)))
+            times.append(flight.metrics["loop_wall_time_s"] / len(flight.frame))
+    finally:
+        JSBSimPlant.advance = real_advance
+    return 1e6 * min(times)
+
+
 def main() -> None:
     plants = {w: JSBSimPlant("uav3kg", 120, InnerLoopSettings(where=w)) for w in WHERE}
     rates: dict[str, list[float]] = {}
@@ -113,7 +128,7 @@ def main() -> None:
 
     def line(label: str, key: str, hz: float = 120.0, show_ratio: bool = True) -> str:
         r = f"ratio {ratio[key]:.2f}" if show_ratio else " " * 10
-        return f"{label:64}{rate[key]:8.0f} steps/s  {r}  {rate[key] / hz:6.0f} x real time"
+        return f"{label:72}{rate[key]:8.0f} steps/s  {r}  {rate[key] / hz:6.0f} x real time"
 
     lines = [f"{STEPS} JSBSim steps (100 s of flight at 120 Hz) per run; medians of {REPEATS} repeats, each ratio "
              "against the bare rate of its own repeat",
@@ -127,6 +142,7 @@ def main() -> None:
             lines.append(line("    of which the guidance loop alone", f"loop {w} {g:g}"))
     lines.append("(closed loop: a whole flight - load, trim, controller, inner loops, recorder, metrics, .rrd;")
     lines.append(" the loop alone: without JSBSim's load and trim, the metrics and the .rrd)")
+    lines.append(f"the Python guidance cycle alone (no JSBSim step between cycles): {guidance_cycle_us():.1f} us")
     lines.append("jsbgym's set-up, for comparison (its figure: ~1,400 x real time on its C172):")
     lines.append(line("  bare fdm.run(), JSBSim's c172p at 60 Hz", "c172p", hz=60.0))
     lines.append(line("  fwjsb closed loop at 60 Hz, guidance 5 Hz (12 steps/action)", "jsbgym set-up", hz=60.0))
