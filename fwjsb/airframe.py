@@ -54,6 +54,8 @@ def interp_pair(x: float, xs: tuple[float, ...], ys: tuple[float, ...], zs: tupl
         return ys[i], zs[i]
     dx, width = x - x0, x1 - x0  # same operations as interp_scalar (same bits)
     return ys[i - 1] + (ys[i] - ys[i - 1]) * dx / width, zs[i - 1] + (zs[i] - zs[i - 1]) * dx / width
+
+
 RHO_SL = 1.225  # kg/m^3, ISA sea level
 
 

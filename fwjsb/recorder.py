@@ -2,7 +2,7 @@
 
 Column names are `t_s` then `quantity_unit` (DESIGN.md). One row per guidance step. Stored column-major
 (one contiguous array per column), so pandas and pyarrow take the columns without copying them: a 1-hour
-flight at 120 Hz is 150 MB of data and is held once.
+flight recorded at 120 Hz is 125 MB of data and is held once.
 
 A row arrives as a tuple of floats. Writing it across 36 column arrays costs ~0.85 us; packing it into one
 contiguous row (struct.pack_into) costs ~0.35 us. So rows are packed into a small row-major block, and the
@@ -25,7 +25,7 @@ COLUMNS = (
     "airspeed_ref_mps", "gamma_ref_rad",
 )  # sim.run appends the Lyapunov columns (control/lyapunov.LYAPUNOV_COLUMNS), computed after the flight
 
-BLOCK_ROWS = 1024  # 288 kB: stays in cache while it fills
+BLOCK_ROWS = 1024  # ~290 kB: stays in cache while it fills
 
 
 class Recorder:

@@ -137,7 +137,7 @@ def write_rrd(path: Path, name: str, frame: pd.DataFrame, desired_path: np.ndarr
     t = frame["t_s"].to_numpy()
     # The DataFrame is indexed once per column (per chunk it cost half of the write). Poses and panels are built
     # a chunk at a time and the stream is flushed every FLUSH_CHUNKS chunks, so that a long flight's .rrd never
-    # sits in memory whole (a 1-hour flight at 120 Hz took ~170 MB more without it).
+    # sits in memory whole (a 1-hour flight recorded at 120 Hz took up to 165 MB more without it).
     panels = {name_: ([frame[c].to_numpy() for c in cols], scale) for name_, (_, cols, scale) in PANELS.items()}
     for k, lo in enumerate(range(0, len(t), CHUNK_ROWS)):
         rows = slice(lo, lo + CHUNK_ROWS)
