@@ -69,6 +69,20 @@ def inner_loops(plant: JSBSimPlant) -> float:
     return STEPS / (time.perf_counter() - t0)
 
 
+def io_floor(plant: JSBSimPlant) -> float:
+    """The floor under any guidance law at 40 Hz: read the state, write a (constant) command, three JSBSim steps
+    with the inner loops - no law, no recorder, no fault checks."""
+    trim = plant.reset(InitialState(airspeed_mps=13.0))
+    command = Command(trim.thrust_n, trim.theta_rad, 0.0, 0.0)
+    observe, apply, advance = plant.observe, plant.apply, plant.advance
+    t0 = time.perf_counter()
+    for _ in range(STEPS // 3):
+        observe()
+        apply(command)
+        advance(3)
+    return STEPS / (time.perf_counter() - t0)
+
+
 SCENARIO = scenario_from_data({
     "name": "bench", "plant": "jsbsim", "duration_s": STEPS / 120, "rate_hz": 120,
     "initial": {"x_m": 0, "y_m": -40, "heading_deg": 90, "s0_m": None},
@@ -115,6 +129,7 @@ def main() -> None:
             b = bare(plants["python"])  # the inner-loop channel is off in this plant: JSBSim alone
             record("bare", b, b)
             record("c172p", bare_c172p(), b)
+            record("io floor", io_floor(plants["jsbsim"]), b)
             for w in WHERE:
                 record(f"inner {w}", inner_loops(plants[w]), b)
                 for g in GUIDANCE_HZ:
@@ -135,6 +150,7 @@ def main() -> None:
              line("bare fdm.run(), uav3kg", "bare", show_ratio=False)]
     for w in WHERE:
         lines.append(line(f"plant + adapter + inner loops in {w}", f"inner {w}"))
+    lines.append(line("floor at 40 Hz: observe, apply, 3 steps (no law, recorder, checks)", "io floor"))
     for w in WHERE:
         for g in GUIDANCE_HZ:
             lines.append(line(f"closed loop, inner loops in {w}, guidance {g:g} Hz ({120 / g:g} steps/action)",
