@@ -19,8 +19,6 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-import numpy as np
-
 from fwjsb.airframe import G0, RHO_SL, Airframe
 from fwjsb.states import Command, ReducedState
 
@@ -47,7 +45,11 @@ class ReducedInitial:
 
 
 class ReducedPlant:
-    """State vector: [v, gamma, theta, q, x, y, psi, h]."""
+    """State: (v, gamma, theta, q, x, y, psi, h), a tuple of floats.
+
+    Eight floats are cheaper as a Python tuple than as a numpy array (the arithmetic per element is the same,
+    in the same order, so the results are too): the paper's Sec. IV runs 60,000 RK4 steps.
+    """
 
     def __init__(self, airframe: Airframe, rate_hz: float, disturbance: HeadingDisturbance = HeadingDisturbance(),
                  g: float = G0, rho: float = RHO_SL, iyy_kg_m2: float | None = None):
@@ -58,29 +60,29 @@ class ReducedPlant:
         self.m = airframe.mass_kg
         self.iyy = airframe.iyy_kg_m2 if iyy_kg_m2 is None else iyy_kg_m2
         self.disturbance = disturbance
-        self.x = np.zeros(8)
+        self.x = (0.0,) * 8
         self.t_s = 0.0
         self._cmd = Command(0.0, 0.0, 0.0, 0.0)
         self.actuators = None  # the point-mass model takes T, tau and omega directly
 
     def reset(self, initial: ReducedInitial) -> None:
         i = initial
-        self.x = np.array([i.v_mps, i.gamma_rad, i.theta_rad, i.q_rad_s, i.x_m, i.y_m, i.psi_rad, i.h_m])
+        self.x = tuple(map(float, (i.v_mps, i.gamma_rad, i.theta_rad, i.q_rad_s, i.x_m, i.y_m, i.psi_rad, i.h_m)))
         self.t_s = 0.0
 
-    def derivatives(self, t: float, x: np.ndarray, cmd: Command) -> np.ndarray:
+    def derivatives(self, t: float, x, cmd: Command) -> tuple[float, ...]:
         v, gamma, theta, q, _, _, psi, _ = x
         alpha = theta - gamma
         lift, drag = self.airframe.lift_drag_n(alpha, v, self.rho)
         m, g, thrust = self.m, self.g, cmd.thrust_n
         v_dot = (thrust * math.cos(alpha) - drag - m * g * math.sin(gamma)) / m  # eq. model_longitudinal
         gamma_dot = (thrust * math.sin(alpha) + lift - m * g * math.cos(gamma)) / (m * max(v, 1e-3))
-        return np.array([v_dot, gamma_dot, q, cmd.tau_n_m / self.iyy,
-                         v * math.cos(psi), v * math.sin(psi),  # eq. model_lateral
-                         cmd.omega_rad_s + self.disturbance(t), v * math.sin(gamma)])
+        return (v_dot, gamma_dot, q, cmd.tau_n_m / self.iyy,
+                v * math.cos(psi), v * math.sin(psi),  # eq. model_lateral
+                cmd.omega_rad_s + self.disturbance(t), v * math.sin(gamma))
 
     def observe(self) -> ReducedState:
-        v, gamma, theta, q, x, y, psi, h = (float(e) for e in self.x)
+        v, gamma, theta, q, x, y, psi, h = self.x
         return ReducedState(t_s=self.t_s, v_mps=v, gamma_rad=gamma, theta_rad=theta, q_rad_s=q,
                             alpha_rad=theta - gamma, x_m=x, y_m=y, h_m=h, psi_rad=psi, course_rad=psi,
                             ground_speed_mps=v * math.cos(gamma), thrust_n=self._cmd.thrust_n)
@@ -94,13 +96,15 @@ class ReducedPlant:
     def step(self) -> bool:
         """One RK4 step of dt with the command held. Returns False if the state stopped being finite."""
         f, t, x, h, c = self.derivatives, self.t_s, self.x, self.dt, self._cmd
+        half, sixth = 0.5 * h, h / 6.0
         k1 = f(t, x, c)
-        k2 = f(t + 0.5 * h, x + 0.5 * h * k1, c)
-        k3 = f(t + 0.5 * h, x + 0.5 * h * k2, c)
-        k4 = f(t + h, x + h * k3, c)
-        self.x = x + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+        k2 = f(t + 0.5 * h, tuple(xi + half * ki for xi, ki in zip(x, k1)), c)
+        k3 = f(t + 0.5 * h, tuple(xi + half * ki for xi, ki in zip(x, k2)), c)
+        k4 = f(t + h, tuple(xi + h * ki for xi, ki in zip(x, k3)), c)
+        self.x = tuple(xi + sixth * (a + 2.0 * b + 2.0 * c_ + d)
+                       for xi, a, b, c_, d in zip(x, k1, k2, k3, k4))
         self.t_s = t + h
-        return bool(np.all(np.isfinite(self.x)))
+        return math.isfinite(sum(self.x)) or all(map(math.isfinite, self.x))
 
     def advance(self, steps: int) -> bool:
         """`steps` RK4 steps with the command held; False as soon as the state stops being finite."""
