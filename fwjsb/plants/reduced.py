@@ -44,6 +44,11 @@ class ReducedInitial:
     psi_rad: float = 0.0
 
 
+def _plus(x: tuple[float, ...], a: float, k: tuple[float, ...]) -> tuple[float, ...]:
+    """x + a k, element by element."""
+    return tuple(xi + a * ki for xi, ki in zip(x, k, strict=True))
+
+
 class ReducedPlant:
     """State: (v, gamma, theta, q, x, y, psi, h), a tuple of floats.
 
@@ -98,11 +103,11 @@ class ReducedPlant:
         f, t, x, h, c = self.derivatives, self.t_s, self.x, self.dt, self._cmd
         half, sixth = 0.5 * h, h / 6.0
         k1 = f(t, x, c)
-        k2 = f(t + 0.5 * h, tuple(xi + half * ki for xi, ki in zip(x, k1)), c)
-        k3 = f(t + 0.5 * h, tuple(xi + half * ki for xi, ki in zip(x, k2)), c)
-        k4 = f(t + h, tuple(xi + h * ki for xi, ki in zip(x, k3)), c)
+        k2 = f(t + 0.5 * h, _plus(x, half, k1), c)
+        k3 = f(t + 0.5 * h, _plus(x, half, k2), c)
+        k4 = f(t + h, _plus(x, h, k3), c)
         self.x = tuple(xi + sixth * (a + 2.0 * b + 2.0 * c_ + d)
-                       for xi, a, b, c_, d in zip(x, k1, k2, k3, k4))
+                       for xi, a, b, c_, d in zip(x, k1, k2, k3, k4, strict=True))
         self.t_s = t + h
         return math.isfinite(sum(self.x)) or all(map(math.isfinite, self.x))
 
