@@ -166,3 +166,23 @@ def test_error_kinematics_match_finite_differences_of_the_geometry(path):
 def test_practical_switches_default_off():
     assert not PracticalChanges().any
     assert PracticalChanges(signed_thrust=True).any
+
+
+def test_point_mass_rk4_on_tuples_equals_the_numpy_formulation(airframe):
+    """The plant integrates a tuple of floats (fast path); RK4 written with numpy arrays is the reference."""
+    from fwjsb.plants.reduced import HeadingDisturbance, ReducedInitial
+
+    plant = ReducedPlant(airframe, 1000.0, HeadingDisturbance(20.0, 0.5))
+    plant.reset(ReducedInitial())
+    plant.apply(Command(30.0, 0.1, 0.05, 0.3))
+    x, h = np.array(plant.x), plant.dt
+    for k in range(200):
+        t = plant.t_s
+        f = lambda t_, x_: np.array(plant.derivatives(t_, x_, plant._cmd))  # noqa: E731
+        k1 = f(t, x)
+        k2 = f(t + 0.5 * h, x + 0.5 * h * k1)
+        k3 = f(t + 0.5 * h, x + 0.5 * h * k2)
+        k4 = f(t + h, x + h * k3)
+        x = x + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+        assert plant.step()
+        assert plant.x == tuple(x), f"step {k}"
