@@ -82,11 +82,11 @@ class JSBSimAdapter:
         g = self._get_state
         v, gamma, theta, q, alpha, lat, lon, h_ft = g[0](), g[1](), g[2](), g[3](), g[4](), g[5](), g[6](), g[7]()
         psi, course, vg, phi, beta, p, r, thrust = g[8](), g[9](), g[10](), g[11](), g[12](), g[13](), g[14](), g[15]()
-        return ReducedState(  # positional, in ReducedState's field order
+        return ReducedState._make((  # in ReducedState's field order (_make: half the cost of the constructor)
             t_s, v * FT_TO_M, gamma, theta, q, alpha,
             (lat - self.origin.latitude_rad) * self._m_per_rad_lat,
             (lon - self.origin.longitude_rad) * self._m_per_rad_lon,
-            h_ft * FT_TO_M, psi, course, vg * FT_TO_M, phi, beta, p, r, thrust * LBF_TO_N)
+            h_ft * FT_TO_M, psi, course, vg * FT_TO_M, phi, beta, p, r, thrust * LBF_TO_N))
 
     def air_density_kg_m3(self) -> float:
         return self.nodes.rho.get_double_value() * SLUG_FT3_TO_KG_M3

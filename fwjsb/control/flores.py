@@ -192,7 +192,7 @@ def longitudinal_law(v: float, gamma: float, theta: float, q: float, alpha: floa
     theta1 = theta - theta_d
     theta2 = q - q_d
     tau = k.iyy_kg_m2 * (q_d_dot - gains.k_theta1 * theta1 - gains.k_theta2 * theta2)  # eq. control_tau
-    return LongitudinalOutput(thrust, alpha_d, theta_d, q_d, tau, u1, u2, v_err, gamma_err, theta1, theta2)
+    return LongitudinalOutput._make((thrust, alpha_d, theta_d, q_d, tau, u1, u2, v_err, gamma_err, theta1, theta2))
 
 
 class LateralOutput(NamedTuple):
@@ -216,7 +216,7 @@ def lateral_law(e_s: float, e_d: float, psi_tilde: float, v: float, curvature: f
     else:
         heading = gains.k_omega * sign(heading_err)
     omega = curvature * s_dot + d_delta * e_d_rate - cross - heading  # eq. control_omega
-    return LateralOutput(omega, s_dot, psi_tilde, delta)
+    return LateralOutput._make((omega, s_dot, psi_tilde, delta))
 
 
 # --------------------------------------------------------------------------------------------------
@@ -288,11 +288,12 @@ class FloresController:
                                self.changes)
         lat = lateral_law(e_s, e_d, psi_tilde, v_lat, cc, self.gains, self.approach, self.sign,
                           self.changes, self.e_d_integral)
-        # positional, in field order: NamedTuples built with keywords cost ~3x more, and this runs every step
-        command = Command(lon.thrust_n, lon.theta_d_rad, lon.tau_n_m, lat.omega_rad_s, lon.q_d_rad_s,
-                          v_lat if use_course else None)
-        out = FloresOutput(command, self.s, e_s, e_d, psi_tilde, lat.delta_rad, lat.s_dot_mps, lon.alpha_d_rad,
-                           gamma_d, lon.u1_n, lon.u2_n)
+        # In field order, through _make: this runs every step, and a NamedTuple built with keywords costs ~3x
+        # more, positionally ~2x (the records of the laws above are built the same way).
+        command = Command._make((lon.thrust_n, lon.theta_d_rad, lon.tau_n_m, lat.omega_rad_s, lon.q_d_rad_s,
+                                 v_lat if use_course else None))
+        out = FloresOutput._make((command, self.s, e_s, e_d, psi_tilde, lat.delta_rad, lat.s_dot_mps,
+                                  lon.alpha_d_rad, gamma_d, lon.u1_n, lon.u2_n))
         self.s += lat.s_dot_mps * self.dt  # the virtual particle moves at s_dot (eq. sdot)
         if abs(e_d) < CROSS_TRACK_INTEGRAL_BAND_M:  # trim out the steady offset, not the approach
             self.e_d_integral += e_d * self.dt
