@@ -95,6 +95,7 @@ def closed_loop(guidance_hz: float, inner: str, out_dir: str, rate_hz: float = 1
     controller = replace(SCENARIO.controller, guidance_rate_hz=guidance_hz, inner_loops=inner)
     t0 = time.perf_counter()
     flight = run(replace(SCENARIO, controller=controller, rate_hz=rate_hz))
+    assert flight.status == "completed", f"the benchmark flight ended early: {flight.fault}"
     write_rrd(Path(out_dir) / "bench.rrd", "bench", flight.frame, flight.path.sample(), 100.0)
     steps = SCENARIO.duration_s * rate_hz
     return steps / (time.perf_counter() - t0), steps / flight.metrics["loop_wall_time_s"]
