@@ -54,16 +54,21 @@ def test_jsbsim_copy_of_the_gains_comes_from_the_python_loops():
     assert python_plant.nodes.ap_enabled.get_double_value() == 0.0, "off unless asked for"
 
 
-# every shipped JSBSim scenario gives identical frames (checked when this was written); three in the tests:
-# calm, turbulent, and the waypoints' line/arc joints
-@pytest.mark.parametrize("name", ["paper-circle", "circle-r40-wind-3mps-turbulence-seed1", "waypoints"])
-def test_scenario_flights_are_identical_with_python_and_jsbsim_inner_loops(name):
+# every shipped JSBSim scenario gives identical frames (checked when this was written); here: calm, turbulent, the
+# waypoints' line/arc joints, and the paper's law (exact sign: the loops saturate) from an untrimmed start at
+# another rate with a throttle limit
+@pytest.mark.parametrize("name, overrides", [
+    ("paper-circle", []), ("circle-r40-wind-3mps-turbulence-seed1", []), ("waypoints", []),
+    ("paper-circle", ["controller.mode=paper", "controller.elevator=theta", "initial.trimmed=false",
+                      "initial.throttle=0.3", "limits.throttle_max=0.6", "rate_hz=240", "duration_s=20"]),
+], ids=["paper-circle", "turbulence", "waypoints", "paper-law-untrimmed-240hz"])
+def test_scenario_flights_are_identical_with_python_and_jsbsim_inner_loops(name, overrides):
     path = SCENARIO_DIR / f"{name}.yaml"
-    a = run(load_scenario(path, ["controller.inner_loops=python"]))
-    b = run(load_scenario(path, ["controller.inner_loops=jsbsim"]))
+    a = run(load_scenario(path, [*overrides, "controller.inner_loops=python"]))
+    b = run(load_scenario(path, [*overrides, "controller.inner_loops=jsbsim"]))
     assert list(a.frame.columns) == list(b.frame.columns)
     np.testing.assert_array_equal(b.frame.to_numpy(), a.frame.to_numpy())
-    assert a.fault is None and b.fault is None
+    assert a.status == b.status and a.metrics["fault"] == b.metrics["fault"]
 
 
 def test_the_inner_loops_run_in_jsbsim_by_default_and_in_python_for_the_tau_elevator():
