@@ -112,25 +112,21 @@ class Circle(Path):
     def _dir(self) -> float:
         return 1.0 if self.clockwise else -1.0
 
-    def _angle(self, s):
-        return self.start_angle_rad + self._dir * s / self.radius_m
+    def geometry(self, s):  # the one formula; point, tangent_angle and curvature read from it
+        d, r = self._dir, self.radius_m
+        a = self.start_angle_rad + d * s / r  # the angle of p(s) seen from the centre
+        return (self.centre_x_m + r * math.cos(a), self.centre_y_m + r * math.sin(a),
+                wrap_angle(a + d * 0.5 * math.pi), d / r)
 
     def point(self, s):
-        a = self._angle(s)
-        return self.centre_x_m + self.radius_m * math.cos(a), self.centre_y_m + self.radius_m * math.sin(a)
+        x, y, _, _ = self.geometry(s)
+        return x, y
 
     def tangent_angle(self, s):
-        return wrap_angle(self._angle(s) + self._dir * 0.5 * math.pi)
+        return self.geometry(s)[2]
 
     def curvature(self, s):
         return self._dir / self.radius_m
-
-    def geometry(self, s):
-        d = 1.0 if self.clockwise else -1.0
-        r = self.radius_m
-        a = self.start_angle_rad + d * s / r
-        return (self.centre_x_m + r * math.cos(a), self.centre_y_m + r * math.sin(a),
-                wrap_angle(a + d * 0.5 * math.pi), d / r)
 
     def closest_s(self, x, y, s_hint=None):
         a = math.atan2(y - self.centre_y_m, x - self.centre_x_m)
@@ -159,8 +155,8 @@ class _TabulatedPath(Path):
                 d2 = np.where(window, d2, np.inf)
         s = float(self._s[int(np.argmin(d2))])
         for _ in range(20):  # Newton on d/ds |p - p(s)|^2 / 2 = -(p - p(s)) . t
-            e_s, _, _ = self.frenet_errors(s, x, y)
-            s_new = s + e_s / max(1.0 - self.curvature(s) * self.frenet_errors(s, x, y)[1], 0.1)
+            e_s, e_d, _, curvature = self.frenet(s, x, y)
+            s_new = s + e_s / max(1.0 - curvature * e_d, 0.1)
             if abs(s_new - s) < 1e-10:
                 break
             s = s_new
@@ -220,7 +216,10 @@ class FigureEight(_TabulatedPath):
         return self._xy(self._u_of(s))
 
     def tangent_angle(self, s):
-        x1, y1 = self._d1(self._u_of(s))
+        return self._tangent_at(self._u_of(s))
+
+    def _tangent_at(self, u):
+        x1, y1 = self._d1(u)
         return wrap_angle(math.atan2(y1, x1) + self._rotation)
 
     def curvature(self, s):
@@ -235,8 +234,7 @@ class FigureEight(_TabulatedPath):
     def geometry(self, s):
         u = self._u_of(s)
         x, y = self._xy(u)
-        x1, y1 = self._d1(u)
-        return x, y, wrap_angle(math.atan2(y1, x1) + self._rotation), self._curvature_at(u)
+        return x, y, self._tangent_at(u), self._curvature_at(u)
 
     @property
     def min_turn_radius_m(self) -> float:

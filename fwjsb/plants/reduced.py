@@ -103,8 +103,8 @@ class ReducedPlant:
         f, t, x, h, c = self.derivatives, self.t_s, self.x, self.dt, self._cmd
         half, sixth = 0.5 * h, h / 6.0
         k1 = f(t, x, c)
-        k2 = f(t + 0.5 * h, _plus(x, half, k1), c)
-        k3 = f(t + 0.5 * h, _plus(x, half, k2), c)
+        k2 = f(t + half, _plus(x, half, k1), c)
+        k3 = f(t + half, _plus(x, half, k2), c)
         k4 = f(t + h, _plus(x, h, k3), c)
         self.x = tuple(xi + sixth * (a + 2.0 * b + 2.0 * c_ + d)
                        for xi, a, b, c_, d in zip(x, k1, k2, k3, k4, strict=True))
