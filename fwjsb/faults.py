@@ -48,7 +48,7 @@ class FaultMonitor:
         if abs(st.p_rad_s) > lim or abs(st.q_rad_s) > lim or abs(st.r_rad_s) > lim:
             rate = max(abs(st.p_rad_s), abs(st.q_rad_s), abs(st.r_rad_s))
             raise FlightFault("loss_of_control", f"body rate {rate:.1f} rad/s > "
-                              f"{self.spec.max_body_rate_rad_s:g} rad/s", t)
+                              f"{lim:g} rad/s", t)
         if abs(e_d_m) > self.spec.max_cross_track_m:
             raise FlightFault("path_divergence", f"cross-track error {e_d_m:.0f} m > "
                               f"{self.spec.max_cross_track_m:g} m", t)

@@ -190,7 +190,7 @@ class JSBSimPlant:
         phi, p, theta, q, beta, r, alpha, v, qbar, thrust = ad.read_inner()
         self._throttle.set_command(thrust, v)
         thr_now = self.nodes.throttle_cmd.get_double_value()
-        self._throttle.reset(thr_now - self._throttle.feed_forward(thrust, v))
+        self._throttle.reset(thr_now - self._throttle.ff)  # the integral holds what the feed-forward misses
         self._aileron.reset()
         self._rudder.reset()
         self._pitch.reset()
@@ -202,9 +202,9 @@ class JSBSimPlant:
             for node in (n.ap_aileron_i, n.ap_rudder_i, n.ap_elevator_i):
                 node.set_double_value(0.0)
             n.ap_throttle_i.set_double_value(self._throttle.integral.value)
-            for sampled, now in ((n.ap_sampled_phi, n.phi), (n.ap_sampled_theta, n.theta), (n.ap_sampled_p, n.p),
-                                 (n.ap_sampled_q, n.q), (n.ap_sampled_r, n.r)):
-                sampled.set_double_value(now.get_double_value())  # the loops' first step sees the reset state
+            for sampled, now in ((n.ap_sampled_phi, phi), (n.ap_sampled_theta, theta), (n.ap_sampled_p, p),
+                                 (n.ap_sampled_q, q), (n.ap_sampled_r, r)):
+                sampled.set_double_value(now)  # the loops' first step sees the reset state, as read above
             self._write_setpoints(self._cmd)
             n.ap_enabled.set_double_value(1.0)
         return trim
