@@ -19,7 +19,6 @@ import statistics
 import sys
 import tempfile
 import time
-from dataclasses import replace
 from pathlib import Path
 
 import jsbsim
@@ -92,9 +91,9 @@ SCENARIO = scenario_from_data({
 
 def closed_loop(guidance_hz: float, inner: str, out_dir: str, rate_hz: float = 120.0) -> tuple[float, float]:
     """(steps/s of the whole flight, steps/s of its guidance loop alone)."""
-    controller = replace(SCENARIO.controller, guidance_rate_hz=guidance_hz, inner_loops=inner)
+    controller = SCENARIO.controller.model_copy(update={"guidance_rate_hz": guidance_hz, "inner_loops": inner})
     t0 = time.perf_counter()
-    flight = run(replace(SCENARIO, controller=controller, rate_hz=rate_hz))
+    flight = run(SCENARIO.model_copy(update={"controller": controller, "rate_hz": rate_hz}))
     assert flight.status == "completed", f"the benchmark flight ended early: {flight.fault}"
     write_rrd(Path(out_dir) / "bench.rrd", "bench", flight.frame, flight.path.sample(), 100.0)
     steps = SCENARIO.duration_s * rate_hz
@@ -109,7 +108,8 @@ def guidance_cycle_us() -> float:
     try:
         times = []
         for _ in range(5):
-            flight = run(replace(SCENARIO, controller=replace(SCENARIO.controller, guidance_rate_hz=40.0)))
+            flight = run(SCENARIO.model_copy(update={"controller": SCENARIO.controller.model_copy(
+                update={"guidance_rate_hz": 40.0})}))
             times.append(flight.metrics["loop_wall_time_s"] / len(flight.frame))
     finally:
         JSBSimPlant.advance = real_advance

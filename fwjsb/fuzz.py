@@ -88,11 +88,9 @@ def check_document(raw: bytes, fly_s: float = 0.0) -> tuple[str, str]:
     except InputError as e:
         return "rejected", str(e)
     if fly_s > 0:
-        from dataclasses import replace
-
         from fwjsb.sim import run
 
-        flight = run(replace(sc, duration_s=min(sc.duration_s, fly_s)))
+        flight = run(sc.model_copy(update={"duration_s": min(sc.duration_s, fly_s)}))
         if flight.status not in ("completed", "fault"):
             raise AssertionError(f"flight ended {flight.status}")
     return "valid", sc.name

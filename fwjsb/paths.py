@@ -20,6 +20,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 TWO_PI = 2.0 * math.pi
+TABLE_MAX = 400_000  # points in a tabulated path's closest-point table (6.4 MB)
 
 
 def wrap_angle(a: float) -> float:
@@ -254,9 +255,26 @@ class Waypoints(_TabulatedPath):
         object.__setattr__(self, "_segments", segs)
         object.__setattr__(self, "_starts", starts)
         object.__setattr__(self, "length_m", float(starts[-1]))
-        s_tab = np.linspace(0.0, self.length_m, max(200, int(self.length_m / 0.5)))
+        # The closest-point table: every 0.5 m, at most TABLE_MAX points, each segment sampled with numpy (a
+        # point-by-point table of a long path took minutes at validation).
+        s_tab = np.linspace(0.0, self.length_m, min(TABLE_MAX, max(200, int(self.length_m / 0.5))))
         object.__setattr__(self, "_s", s_tab)
-        object.__setattr__(self, "_table_points", np.array([self.point(s) for s in s_tab]))
+        object.__setattr__(self, "_table_points", self._points_at(s_tab))
+
+    def _points_at(self, s_tab: np.ndarray) -> np.ndarray:
+        """p(s) for sorted s within [0, length], segment by segment: the same formulas as point()."""
+        out = np.empty((len(s_tab), 2))
+        index = np.clip(np.searchsorted(self._starts, s_tab, side="right") - 1, 0, len(self._segments) - 1)
+        for i, seg in enumerate(self._segments):
+            mask = index == i
+            ds = s_tab[mask] - self._starts[i]
+            if isinstance(seg, _Arc):
+                a = seg.angle0 + seg.direction * ds / seg.radius
+                out[mask, 0], out[mask, 1] = seg.cx + seg.radius * np.cos(a), seg.cy + seg.radius * np.sin(a)
+            else:
+                out[mask, 0] = seg.x0 + ds * math.cos(seg.heading)
+                out[mask, 1] = seg.y0 + ds * math.sin(seg.heading)
+        return out
 
     def _segment(self, s):
         i = int(np.searchsorted(self._starts, s, side="right")) - 1

@@ -1,223 +1,301 @@
 """Scenarios: one YAML document describes one flight.
 
-`load_scenario(path)` reads a file (UTF-8, at most 1 MB, yaml.safe_load only, limited aliases), applies
-`--set key=value` overrides, and returns a frozen `Scenario` with every default filled. Every mistake
-is an `InputError` naming the file and the key: `scenarios/x.yaml: path.radius_m: must be > 0, got -3`.
+The schema is a tree of pydantic models: field names are the YAML keys, annotations the types (numbers are
+strict: `true` or `"20"` is not a number), `Field` bounds the values, unknown keys are errors, paths are a
+union discriminated by `type`. Rules that tie several keys together live in `Scenario`'s validator.
+`load_scenario(path)` reads a file through fwjsb.yamlio (the hardened YAML loader that `--set` values go
+through too) and returns a frozen `Scenario` with every default filled. Every mistake is an `InputError`
+naming the file, the YAML line and the key: `scenarios/x.yaml: line 7: path.radius_m: must be > 0, got -3`.
 
 Keys carry their units (airspeed_mps, bank_limit_deg); defaults are the paper's Sec. IV values where it
-gives them. docs/scenarios.md lists every key.
+gives them. docs/scenarios.md (generated) lists every key; `fwjsb schema` prints the JSON Schema.
 """
 
 from __future__ import annotations
 
+import difflib
 import math
+import os
 import re
-from dataclasses import dataclass, replace
+import stat
 from pathlib import Path
-from typing import Literal
+from typing import Annotated, Any, Literal, Union
 
-import yaml
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Discriminator,
+    Field,
+    Strict,
+    Tag,
+    ValidationError,
+    field_validator,
+    model_validator,
+)
 
-from fwjsb import paths
+from fwjsb import paths, yamlio
 from fwjsb.errors import InputError
-from fwjsb.schema import dump_record, load_record, spec
 
-MAX_FILE_BYTES = 1_000_000  # a scenario is a few hundred bytes; anything this big is a mistake
-MAX_ALIASES = 100  # YAML alias bombs expand a few bytes into gigabytes of structure
-MAX_DEPTH = 20
 DEFAULT_GUIDANCE_HZ = 40.0  # on JSBSim; see Scenario.guidance_rate_hz
-MAX_STEPS = 20_000_000  # duration x rate: a 1-hour flight at 2 kHz is 7.2 M steps, well inside
+MAX_STEPS = 20_000_000  # plant steps (duration x rate): bounds the wall time of one flight
+# Recorded rows (duration x guidance rate): bounds memory. A row is ~45 float64 columns (~360 B); with the
+# parquet and Rerun writers a 1-hour flight recorded at 120 Hz (432k rows) peaks at ~370 MB (README), so
+# 1M rows stays under ~1 GB. The recorder grows with what is flown; this cap is checked at validation.
+MAX_RECORDED_ROWS = 1_000_000
+MAX_PATH_LENGTH_M = 1e6  # 21 h of flight at 13 m/s; also bounds the path tables built at validation
+
+Number = Annotated[float, Strict()]  # an int or float in YAML; never a bool or a string
+Integer = Annotated[int, Strict()]
+Flag = Annotated[bool, Strict()]
+Text = Annotated[str, Strict(), Field(max_length=2000)]
+Coordinate = Annotated[float, Strict(), Field(ge=-1e5, le=1e5)]  # m, in the local frame (100 km around the origin)
+WindComponent = Annotated[float, Strict(), Field(ge=-50.0, le=50.0)]
+Point2 = tuple[Coordinate, Coordinate]
+
+
+def num(default, *, doc: str = "", **bounds):
+    """A field with bounds and its meaning: num(20.0, gt=0, doc="...")."""
+    return Field(default, description=doc or None, **bounds)
+
+
+class Section(BaseModel):
+    model_config = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False, validate_default=False,
+                              hide_input_in_errors=False)
 
 
 # --- sections ---------------------------------------------------------------------------------------
-@dataclass(frozen=True)
-class InitialSpec:
-    x_m: float = spec(10.0, ge=-1e5, le=1e5, doc="north position (paper: x0 = 10)")
-    y_m: float = spec(-5.0, ge=-1e5, le=1e5, doc="east position (paper: y0 = -5)")
-    altitude_m: float = spec(100.0, ge=0.0, le=5000.0, doc="altitude above the origin's ground")
-    airspeed_mps: float = spec(13.0, gt=0.0, le=60.0, doc="true airspeed (paper: V0 = 1)")
-    heading_deg: float = spec(0.0, ge=-360.0, le=360.0, doc="heading from north, clockwise (paper: 0)")
-    gamma_deg: float = spec(0.0, ge=-45.0, le=45.0, doc="flight-path angle (paper: 8)")
-    pitch_deg: float | None = spec(None, ge=-60.0, le=60.0, doc="pitch when not trimmed (default alpha 6 deg + gamma)")
-    trimmed: bool = spec(True, doc="trim the 6-DOF airplane at this airspeed and gamma")
-    throttle: float = spec(0.5, ge=0.0, le=1.0, doc="throttle when not trimmed")
-    s0_m: float | None = spec(0.0, doc="virtual particle's start (paper: s0 = 0); null: closest point")
+class InitialSpec(Section):
+    x_m: Number = num(10.0, ge=-1e5, le=1e5, doc="north position (paper: x0 = 10)")
+    y_m: Number = num(-5.0, ge=-1e5, le=1e5, doc="east position (paper: y0 = -5)")
+    altitude_m: Number = num(100.0, ge=0.0, le=5000.0, doc="altitude above the origin's ground")
+    airspeed_mps: Number = num(13.0, gt=0.0, le=60.0, doc="true airspeed (paper: V0 = 1)")
+    heading_deg: Number = num(0.0, ge=-360.0, le=360.0, doc="heading from north, clockwise (paper: 0)")
+    gamma_deg: Number = num(0.0, ge=-45.0, le=45.0, doc="flight-path angle (paper: 8)")
+    pitch_deg: Number | None = num(None, ge=-60.0, le=60.0, doc="pitch when not trimmed (default alpha 6 deg + "
+                                   "gamma)")
+    trimmed: Flag = num(True, doc="trim the 6-DOF airplane at this airspeed and gamma")
+    throttle: Number = num(0.5, ge=0.0, le=1.0, doc="throttle when not trimmed")
+    s0_m: Number | None = num(0.0, ge=-MAX_PATH_LENGTH_M, le=MAX_PATH_LENGTH_M,
+                              doc="virtual particle's start (paper: s0 = 0); null: closest point")
 
 
-@dataclass(frozen=True)
-class ReferencesSpec:
-    airspeed_mps: float | None = spec(None, gt=0.0, le=60.0,
+class ReferencesSpec(Section):
+    airspeed_mps: Number | None = num(None, gt=0.0, le=60.0,
                                       doc="v_d; null: the paper's V_d = sqrt(m g / (cl_design c)), c = rho S / 2")
-    cl_design: float | None = spec(None, gt=0.0, le=3.0,
+    cl_design: Number | None = num(None, gt=0.0, le=3.0,
                                    doc="C_L of the V_d formula (paper: 0.96); null: C_L at the best-L/D alpha")
-    gamma_deg: float = spec(1.0, ge=-20.0, le=20.0, doc="gamma_d (paper: 1 deg)")
-    altitude_hold_m: float | None = spec(None, ge=0.0, le=5000.0,
-                                         doc="extension: gamma_d from the altitude error (null: the paper's constant)")
-    altitude_gain_deg_per_m: float = spec(1.0, gt=0.0, le=20.0)
-    gamma_limit_deg: float = spec(10.0, gt=0.0, le=30.0)
+    gamma_deg: Number = num(1.0, ge=-20.0, le=20.0, doc="gamma_d (paper: 1 deg)")
+    altitude_hold_m: Number | None = num(None, ge=0.0, le=5000.0,
+                                         doc="extension: gamma_d from the altitude error (null: the paper's "
+                                         "constant)")
+    altitude_gain_deg_per_m: Number = num(1.0, gt=0.0, le=20.0)
+    gamma_limit_deg: Number = num(10.0, gt=0.0, le=30.0)
 
 
-@dataclass(frozen=True)
-class CirclePath:
+class CirclePath(Section):
     type: Literal["circle"] = "circle"
-    centre_m: tuple[float, float] = spec((0.0, 0.0), ge=-1e5, le=1e5)
-    radius_m: float = spec(20.0, gt=0.0, le=1e4, doc="paper: 20")
-    clockwise: bool = spec(True, doc="clockwise seen from above (heading increases)")
-    start_angle_deg: float = spec(0.0, ge=-360.0, le=360.0, doc="where s = 0, seen from the centre, from north")
+    centre_m: Point2 = num((0.0, 0.0), doc="centre (north, east)")
+    radius_m: Number = num(20.0, gt=0.0, le=1e4, doc="paper: 20")
+    clockwise: Flag = num(True, doc="clockwise seen from above (heading increases)")
+    start_angle_deg: Number = num(0.0, ge=-360.0, le=360.0, doc="where s = 0, seen from the centre, from north")
 
     def build(self) -> paths.Path:
         return paths.Circle(self.centre_m[0], self.centre_m[1], self.radius_m, self.clockwise,
                             math.radians(self.start_angle_deg))
 
 
-@dataclass(frozen=True)
-class LinePath:
+class LinePath(Section):
     type: Literal["line"] = "line"
-    start_m: tuple[float, float] = spec((0.0, 0.0), ge=-1e5, le=1e5)
-    heading_deg: float = spec(0.0, ge=-360.0, le=360.0)
-    length_m: float = spec(2000.0, gt=0.0, le=1e6)
+    start_m: Point2 = num((0.0, 0.0), doc="start (north, east)")
+    heading_deg: Number = num(0.0, ge=-360.0, le=360.0)
+    length_m: Number = num(2000.0, gt=0.0, le=MAX_PATH_LENGTH_M)
 
     def build(self) -> paths.Path:
         return paths.Line(self.start_m[0], self.start_m[1], math.radians(self.heading_deg), self.length_m)
 
 
-@dataclass(frozen=True)
-class FigureEightPath:
+class FigureEightPath(Section):
     type: Literal["figure_eight"] = "figure_eight"
-    centre_m: tuple[float, float] = spec((0.0, 0.0), ge=-1e5, le=1e5)
-    half_length_m: float = spec(200.0, gt=0.0, le=1e4, doc="tightest turn is about half_length / 4.8")
-    heading_deg: float = spec(0.0, ge=-360.0, le=360.0, doc="tangent at the crossing")
+    centre_m: Point2 = num((0.0, 0.0))
+    half_length_m: Number = num(200.0, gt=0.0, le=1e4, doc="tightest turn is about half_length / 4.8")
+    heading_deg: Number = num(0.0, ge=-360.0, le=360.0, doc="tangent at the crossing")
 
     def build(self) -> paths.Path:
         return paths.FigureEight(self.centre_m[0], self.centre_m[1], self.half_length_m,
                                  math.radians(self.heading_deg))
 
 
-@dataclass(frozen=True)
-class WaypointsPath:
+class WaypointsPath(Section):
     type: Literal["waypoints"] = "waypoints"
-    points_m: tuple[tuple[float, float], ...] = spec(((0.0, 0.0), (300.0, 0.0), (300.0, 300.0)),
-                                                      ge=-1e5, le=1e5, max_items=1000)
-    fillet_radius_m: float = spec(40.0, gt=0.0, le=1e4)
+    points_m: Annotated[tuple[Point2, ...], Field(min_length=2, max_length=1000)] = num(
+        ((0.0, 0.0), (300.0, 0.0), (300.0, 300.0)),
+        doc="2-1000 points (north, east), each coordinate within +-1e5; consecutive points differ")
+    fillet_radius_m: Number = num(40.0, ge=1.0, le=1e4, doc="radius of the turn at each corner")
+
+    @field_validator("points_m")
+    @classmethod
+    def _distinct(cls, points):
+        for i in range(1, len(points)):
+            if math.dist(points[i], points[i - 1]) < 1e-3:
+                raise InputError(f"points_m[{i}]", f"coincides with points_m[{i - 1}] (consecutive waypoints "
+                                 "must differ)")
+        return points
 
     def build(self) -> paths.Path:
         return paths.Waypoints(self.points_m, self.fillet_radius_m)
 
 
-PATH_TYPES = {"circle": CirclePath, "line": LinePath, "figure_eight": FigureEightPath,
-              "waypoints": WaypointsPath}
-PathSpec = CirclePath | LinePath | FigureEightPath | WaypointsPath
+PATH_TYPES = {"circle": CirclePath, "line": LinePath, "figure_eight": FigureEightPath, "waypoints": WaypointsPath}
 
 
-@dataclass(frozen=True)
-class GainsSpec:
+def _path_kind(value: Any) -> str | None:
+    if isinstance(value, dict):
+        kind = value.get("type", "circle")
+        return kind if isinstance(kind, str) and kind in PATH_TYPES else None
+    return getattr(value, "type", None)
+
+
+PathSpec = Annotated[Union[tuple(Annotated[cls, Tag(name)] for name, cls in PATH_TYPES.items())],  # noqa: UP007
+                     Discriminator(_path_kind, custom_error_type="path_type",
+                                   custom_error_message="unknown path type")]
+
+
+class GainsSpec(Section):
     """Overrides of the law's gains (null: the mode's default; docs/practical-changes.md)."""
 
-    k_v: float | None = spec(None, gt=0.0, le=1e4)
-    k_gamma: float | None = spec(None, gt=0.0, le=1e4)
-    k_theta1: float | None = spec(None, gt=0.0, le=1e4)
-    k_theta2: float | None = spec(None, gt=0.0, le=1e4)
-    k_s: float | None = spec(None, gt=0.0, le=1e4)
-    k_omega: float | None = spec(None, gt=0.0, le=1e4)
-    psi_a_deg: float | None = spec(None, gt=0.0, le=90.0)
-    k_delta_per_m: float | None = spec(None, gt=0.0, le=100.0)
+    k_v: Number | None = num(None, gt=0.0, le=1e4)
+    k_gamma: Number | None = num(None, gt=0.0, le=1e4)
+    k_theta1: Number | None = num(None, gt=0.0, le=1e4)
+    k_theta2: Number | None = num(None, gt=0.0, le=1e4)
+    k_s: Number | None = num(None, gt=0.0, le=1e4)
+    k_omega: Number | None = num(None, gt=0.0, le=1e4)
+    psi_a_deg: Number | None = num(None, gt=0.0, le=90.0)
+    k_delta_per_m: Number | None = num(None, gt=0.0, le=100.0)
 
 
-@dataclass(frozen=True)
-class ChangesSpec:
+class ChangesSpec(Section):
     """Overrides of the practical changes (null: the mode's default)."""
 
-    signed_thrust: bool | None = None
-    alpha_from_lift_slope: bool | None = None
-    turn_compensation: bool | None = None
-    cross_term_weight: float | None = spec(None, ge=0.0, le=10.0)
-    heading_gain: float | None = spec(None, ge=0.0, le=100.0)
-    course_and_ground_speed: bool | None = None
-    cross_track_integral: float | None = spec(None, ge=0.0, le=10.0)
+    signed_thrust: Flag | None = None
+    alpha_from_lift_slope: Flag | None = None
+    turn_compensation: Flag | None = None
+    cross_term_weight: Number | None = num(None, ge=0.0, le=10.0)
+    heading_gain: Number | None = num(None, ge=0.0, le=100.0)
+    course_and_ground_speed: Flag | None = None
+    cross_track_integral: Number | None = num(None, ge=0.0, le=10.0)
 
 
-@dataclass(frozen=True)
-class ControllerSpec:
+class ControllerSpec(Section):
     law: Literal["flores"] = "flores"
     mode: Literal["paper", "practical"] = "paper"
-    sign: Literal["exact", "tanh"] | None = spec(None, doc="null: exact in paper mode, tanh in practical")
-    sign_epsilon: float = spec(0.05, gt=0.0, le=10.0)
-    guidance_rate_hz: float | None = spec(None, gt=0.0, le=10000.0,
+    sign: Literal["exact", "tanh"] | None = num(None, doc="null: exact in paper mode, tanh in practical")
+    sign_epsilon: Number = num(0.05, gt=0.0, le=10.0)
+    guidance_rate_hz: Number | None = num(None, gt=0.0, le=10000.0,
                                           doc="null: 40 Hz on JSBSim (where rate_hz allows), every step on the "
                                           "point-mass model")
-    elevator: Literal["theta", "tau"] = spec("theta", doc="6-DOF: track theta_d, or realise the paper's tau")
-    inner_loops: Literal["python", "jsbsim"] | None = spec(
+    elevator: Literal["theta", "tau"] = num("theta", doc="6-DOF: track theta_d, or realise the paper's tau")
+    inner_loops: Literal["python", "jsbsim"] | None = num(
         None, doc="6-DOF: the inner loops as JSBSim components inside fdm.run() (faster) or in Python between "
         "steps (the reference); the two fly identical series. null: jsbsim, or python with elevator: tau")
-    gains: GainsSpec = spec(default_factory=GainsSpec)
-    changes: ChangesSpec = spec(default_factory=ChangesSpec)
+    gains: GainsSpec = Field(default_factory=GainsSpec)
+    changes: ChangesSpec = Field(default_factory=ChangesSpec)
 
 
-@dataclass(frozen=True)
-class LimitsSpec:
-    bank_deg: float = spec(45.0, gt=0.0, le=80.0)
-    pitch_deg: float = spec(30.0, gt=0.0, le=80.0)
-    throttle_min: float = spec(0.0, ge=0.0, le=1.0)
-    throttle_max: float = spec(1.0, ge=0.0, le=1.0)
-    thrust_max_n: float | None = spec(None, gt=0.0, le=1e5, doc="null: none (the paper)")
-    alpha_min_deg: float | None = spec(None, ge=-90.0, le=90.0)
-    alpha_max_deg: float | None = spec(None, ge=-90.0, le=90.0)
+class LimitsSpec(Section):
+    bank_deg: Number = num(45.0, gt=0.0, le=80.0)
+    pitch_deg: Number = num(30.0, gt=0.0, le=80.0)
+    throttle_min: Number = num(0.0, ge=0.0, le=1.0, doc="below throttle_max")
+    throttle_max: Number = num(1.0, ge=0.0, le=1.0)
+    thrust_max_n: Number | None = num(None, gt=0.0, le=1e5, doc="null: none (the paper)")
+    alpha_min_deg: Number | None = num(None, ge=-90.0, le=90.0, doc="below alpha_max_deg (null: the mode's)")
+    alpha_max_deg: Number | None = num(None, ge=-90.0, le=90.0)
 
 
-@dataclass(frozen=True)
-class EnvironmentSpec:
-    wind_ned_mps: tuple[float, float, float] = spec((0.0, 0.0, 0.0), ge=-50.0, le=50.0,
-                                                    doc="air-mass velocity (north, east, down): where it blows TO")
+class EnvironmentSpec(Section):
+    wind_ned_mps: tuple[WindComponent, WindComponent, WindComponent] = num(
+        (0.0, 0.0, 0.0), doc="air-mass velocity (north, east, down): where it blows TO")
     turbulence: Literal["none", "light", "moderate", "severe"] = "none"
-    seed: int = spec(1, ge=0, le=2**31 - 1)
-    psi_disturbance_amplitude: float = spec(0.0, ge=0.0, le=1000.0,
+    seed: Integer = num(1, ge=0, le=2**31 - 1)
+    psi_disturbance_amplitude: Number = num(0.0, ge=0.0, le=1000.0,
                                             doc="reduced plant: the paper's heading-rate disturbance (rad/s)")
-    psi_disturbance_frequency_rad_s: float = spec(0.5, gt=0.0, le=1000.0)
+    psi_disturbance_frequency_rad_s: Number = num(0.5, gt=0.0, le=1000.0)
 
 
-@dataclass(frozen=True)
-class FaultSpec:
+class FaultSpec(Section):
     """When a flight is declared failed (fwjsb.faults)."""
 
-    stall_time_s: float = spec(1.0, gt=0.0, le=60.0, doc="alpha past the stall angle this long")
-    overspeed_mps: float = spec(35.0, gt=0.0, le=200.0)
-    max_bank_deg: float = spec(85.0, gt=0.0, le=180.0)
-    max_pitch_deg: float = spec(70.0, gt=0.0, le=90.0)
-    max_body_rate_rad_s: float = spec(8.0, gt=0.0, le=100.0)
-    max_cross_track_m: float = spec(500.0, gt=0.0, le=1e6, doc="divergence from the path")
+    stall_time_s: Number = num(1.0, gt=0.0, le=60.0, doc="alpha past the stall angle this long")
+    overspeed_mps: Number = num(35.0, gt=0.0, le=200.0)
+    max_bank_deg: Number = num(85.0, gt=0.0, le=180.0)
+    max_pitch_deg: Number = num(70.0, gt=0.0, le=90.0)
+    max_body_rate_rad_s: Number = num(8.0, gt=0.0, le=100.0)
+    max_cross_track_m: Number = num(500.0, gt=0.0, le=1e6, doc="divergence from the path")
 
 
-@dataclass(frozen=True)
-class ExpectSpec:
-    after_s: float = spec(30.0, ge=0.0, doc="tracking metrics count from this time")
-    max: dict | None = None
-    min: dict | None = None
-    fault: str | None = spec(None, doc="the fault the flight is expected to end with (null: none)")
+class ExpectSpec(Section):
+    after_s: Number = num(30.0, ge=0.0, le=1e6, doc="tracking metrics count from this time")
+    max: dict[str, Number] | None = num(None, doc="upper bounds, metric name -> value")
+    min: dict[str, Number] | None = num(None, doc="lower bounds, metric name -> value")
+    fault: str | None = num(None, doc="the fault the flight is expected to end with (null: none)")
+
+    @field_validator("max", "min")
+    @classmethod
+    def _metric_names(cls, table):
+        from fwjsb.metrics import METRIC_NAMES
+
+        for key in table or {}:
+            if key not in METRIC_NAMES:
+                close = difflib.get_close_matches(key, METRIC_NAMES, n=1)
+                raise InputError(key, "unknown metric" + (f" (did you mean {close[0]}?)" if close else
+                                                          f" (known: {', '.join(METRIC_NAMES)})"))
+        return table
+
+    @field_validator("fault")
+    @classmethod
+    def _fault_name(cls, fault):
+        from fwjsb.faults import FAULT_NAMES
+
+        if fault is not None and fault not in FAULT_NAMES:
+            raise InputError("", f"must be one of {', '.join(FAULT_NAMES)} or null, got {fault!r:.40}")
+        return fault
+
+    @property
+    def has_bounds(self) -> bool:
+        return bool(self.max or self.min or self.fault)
 
 
-@dataclass(frozen=True)
-class Scenario:
-    name: str
-    description: str = ""
+class Scenario(Section):
+    name: Annotated[str, Strict(), Field(max_length=64)]
+    description: Text = ""
     plant: Literal["jsbsim", "reduced"] = "jsbsim"
-    aircraft: str = "uav3kg"
-    duration_s: float = spec(60.0, gt=0.0, le=7200.0,
-                             doc="at most 2 h: a flight is held in memory (~53 kB per flight second at 120 Hz)")
-    rate_hz: float = spec(120.0, ge=20.0, le=10000.0,
+    aircraft: Annotated[str, Strict(), Field(max_length=64)] = "uav3kg"
+    duration_s: Number = num(60.0, gt=0.0, le=7200.0,
+                             doc=f"at most 2 h, and at most {MAX_RECORDED_ROWS:,} recorded rows (duration x "
+                             "guidance rate: ~360 B a row in memory)")
+    rate_hz: Number = num(120.0, ge=20.0, le=10000.0,
                           doc="plant rate; JSBSim at most 2000 Hz (below 20 Hz its integration is not trustworthy "
                           "for a 3 kg airplane's fast modes; above 2 kHz only the cost grows)")
-    initial: InitialSpec = spec(default_factory=InitialSpec)
-    references: ReferencesSpec = spec(default_factory=ReferencesSpec)
-    path: PathSpec = spec(default_factory=CirclePath)
-    controller: ControllerSpec = spec(default_factory=ControllerSpec)
-    limits: LimitsSpec = spec(default_factory=LimitsSpec)
-    environment: EnvironmentSpec = spec(default_factory=EnvironmentSpec)
-    faults: FaultSpec = spec(default_factory=FaultSpec)
-    expect: ExpectSpec = spec(default_factory=ExpectSpec)
+    initial: InitialSpec = Field(default_factory=InitialSpec)
+    references: ReferencesSpec = Field(default_factory=ReferencesSpec)
+    path: PathSpec
+    controller: ControllerSpec = Field(default_factory=ControllerSpec)
+    limits: LimitsSpec = Field(default_factory=LimitsSpec)
+    environment: EnvironmentSpec = Field(default_factory=EnvironmentSpec)
+    faults: FaultSpec = Field(default_factory=FaultSpec)
+    expect: ExpectSpec = Field(default_factory=ExpectSpec)
+
+    @model_validator(mode="after")
+    def _consistent(self):
+        _check_consistency(self)
+        return self
 
     @property
     def steps(self) -> int:
         return int(round(self.duration_s * self.rate_hz))
+
+    @property
+    def guidance_steps(self) -> int:
+        return int(round(self.duration_s * self.guidance_rate_hz))
 
     @property
     def guidance_rate_hz(self) -> float:
@@ -247,88 +325,203 @@ class Scenario:
         return "python" if self.controller.elevator == "tau" else "jsbsim"
 
     def to_dict(self) -> dict:
-        return dump_record(self)
+        return self.model_dump(mode="python")
+
+    def replaced(self, **changes) -> Scenario:
+        """A copy with top-level keys changed, validated again (model_copy alone would not validate)."""
+        return Scenario.model_validate({**self.to_dict(), **{k: _plain(v) for k, v in changes.items()}})
+
+
+def _plain(value):
+    return value.model_dump() if isinstance(value, BaseModel) else value
+
+
+def _check_consistency(sc: Scenario) -> None:
+    """Rules across keys. Each raises InputError(key, what), located at that key."""
+    if not re.fullmatch(r"[A-Za-z0-9][A-Za-z0-9_.-]{0,63}", sc.name):
+        raise InputError("name", f"must be 1-64 letters, digits, '-', '_' or '.', starting with a letter or digit, "
+                         f"got {sc.name!r:.40}")
+    if sc.plant == "jsbsim" and sc.rate_hz > 2000:
+        raise InputError("rate_hz", f"JSBSim runs at most 2000 Hz, got {sc.rate_hz:g}")
+    if sc.steps > MAX_STEPS:
+        raise InputError("duration_s", f"duration x rate = {sc.steps:,} plant steps; at most {MAX_STEPS:,}")
+    g = sc.controller.guidance_rate_hz
+    if g is not None and (g > sc.rate_hz or abs(sc.rate_hz / g - round(sc.rate_hz / g)) > 1e-9):
+        raise InputError("controller.guidance_rate_hz", f"must divide rate_hz = {sc.rate_hz:g}, got {g:g}")
+    if sc.guidance_steps < 1:
+        raise InputError("duration_s", f"{sc.duration_s:g} s at {sc.guidance_rate_hz:g} Hz is no guidance step; "
+                         f"at least {1 / sc.guidance_rate_hz:g} s")
+    if sc.guidance_steps > MAX_RECORDED_ROWS:
+        raise InputError("duration_s", f"duration x guidance rate = {sc.guidance_steps:,} recorded rows; at most "
+                         f"{MAX_RECORDED_ROWS:,} (~360 MB): shorten the flight or lower "
+                         "controller.guidance_rate_hz")
+    env = sc.environment
+    if sc.plant == "reduced" and (any(env.wind_ned_mps) or env.turbulence != "none"):
+        key = "environment.wind_ned_mps" if any(env.wind_ned_mps) else "environment.turbulence"
+        raise InputError(key, "the point-mass plant (eq. model_lateral) has no air mass; use plant: jsbsim")
+    if sc.plant == "jsbsim" and env.psi_disturbance_amplitude:
+        raise InputError("environment.psi_disturbance_amplitude", "the paper's heading-rate disturbance acts on the "
+                         "point-mass plant only; on jsbsim use wind or turbulence")
+    lim = sc.limits
+    if lim.throttle_min >= lim.throttle_max:
+        raise InputError("limits.throttle_min", f"must be below limits.throttle_max ({lim.throttle_min:g} >= "
+                         f"{lim.throttle_max:g})")
+    if lim.alpha_min_deg is not None and lim.alpha_max_deg is not None and lim.alpha_min_deg >= lim.alpha_max_deg:
+        raise InputError("limits.alpha_min_deg", f"must be below limits.alpha_max_deg ({lim.alpha_min_deg:g} >= "
+                         f"{lim.alpha_max_deg:g})")
+    from fwjsb.resources import aircraft_names
+
+    if sc.aircraft not in aircraft_names():
+        raise InputError("aircraft", f"unknown aircraft {sc.aircraft!r:.40} (shipped: {', '.join(aircraft_names())})")
+    try:
+        path = sc.path.build()
+    except ValueError as e:
+        raise InputError("path", str(e)) from None
+    if path.length_m > MAX_PATH_LENGTH_M:
+        raise InputError("path", f"is {path.length_m:.3g} m long; at most {MAX_PATH_LENGTH_M:.0e} m")
+
+
+# --- errors: pydantic's -> one located line ----------------------------------------------------------
+def _show(value) -> str:
+    if isinstance(value, float):
+        return f"{value:g}"
+    if isinstance(value, dict):
+        return "a mapping"
+    if isinstance(value, list | tuple):
+        return f"a list of {len(value)}"
+    text = repr(value)
+    return text if len(text) <= 40 else text[:37] + "..."
+
+
+_TYPE_WORDS = {"float": "a number", "int": "an integer", "bool": "true or false", "string": "a string",
+               "dict": "a mapping", "model": "a mapping", "tuple": "a list", "list": "a list"}
+
+
+def _model_at(raw_loc: tuple) -> type[BaseModel] | None:
+    """The model whose fields live at `raw_loc` (pydantic's location, path tags included), for 'did you mean'."""
+    model: Any = Scenario
+    parts = list(raw_loc)
+    while parts:
+        part = parts.pop(0)
+        if model is None or isinstance(part, int):
+            return None
+        if part == "path" and model is Scenario:
+            model = PATH_TYPES.get(parts.pop(0)) if parts else None
+            continue
+        info = model.model_fields.get(part)
+        ann = info.annotation if info is not None else None
+        model = ann if isinstance(ann, type) and issubclass(ann, BaseModel) else None
+    return model
+
+
+def _key(loc: tuple) -> str:
+    text = ""
+    for part in loc:
+        if isinstance(part, int):
+            text += f"[{part}]"
+        else:
+            part = str(part)
+            if not part.isprintable() or len(part) > 40:
+                part = repr(part[:40])
+            text += f".{part}" if text else part
+    return text
+
+
+def _strip_tags(loc: tuple) -> tuple:
+    """pydantic adds the union's tag to the location (path.circle.radius_m): drop it."""
+    out = []
+    for i, part in enumerate(loc):
+        if i > 0 and loc[i - 1] == "path" and part in PATH_TYPES:
+            continue
+        out.append(part)
+    return tuple(out)
+
+
+def _translate(err: dict) -> tuple[tuple, str]:
+    """(location in YAML keys, what is wrong) for one pydantic error."""
+    loc, kind, ctx, value = _strip_tags(tuple(err["loc"])), err["type"], err.get("ctx") or {}, err.get("input")
+    cause = ctx.get("error")
+    if isinstance(cause, InputError):  # our own validators: the key they name is relative to the model
+        sub = tuple(p for p in re.split(r"\.|(?=\[)", cause.where) if p) if cause.where else ()
+        sub = tuple(int(p[1:-1]) if p.startswith("[") else p for p in sub)
+        return loc + sub, cause.what
+    if kind == "missing":
+        return loc, "missing (required)"
+    if kind == "extra_forbidden":
+        model = _model_at(tuple(err["loc"])[:-1])
+        known = list(model.model_fields) if model else []
+        close = difflib.get_close_matches(str(loc[-1]), known, n=1)
+        hint = f" (did you mean {close[0]}?)" if close else (f" (valid: {', '.join(known)})" if known else "")
+        return loc, f"unknown key{hint}"
+    if kind == "path_type":
+        kind_value = value.get("type") if isinstance(value, dict) else value
+        if value is None:
+            return loc, "missing (required: a mapping with a type)"
+        if not isinstance(value, dict):
+            return loc, f"must be a mapping with a type ({', '.join(PATH_TYPES)}), got {_show(value)}"
+        close = difflib.get_close_matches(str(kind_value), list(PATH_TYPES), n=1)
+        return loc + ("type",), (f"must be one of {', '.join(PATH_TYPES)}, got {_show(kind_value)}"
+                                 + (f" (did you mean {close[0]}?)" if close else ""))
+    if kind in ("greater_than", "greater_than_equal", "less_than", "less_than_equal"):
+        op = {"greater_than": ">", "greater_than_equal": ">=", "less_than": "<", "less_than_equal": "<="}[kind]
+        bound = next(iter(v for k, v in ctx.items() if k in ("gt", "ge", "lt", "le")))
+        return loc, f"must be {op} {bound:g}, got {_show(value)}"
+    if kind == "finite_number":
+        return loc, f"must be a finite number, got {_show(value)}"
+    if kind == "literal_error":
+        choices = [c.strip(" '") for c in ctx.get("expected", "").replace(" or ", ", ").split(",")]
+        close = difflib.get_close_matches(str(value), choices, n=1) if isinstance(value, str) else []
+        return loc, (f"must be one of {', '.join(choices)}, got {_show(value)}"
+                     + (f" (did you mean {close[0]}?)" if close else ""))
+    if kind.endswith("_type") or kind.endswith("_parsing"):
+        word = _TYPE_WORDS.get(kind.split("_")[0], kind.split("_")[0])
+        return loc, f"must be {word}, got {_show(value)}"
+    if kind in ("too_long", "too_short"):
+        if ctx.get("field_type") == "Tuple" and "max_length" in ctx and "min_length" not in ctx:
+            return loc, f"must be a list of {ctx['max_length']} items, got {ctx.get('actual_length')}"
+        if kind == "too_long":
+            return loc, f"must have at most {ctx.get('max_length')} items, got {ctx.get('actual_length')}"
+        return loc, f"must have at least {ctx.get('min_length')} items, got {ctx.get('actual_length')}"
+    if kind == "string_too_long":
+        return loc, f"must be at most {ctx.get('max_length')} characters, got {len(value)}"
+    return loc, err["msg"]
+
+
+def _located(e: ValidationError, doc: yamlio.Document | None) -> InputError:
+    """The first error in document order, with its YAML line."""
+    found = [(*_translate(err), i) for i, err in enumerate(e.errors(include_url=False))]
+
+    def line(item):
+        n = doc.line_of(item[0]) if doc is not None else None
+        return (n if n is not None else 10**9, item[2])
+
+    loc, what, _ = min(found, key=line)
+    key = _key(loc) or "document"
+    if doc is not None and any(loc[:len(o)] == o for o in doc.overridden):
+        return InputError(f"--set {key}", what)
+    n = doc.line_of(loc) if doc is not None else None
+    return InputError(f"line {n}: {key}" if n is not None else key, what)
 
 
 # --- loading ----------------------------------------------------------------------------------------
-class _Loader(yaml.SafeLoader):
-    """yaml.SafeLoader that also reads 1e3 and 1.0e-3 as numbers (YAML 1.2; PyYAML's 1.1 wants 1.0e+3)."""
-
-
-_Loader.add_implicit_resolver(
-    "tag:yaml.org,2002:float",
-    re.compile(r"""^(?:[-+]?(?:[0-9][0-9_]*)\.[0-9_]*(?:[eE][-+]?[0-9]+)?
-    |[-+]?(?:[0-9][0-9_]*)(?:[eE][-+]?[0-9]+)
-    |\.[0-9_]+(?:[eE][-+][0-9]+)?
-    |[-+]?\.(?:inf|Inf|INF)
-    |\.(?:nan|NaN|NAN))$""", re.X),
-    list("-+0123456789."))
-
-
-def _load_path(data, where: str):
-    if data is None:
-        raise InputError(where, "missing (required: a mapping with a type)")
-    if not isinstance(data, dict):
-        raise InputError(where, f"must be a mapping with a type, got {data!r:.40}")
-    kind = data.get("type", "circle")
-    if not isinstance(kind, str) or kind not in PATH_TYPES:
-        raise InputError(f"{where}.type", f"must be one of {', '.join(PATH_TYPES)}, got {kind!r:.40}")
-    return load_record(PATH_TYPES[kind], data, where)
-
-
-def _check_depth(node, depth=0, seen=None):
-    """Refuse deep nesting. Each container is visited once: aliases share them, and walking every alias
-    of an alias bomb would take exponential time."""
-    if depth > MAX_DEPTH:
-        raise InputError("document", f"nested deeper than {MAX_DEPTH} levels")
-    seen = set() if seen is None else seen
-    if isinstance(node, dict | list):
-        if id(node) in seen:
-            return
-        seen.add(id(node))
-        for v in node.values() if isinstance(node, dict) else node:
-            _check_depth(v, depth + 1, seen)
-
-
-def parse_yaml_text(raw: bytes) -> object:
-    """Bytes -> YAML data, refusing what a scenario never needs (big files, alias bombs, bad bytes)."""
-    if len(raw) > MAX_FILE_BYTES:
-        raise InputError("document", f"file is {len(raw)} bytes; a scenario may be at most {MAX_FILE_BYTES}")
-    try:
-        text = raw.decode("utf-8")
-    except UnicodeDecodeError as e:
-        raise InputError("document", f"not UTF-8 text (byte 0x{raw[e.start]:02x} at offset {e.start})") from None
-    try:
-        aliases = sum(isinstance(ev, yaml.AliasEvent) for ev in yaml.parse(text, Loader=_Loader))
-        if aliases > MAX_ALIASES:
-            raise InputError("document", f"{aliases} YAML aliases; at most {MAX_ALIASES} are allowed")
-        data = yaml.load(text, Loader=_Loader)  # noqa: S506 - a SafeLoader subclass
-    except yaml.YAMLError as e:
-        mark = getattr(e, "problem_mark", None)
-        where = f"line {mark.line + 1}, column {mark.column + 1}" if mark else "document"
-        problem = getattr(e, "problem", None) or str(e).splitlines()[0]
-        raise InputError(where, f"YAML syntax error: {problem}") from None
-    except RecursionError:
-        raise InputError("document", f"nested deeper than {MAX_DEPTH} levels") from None
-    _check_depth(data)
-    return data
+def parse_yaml_text(raw: bytes) -> yamlio.Document:
+    """Bytes -> a YAML document (data and lines), through the hardened loader."""
+    return yamlio.parse_document(raw)
 
 
 def apply_overrides(data: dict, overrides: list[str]) -> dict:
-    """`--set a.b=value`: value parsed as a YAML scalar (never evaluated)."""
+    """`--set a.b=value`: value parsed as YAML by the same hardened loader (never evaluated). Returns a copy."""
+    import copy
+
+    data = copy.deepcopy(data)
     for item in overrides:
         if "=" not in item:
-            raise InputError("--set", f"expected key=value, got {item!r}")
+            raise InputError("--set", f"expected key=value, got {item!r:.60}")
         key, text = item.split("=", 1)
         parts = key.strip().split(".")
-        if not all(re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*", p) for p in parts):
-            raise InputError("--set", f"not a dotted key: {key!r}")
-        try:
-            value = yaml.load(text, Loader=_Loader) if text.strip() else None  # noqa: S506 (safe)
-        except yaml.YAMLError:
-            raise InputError(f"--set {key}", f"not a YAML value: {text!r}") from None
-        if isinstance(value, dict | list) and len(str(value)) > 10000:
-            raise InputError(f"--set {key}", "value too large")
+        if not all(re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]{0,63}", p) for p in parts) or len(parts) > yamlio.MAX_DEPTH:
+            raise InputError("--set", f"not a dotted key: {key!r:.60}")
+        value = yamlio.parse_value(text, f"--set {key}") if text.strip() else None
         node = data
         for p in parts[:-1]:
             child = node.get(p)
@@ -341,88 +534,87 @@ def apply_overrides(data: dict, overrides: list[str]) -> dict:
     return data
 
 
-def scenario_from_data(data, where_file: str = "") -> Scenario:
+def scenario_from_data(data: yamlio.Document | dict | Any, where_file: str = "") -> Scenario:
+    """Validate parsed YAML (a Document keeps line numbers; plain data works too) into a Scenario."""
+    doc = data if isinstance(data, yamlio.Document) else None
+    payload = doc.data if doc is not None else data
     try:
-        if not isinstance(data, dict):
-            raise InputError("document", f"must be a mapping of keys to values, got {type(data).__name__}")
-        data = dict(data)
-        path_data = data.pop("path", None)
-        if "name" not in data:
-            raise InputError("name", "missing (required)")
-        sc = load_record(Scenario, data)
-        path = _load_path(path_data, "path")
-        sc = replace(sc, path=path)
+        if not isinstance(payload, dict):
+            raise InputError("document", f"must be a mapping of keys to values, got {_show(payload)}")
         try:
-            path.build()
-        except ValueError as e:
-            raise InputError("path", str(e)) from None
-        _check_consistency(sc)
-        return sc
+            return Scenario.model_validate(payload)
+        except ValidationError as e:
+            raise _located(e, doc) from None
+        except RecursionError:
+            raise InputError("document", f"nested deeper than {yamlio.MAX_DEPTH} levels") from None
     except InputError as e:
         if where_file:
             raise InputError(f"{where_file}: {e.where}", e.what) from None
         raise
 
 
-def _check_consistency(sc: Scenario) -> None:
-    if not re.fullmatch(r"[A-Za-z0-9][A-Za-z0-9_.-]{0,63}", sc.name):
-        raise InputError("name", f"must be 1-64 letters, digits, '-', '_' or '.', got {sc.name!r:.40}")
-    if sc.plant == "jsbsim" and sc.rate_hz > 2000:
-        raise InputError("rate_hz", f"JSBSim runs at most 2000 Hz, got {sc.rate_hz:g}")
-    if sc.steps > MAX_STEPS:
-        raise InputError("duration_s", f"duration x rate = {sc.steps} steps; at most {MAX_STEPS}")
-    env = sc.environment
-    if sc.plant == "reduced" and (any(env.wind_ned_mps) or env.turbulence != "none"):
-        key = "environment.wind_ned_mps" if any(env.wind_ned_mps) else "environment.turbulence"
-        raise InputError(key, "the point-mass plant (eq. model_lateral) has no air mass; use plant: jsbsim")
-    if sc.plant == "jsbsim" and env.psi_disturbance_amplitude:
-        raise InputError("environment.psi_disturbance_amplitude", "the paper's heading-rate disturbance acts on the "
-                         "point-mass plant only; on jsbsim use wind or turbulence")
-    if sc.limits.throttle_min >= sc.limits.throttle_max:
-        raise InputError("limits.throttle_min", "must be below limits.throttle_max")
-    g = sc.controller.guidance_rate_hz
-    if g is not None and (g > sc.rate_hz or abs(sc.rate_hz / g - round(sc.rate_hz / g)) > 1e-9):
-        raise InputError("controller.guidance_rate_hz", f"must divide rate_hz = {sc.rate_hz:g}, got {g:g}")
-    from fwjsb.metrics import METRIC_NAMES
-
-    for bound in ("max", "min"):
-        table = getattr(sc.expect, bound) or {}
-        for key, value in table.items():
-            if key not in METRIC_NAMES:
-                import difflib
-
-                close = difflib.get_close_matches(str(key), METRIC_NAMES, n=1)
-                hint = f" (did you mean {close[0]}?)" if close else ""
-                raise InputError(f"expect.{bound}.{key}", f"unknown metric{hint}")
-            if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
-                raise InputError(f"expect.{bound}.{key}", f"must be a finite number, got {value!r:.40}")
-    from fwjsb.faults import FAULT_NAMES
-
-    if sc.expect.fault is not None and sc.expect.fault not in FAULT_NAMES:
-        raise InputError("expect.fault", f"must be one of {', '.join(FAULT_NAMES)} or null, got {sc.expect.fault!r}")
-    from fwjsb.resources import aircraft_names
-
-    if sc.aircraft not in aircraft_names():
-        raise InputError("aircraft", f"unknown aircraft {sc.aircraft!r} (shipped: {', '.join(aircraft_names())})")
+def read_input_file(p: Path, what: str = "scenario file", max_bytes: int = yamlio.MAX_FILE_BYTES) -> bytes:
+    """The bytes of a regular file, or one InputError saying why not (missing, a directory, a FIFO, no
+    permission, an I/O error, too big). Never blocks on a FIFO or a device."""
+    name = os.fsdecode(p)
+    try:
+        fd = os.open(p, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_NOCTTY", 0))
+    except FileNotFoundError:
+        raise InputError(name, f"no such {what}") from None
+    except IsADirectoryError:
+        raise InputError(name, f"is a directory, not a {what}") from None
+    except PermissionError:
+        raise InputError(name, "permission denied") from None
+    except OSError as e:
+        raise InputError(name, f"cannot open: {e.strerror or e}") from None
+    try:
+        info = os.fstat(fd)
+        if stat.S_ISDIR(info.st_mode):
+            raise InputError(name, f"is a directory, not a {what}")
+        if not stat.S_ISREG(info.st_mode):
+            raise InputError(name, f"is not a regular file (a FIFO, socket or device), not a {what}")
+        if info.st_size > max_bytes:
+            raise InputError(name, f"file is {info.st_size} bytes; at most {max_bytes} are allowed")
+        chunks, total = [], 0
+        while True:
+            chunk = os.read(fd, 1 << 16)
+            if not chunk:
+                break
+            total += len(chunk)
+            if total > max_bytes:
+                raise InputError(name, f"file grew past {max_bytes} bytes while being read")
+            chunks.append(chunk)
+        return b"".join(chunks)
+    except OSError as e:
+        raise InputError(name, f"cannot read: {e.strerror or e}") from None
+    finally:
+        os.close(fd)
 
 
 def load_scenario(path: str | Path, overrides: list[str] | None = None) -> Scenario:
     p = Path(path)
+    name = os.fsdecode(p)
+    raw = read_input_file(p)
     try:
-        if not p.is_file():
-            raise InputError("", "no such scenario file")
-        if p.stat().st_size > MAX_FILE_BYTES:
-            raise InputError("document", f"file is {p.stat().st_size} bytes; a scenario may be at most "
-                             f"{MAX_FILE_BYTES}")
-        data = parse_yaml_text(p.read_bytes())
+        doc = parse_yaml_text(raw)
         if overrides:
-            if not isinstance(data, dict):
+            if not isinstance(doc.data, dict):
                 raise InputError("document", "must be a mapping of keys to values")
-            data = apply_overrides(data, overrides)
+            doc = yamlio.Document(apply_overrides(doc.data, overrides), doc.lines,
+                                  {tuple(o.split("=", 1)[0].strip().split(".")) for o in overrides})
     except InputError as e:
-        raise InputError(f"{p}: {e.where}" if e.where else str(p), e.what) from None
-    return scenario_from_data(data, str(p))
+        raise InputError(f"{name}: {e.where}" if e.where else name, e.what) from None
+    return scenario_from_data(doc, name)
 
 
 def dump_scenario(sc: Scenario) -> str:
-    return yaml.safe_dump(sc.to_dict(), sort_keys=False)
+    """The resolved scenario as YAML that loads back to an equal Scenario (ambiguous strings quoted)."""
+    return yamlio.dump(sc.to_dict())
+
+
+def json_schema() -> dict:
+    """The JSON Schema of a scenario file, for editors (`fwjsb schema`)."""
+    schema = Scenario.model_json_schema()
+    schema["$schema"] = "https://json-schema.org/draft/2020-12/schema"
+    schema["title"] = "fwjsb scenario"
+    return schema

@@ -73,7 +73,7 @@ def test_resolved_scenario_round_trips(tmp_path):
 
 
 def test_aliases_within_the_limit_are_fine():
-    data = parse_yaml_text(b"a: &x 1\nb: *x\n")
+    data = parse_yaml_text(b"a: &x 1\nb: *x\n").data
     assert data == {"a": 1, "b": 1}
 
 

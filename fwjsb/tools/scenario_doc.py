@@ -1,45 +1,91 @@
-"""docs/scenarios.md's key reference, generated from the schema (fwjsb/scenario.py) so it cannot drift.
+"""docs/scenarios.md's key reference and docs/scenario.schema.json, generated from the schema (the pydantic
+models of fwjsb/scenario.py) so that neither can drift.
 
     python -m fwjsb.tools.scenario_doc
 """
 
 from __future__ import annotations
 
-import dataclasses
+import json
+import types
 import typing
 from pathlib import Path
 
+from pydantic import BaseModel
+from pydantic_core import PydanticUndefined
+
 from fwjsb import scenario as S
-from fwjsb.schema import _type_name
 from fwjsb.tools.markdown import replace_block
 
-DOC = Path(__file__).resolve().parents[2] / "docs" / "scenarios.md"
+DOCS = Path(__file__).resolve().parents[2] / "docs"
+DOC = DOCS / "scenarios.md"
+SCHEMA = DOCS / "scenario.schema.json"
 
 
-def _default(f) -> str:
-    if f.default is not dataclasses.MISSING:
-        return repr(f.default).replace("|", "\\|")
-    if f.default_factory is not dataclasses.MISSING:
+def type_name(tp) -> str:
+    """A type as a scenario's author reads it: 'a number or null', 'paper / practical'."""
+    origin = typing.get_origin(tp)
+    if origin is typing.Annotated:
+        return type_name(typing.get_args(tp)[0])
+    if origin is typing.Literal:
+        return " / ".join(repr(a) for a in typing.get_args(tp))
+    if origin in (types.UnionType, typing.Union):
+        return " or ".join(type_name(a) for a in typing.get_args(tp))
+    if origin is tuple:
+        args = typing.get_args(tp)
+        if len(args) == 2 and args[1] is Ellipsis:
+            return f"a list of ({type_name(args[0])})"
+        return f"a list of {len(args)} numbers" if all(type_name(a) == "a number" for a in args) else "a list"
+    if origin is dict:
+        return "a mapping"
+    if tp is type(None):
+        return "null"
+    return {float: "a number", int: "an integer", bool: "true/false", str: "a string"}.get(
+        tp, getattr(tp, "__name__", str(tp)))
+
+
+def _bounds(tp, metadata=()) -> str:
+    """Bounds on the field, or on each item of a list of bounded numbers."""
+    found, unit = [], "characters" if _base(tp) is str else "items"
+    extra = typing.get_args(tp)[1:] if typing.get_origin(tp) is typing.Annotated else ()
+    for meta in [*metadata, *(m for e in extra for m in getattr(e, "metadata", [e]))]:
+        for attr, op in (("gt", ">"), ("ge", ">="), ("lt", "<"), ("le", "<="), ("min_length", f"{unit} >="),
+                         ("max_length", f"{unit} <=")):
+            value = getattr(meta, attr, None)
+            if value is not None:
+                found.append(f"{op} {value:g}")
+    if not found and typing.get_origin(_base(tp)) is tuple:
+        inner = [a for a in typing.get_args(_base(tp)) if a is not Ellipsis]
+        each = _bounds(inner[0]) if inner else ""
+        return f"each {each}" if each else ""
+    return ", ".join(found)
+
+
+def _base(tp):
+    return typing.get_args(tp)[0] if typing.get_origin(tp) is typing.Annotated else tp
+
+
+def _default(info) -> str:
+    if info.default is not PydanticUndefined:
+        return repr(info.default).replace("|", "\\|")
+    if info.default_factory is not None:
         return "(section)"
     return "**required**"
 
 
-def _rows(cls, prefix: str) -> list[str]:
+def _rows(cls: type[BaseModel], prefix: str) -> list[str]:
     rows = []
-    hints = typing.get_type_hints(cls)
-    for f in dataclasses.fields(cls):
-        key = f"{prefix}{f.name}"
-        tp = hints[f.name]
-        if f.name == "type" or key == "path":
+    for name, info in cls.model_fields.items():
+        key = f"{prefix}{name}"
+        if name == "type" or key == "path":
             continue
-        if dataclasses.is_dataclass(tp):
+        tp = info.annotation
+        if isinstance(tp, type) and issubclass(tp, BaseModel):
             rows += _rows(tp, key + ".")
             continue
-        meta = f.metadata
-        bounds = ", ".join(f"{op} {meta[k]:g}" for k, op in (("gt", ">"), ("ge", ">="), ("lt", "<"), ("le", "<="))
-                           if meta.get(k) is not None)
-        rows.append(f"| `{key}` | {_type_name(tp).replace('|', '/')} | {_default(f)} | {bounds} | "
-                    f"{meta.get('doc', '')} |")
+        kind = type_name(tp).replace("|", "/")
+        meaning = info.description or ""
+        rows.append(f"| `{key}` | {kind} | {_default(info)} | {_bounds(tp, info.metadata)} | {meaning} |")
     return rows
 
 
@@ -52,8 +98,15 @@ def reference() -> str:
     return "\n".join(rows)
 
 
+def schema_text() -> str:
+    return json.dumps(S.json_schema(), indent=2, sort_keys=True) + "\n"
+
+
 def main() -> None:
     print(("updated " if replace_block(DOC, "keys", reference()) else "unchanged ") + str(DOC))
+    changed = not SCHEMA.exists() or SCHEMA.read_text() != schema_text()
+    SCHEMA.write_text(schema_text())
+    print(("updated " if changed else "unchanged ") + str(SCHEMA))
 
 
 if __name__ == "__main__":

@@ -1,2 +1,2 @@
-# expect: YAML syntax error
+# expect: is not allowed
 name: !!python/object/apply:os.system ["echo pwned"]

@@ -1,3 +1,3 @@
-# expect: path: waypoints: need at least two points
+# expect: path.points_m: must have at least 2 items
 name: bad
 path: {type: waypoints, points_m: [[0, 0]]}
