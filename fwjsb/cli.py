@@ -20,19 +20,40 @@ EXIT_SIGNAL = {signal.SIGINT: 130, signal.SIGTERM: 143}
 
 
 class _Stop:
-    """Set by SIGINT/SIGTERM; the flight loop polls it and ends cleanly."""
+    """Set by SIGINT/SIGTERM from the first line of main() on: the flight loop polls it and ends cleanly, and
+    every command checks it between stages (loading, flying, writing), so an interruption at any point ends
+    with 130/143 and keeps what was flown."""
 
     signum: int | None = None
+    abandon: bool = False  # a Rerun writer thread is stuck: exit with os._exit, not through atexit
 
     def __call__(self) -> bool:
         return self.signum is not None
 
     def install(self) -> None:
         def handler(signum, _frame):
+            if self.signum is not None and signum == signal.SIGINT:
+                raise KeyboardInterrupt  # a second Ctrl-C: the user insists
             self.signum = signum
 
         signal.signal(signal.SIGINT, handler)
         signal.signal(signal.SIGTERM, handler)
+
+    @property
+    def exit_code(self) -> int:
+        return EXIT_SIGNAL.get(self.signum, 130)
+
+
+STOP = _Stop()
+
+
+class Interrupted(Exception):
+    """Raised between stages once a signal has arrived."""
+
+
+def _check_stop() -> None:
+    if STOP():
+        raise Interrupted
 
 
 def _progress(label: str):
@@ -72,48 +93,78 @@ def _print_summary(flight, out: Path | None) -> None:
         print(f"  wrote {out}")
 
 
-def _fly(sc, stop: _Stop):
+def _fly(sc):
     from fwjsb.sim import run
 
-    show = _progress(sc.name) if sc.duration_s * sc.rate_hz > 50_000 else None
-    flight = run(sc, on_progress=show, should_stop=stop)
+    show = _progress(sc.name) if sc.guidance_steps > 2_000 else None
+    flight = run(sc, on_progress=show, should_stop=STOP)
     if show:
         sys.stderr.write("\r" + " " * 60 + "\r")
     return flight
 
 
+def _run_dirs(scenarios, out_arg) -> list[Path]:
+    """Where each flight goes, all checked before anything flies."""
+    from fwjsb.output import default_run_dir, normalise_out, refuse_existing
+
+    outs: list[Path] = []
+    for sc in scenarios:
+        if out_arg is None:
+            outs.append(default_run_dir(Path("runs"), sc.name, set(outs)))
+        elif len(scenarios) == 1:
+            outs.append(normalise_out(out_arg))
+        else:
+            outs.append(normalise_out(out_arg) / sc.name)
+    if len(set(outs)) < len(outs):
+        raise InputError("--out", "two scenarios with the same name would write the same directory")
+    for out in outs:
+        refuse_existing(out)
+    return outs
+
+
+def _fly_and_keep(sc, out: Path | None, rrd: bool):
+    """Fly one scenario; with `out`, claim DIR.incomplete first and write the flight there whatever happens."""
+    from fwjsb.output import finish_run, start_run
+
+    tmp = start_run(out, sc) if out is not None else None
+    flight = _fly(sc)
+    if tmp is not None:
+        try:
+            out = finish_run(flight, tmp, out, rrd=rrd)
+        finally:
+            from fwjsb import rerun_sink
+
+            if rerun_sink.abandoned_streams:  # a stuck Rerun writer would hang the interpreter's exit
+                _print_summary(flight, None)
+                STOP.abandon = True
+    return flight, out
+
+
 def cmd_run(args) -> int:
-    from fwjsb.output import default_run_dir, finish_run, refuse_existing, start_run
     from fwjsb.scenario import load_scenario
 
     scenarios = [load_scenario(p, args.set) for p in args.scenarios]  # all validated before any flies
-    outs: list[Path] = []
-    for sc in scenarios:
-        if args.out is None:
-            outs.append(default_run_dir(Path("runs"), sc.name, set(outs)))
-        elif len(scenarios) == 1:
-            outs.append(Path(args.out))
-        else:
-            outs.append(Path(args.out) / sc.name)
-    if len(set(outs)) < len(outs):
-        raise InputError("--out", "two scenarios with the same name would write the same directory")
-    for out in outs:  # before anything flies
-        refuse_existing(out)
-    stop = _Stop()
-    stop.install()
+    _check_stop()
+    outs = _run_dirs(scenarios, args.out)
     code = EXIT_OK
     for sc, out in zip(scenarios, outs, strict=True):
-        tmp = start_run(out, sc)
-        flight = _fly(sc, stop)
-        finish_run(flight, tmp, out, rrd=not args.no_rrd)
+        _warn_about(sc)
+        flight, out = _fly_and_keep(sc, out, rrd=not args.no_rrd)
         _print_summary(flight, out)
-        if flight.status == "interrupted":
-            return EXIT_SIGNAL.get(stop.signum, 130)
+        if flight.status == "interrupted" or STOP():
+            return STOP.exit_code
         if flight.fault:
             code = EXIT_FAULT
         if not args.no_rrd and (args.spawn or args.serve_web):
-            _open_viewer(out / "flight.rrd", web=args.serve_web)
+            viewer = _open_viewer(out / "flight.rrd", web=args.serve_web)
+            code = code or viewer
     return code
+
+
+def _warn_about(sc) -> None:
+    """Warnings that do not stop a flight (the scenario is valid, but maybe not what was meant)."""
+    for line in getattr(sc, "warnings", lambda: [])():
+        print(f"fwjsb: warning: {line}", file=sys.stderr)
 
 
 def cmd_check(args) -> int:
@@ -121,17 +172,22 @@ def cmd_check(args) -> int:
     from fwjsb.scenario import load_scenario
 
     scenarios = [load_scenario(p, args.set) for p in args.scenarios]
-    stop = _Stop()
-    stop.install()
+    _check_stop()
+    outs = _run_dirs(scenarios, args.out) if args.out is not None else [None] * len(scenarios)
     missed = 0
     print(f"{'scenario':32} {'metric':28} {'bound':>12} {'value':>12}  result")
-    for sc in scenarios:
-        flight = _fly(sc, stop)
-        if flight.status == "interrupted":
-            return EXIT_SIGNAL.get(stop.signum, 130)
+    for sc, out in zip(scenarios, outs, strict=True):
+        _warn_about(sc)
+        flight, out = _fly_and_keep(sc, out, rrd=not args.no_rrd)
+        if flight.status == "interrupted" or STOP():
+            return STOP.exit_code
         for metric, bound, value, passed in check_expectations(flight.metrics, flight.metrics["fault"], sc.expect):
             missed += not passed
             print(f"{sc.name:32} {metric:28} {bound:>12} {_fmt(value):>12}  {'pass' if passed else 'MISS'}")
+        if not sc.expect.has_bounds:
+            print(f"{sc.name:32} (no expect block: checked only that the flight ends without a fault)")
+        if out is not None:
+            print(f"{sc.name:32} wrote {out}")
     print(f"{missed} bound(s) missed" if missed else "all bounds met")
     return EXIT_MISSED if missed else EXIT_OK
 
@@ -154,39 +210,76 @@ def cmd_list(args) -> int:
     from fwjsb.resources import aircraft_names, scenario_files
     from fwjsb.scenario import load_scenario
 
-    print("scenarios:")
+    rows = []
     for p in scenario_files():
         sc = load_scenario(p)
-        first_line = sc.description.splitlines()[0] if sc.description else ""
-        print(f"  {p.name:34} {sc.plant:7} {sc.controller.mode:9} {first_line}")
+        rows.append((p.name, sc.plant, sc.controller.mode, sc.description.splitlines()[0] if sc.description else ""))
+    print("scenarios:")
+    header = ("file", "plant", "mode", "description")
+    widths = [max(len(r[i]) for r in [header, *rows]) for i in range(3)]
+    for row in [header, *rows]:
+        print("  " + "  ".join(f"{cell:{w}}" for cell, w in zip(row[:3], widths, strict=True)) + "  " + row[3])
     print("aircraft:")
     for name in aircraft_names():
         print(f"  {name}")
     return EXIT_OK
 
 
+def cmd_schema(args) -> int:
+    import json
+
+    from fwjsb.scenario import json_schema
+
+    print(json.dumps(json_schema(), indent=2, sort_keys=True))
+    return EXIT_OK
+
+
 def _rrd_of(target: Path) -> Path:
     if not target.exists():
-        raise InputError(str(target), "no such file or directory")
+        raise InputError(os.fsdecode(target), "no such file or directory")
     rrd = target / "flight.rrd" if target.is_dir() else target
     if not rrd.is_file():
-        raise InputError(str(target), "no flight.rrd there (was the run made with --no-rrd?)")
+        raise InputError(os.fsdecode(target), "no flight.rrd there (was the run made with --no-rrd?)")
+    with open(rrd, "rb") as f:
+        if f.read(4) != b"RRF2":
+            raise InputError(os.fsdecode(rrd), "not a Rerun recording (.rrd)")
     return rrd
 
 
-def _open_viewer(rrd: Path, web: bool = False, bind: str = "127.0.0.1") -> None:
-    import subprocess
+LOOPBACK = ("127.0.0.1", "localhost", "::1")
 
+
+def _open_viewer(rrd: Path, web: bool = False, bind: str = "127.0.0.1", port: int | None = None) -> int:
+    """Start Rerun's viewer on `rrd`. The file is passed as an absolute path, so no file name can be read as
+    a viewer option. Returns 0, or EXIT_INPUT when the viewer could not start (port in use, bad address)."""
+    import subprocess
+    import time
+
+    target = os.path.abspath(rrd)
     if web or not os.environ.get("DISPLAY") and not os.environ.get("WAYLAND_DISPLAY"):
-        print(f"no display: serving the web viewer for {rrd} on {bind} (Ctrl-C to stop)")
-        subprocess.run([sys.executable, "-m", "rerun", "--serve-web", "--bind", bind, str(rrd)], check=False)
-    else:
-        subprocess.Popen([sys.executable, "-m", "rerun", str(rrd)])
+        command = [sys.executable, "-m", "rerun", "--serve-web", "--bind", bind]
+        if port is not None:
+            command += ["--web-viewer-port", str(port)]
+        print(f"no display: serving the web viewer for {target} on {bind} (Ctrl-C to stop)")
+        code = subprocess.run([*command, target], check=False).returncode
+        if code != 0 and not STOP():
+            print(f"fwjsb: the Rerun web viewer exited with code {code} (port in use or bad address?)",
+                  file=sys.stderr)
+            return EXIT_INPUT
+        return EXIT_OK
+    viewer = subprocess.Popen([sys.executable, "-m", "rerun", target])
+    time.sleep(1.0)
+    if viewer.poll() not in (None, 0):
+        print(f"fwjsb: the Rerun viewer failed to start (exit code {viewer.returncode})", file=sys.stderr)
+        return EXIT_INPUT
+    return EXIT_OK
 
 
 def cmd_view(args) -> int:
-    _open_viewer(_rrd_of(Path(args.target)), web=args.serve_web, bind=args.bind)
-    return EXIT_OK
+    if args.bind not in LOOPBACK and not args.allow_remote:
+        raise InputError("--bind", f"{args.bind} would serve the flight beyond this machine; add --allow-remote "
+                         "if that is what you want")
+    return _open_viewer(_rrd_of(Path(args.target)), web=args.serve_web, bind=args.bind, port=args.port)
 
 
 def cmd_report(args) -> int:
@@ -221,6 +314,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     c = sub.add_parser("check", help="fly scenarios and compare with their expect blocks (exit 1 on a miss)")
     scenario_args(c)
+    c.add_argument("--out", metavar="DIR", help="keep the flights: DIR (one scenario) or DIR/<name>/ (several)")
+    c.add_argument("--no-rrd", action="store_true", help="with --out: do not write flight.rrd")
     c.set_defaults(func=cmd_check)
 
     v = sub.add_parser("validate", help="check scenario files without flying them")
@@ -234,6 +329,9 @@ def build_parser() -> argparse.ArgumentParser:
     vw.add_argument("target", metavar="DIR|FILE", help="a run directory or a .rrd file")
     vw.add_argument("--serve-web", action="store_true", help="serve the web viewer even with a display")
     vw.add_argument("--bind", default="127.0.0.1", help="address for the web viewer (default 127.0.0.1)")
+    vw.add_argument("--allow-remote", action="store_true", help="allow --bind beyond loopback (the flight is "
+                    "then visible to the network)")
+    vw.add_argument("--port", type=int, help="web viewer port (default: Rerun's)")
     vw.set_defaults(func=cmd_view)
 
     rp = sub.add_parser("report", help="PNG figures of the paper's plots for a flight")
@@ -241,20 +339,41 @@ def build_parser() -> argparse.ArgumentParser:
     rp.add_argument("--compare", metavar="DIR", help="a second run to overlay (e.g. reduced vs JSBSim)")
     rp.add_argument("--out", metavar="DIR", help="where to write the PNGs (default: DIR/report/)")
     rp.set_defaults(func=cmd_report)
+
+    sch = sub.add_parser("schema", help="print the JSON Schema of scenario files (for editors)")
+    sch.set_defaults(func=cmd_schema)
     return p
 
 
 def main(argv: list[str] | None = None) -> int:
-    args = build_parser().parse_args(argv)
+    STOP.install()  # first: a signal at any later point ends with 130/143, not a traceback
+    for stream in (sys.stdout, sys.stderr):  # file names that are not UTF-8 print escaped, never raise
+        if hasattr(stream, "reconfigure"):
+            stream.reconfigure(errors="backslashreplace")
     try:
-        return args.func(args)
+        args = build_parser().parse_args(argv)
+        _check_stop()
+        code = args.func(args)
+        _check_stop()
     except InputError as e:
         print(f"fwjsb: {e}", file=sys.stderr)
-        return EXIT_INPUT
-    except KeyboardInterrupt:
-        return 130
+        code = STOP.exit_code if STOP() else EXIT_INPUT
+    except (Interrupted, KeyboardInterrupt):
+        code = STOP.exit_code
     except BrokenPipeError:
-        return EXIT_OK
+        code = EXIT_OK
+    except OSError as e:  # the environment, not the input: a full disk, an unreadable directory
+        where = f"{os.fsdecode(e.filename)}: " if isinstance(e.filename, str | bytes) else ""
+        print(f"fwjsb: {where}{e.strerror or e}", file=sys.stderr)
+        code = STOP.exit_code if STOP() else EXIT_INPUT
+    except MemoryError:
+        print("fwjsb: out of memory", file=sys.stderr)
+        code = EXIT_INPUT
+    if STOP.abandon:  # a Rerun writer is stuck (full disk): leave without waiting for it
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(code)
+    return code
 
 
 if __name__ == "__main__":

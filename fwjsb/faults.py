@@ -11,7 +11,7 @@ from fwjsb.errors import FlightFault
 from fwjsb.states import ReducedState
 
 FAULT_NAMES = ("non_finite", "ground_contact", "stall", "overspeed", "loss_of_control", "path_divergence",
-               "jsbsim_run_failed", "trim_failure")
+               "jsbsim_run_failed", "trim_failure", "internal_error")
 
 
 class FaultMonitor:

@@ -28,9 +28,15 @@ COLUMNS = (
 BLOCK_ROWS = 1024  # ~290 kB: stays in cache while it fills
 
 
+INITIAL_ROWS = 16_384  # columns start this long (or the planned length, if shorter) and double as needed
+
+
 class Recorder:
+    """Rows of COLUMNS. Memory grows with what is flown, not with what was planned: a flight that faults after
+    a second holds a second of rows (scenario.MAX_RECORDED_ROWS caps the plan at validation)."""
+
     def __init__(self, rows: int):
-        self._data = np.full((len(COLUMNS), max(rows, 1)), np.nan)
+        self._data = np.full((len(COLUMNS), max(1, min(rows, INITIAL_ROWS))), np.nan)
         self._block = np.empty((BLOCK_ROWS, len(COLUMNS)))
         self._pack = struct.Struct(f"={len(COLUMNS)}d").pack_into
         self._row_bytes = 8 * len(COLUMNS)
@@ -49,12 +55,19 @@ class Recorder:
 
     def _flush(self) -> None:
         n, start = self._in_block, self._stored
-        if start + n > self._data.shape[1]:  # a flight may run a step longer than planned by rounding
-            extra = np.full((len(COLUMNS), max(n, self._data.shape[1] // 4)), np.nan)
-            self._data = np.hstack([self._data, extra])
+        if start + n > self._data.shape[1]:  # double (amortised: each row is copied about once)
+            grown = np.full((len(COLUMNS), max(start + n, 2 * self._data.shape[1])), np.nan)
+            grown[:, :start] = self._data[:, :start]
+            self._data = grown
         self._data[:, start:start + n] = self._block[:n].T
         self._stored += n
         self._in_block = 0
+
+    def last_t_s(self) -> float:
+        """Time of the last recorded row (0 before the first)."""
+        if self._in_block:
+            return float(self._block[self._in_block - 1, 0])
+        return float(self._data[0, self._stored - 1]) if self._stored else 0.0
 
     def frame(self) -> pd.DataFrame:
         """The recorded rows as a DataFrame over the same memory (no copy)."""

@@ -31,23 +31,46 @@ UNITS = {"airspeed": "m/s", "thrust": "N", "angles": "deg", "tau": "N m", "omega
          "bank": "deg"}
 
 
+REQUIRED = ("t_s", "x_m", "y_m")  # what every figure needs; the others are drawn where present
+
+
 def _load(run: Path) -> tuple[pd.DataFrame, str]:
+    """A run directory's time series and its label; a damaged directory is one InputError line."""
+    if not run.is_dir():
+        raise InputError(str(run), "no such run directory" if not run.exists() else "not a run directory")
     f = run / "timeseries.parquet"
     if not f.is_file():
         raise InputError(str(run), "no timeseries.parquet there (not a run directory?)")
-    name = run.name
-    scenario = run / "scenario.yaml"
-    if scenario.is_file():
-        import yaml
+    try:
+        df = pd.read_parquet(f)
+    except Exception as e:  # noqa: BLE001 - pyarrow raises many kinds for a truncated or foreign file
+        raise InputError(str(f), f"not a readable parquet file ({type(e).__name__})") from None
+    missing = [c for c in REQUIRED if c not in df.columns]
+    if missing:
+        raise InputError(str(f), f"missing column(s) {', '.join(missing)}: not an fwjsb time series")
+    sc = _scenario(run)
+    return df, f"{sc.plant}: {run.name}" if sc is not None else run.name
 
-        name = (yaml.safe_load(scenario.read_text()) or {}).get("plant", name) + ": " + name
-    return pd.read_parquet(f), name
+
+def _scenario(run: Path):
+    """The run's scenario, or None if it has none; a damaged scenario.yaml is an InputError."""
+    f = run / "scenario.yaml"
+    if not f.exists():
+        return None
+    from fwjsb.scenario import load_scenario
+
+    return load_scenario(f)
 
 
 def write_report(run: Path, compare: Path | None = None, out: Path | None = None) -> list[Path]:
     flights = [_load(run)] + ([_load(compare)] if compare else [])
     out = out or run / "report"
-    out.mkdir(parents=True, exist_ok=True)
+    if out.exists() and not out.is_dir():
+        raise InputError("--out", f"{out} exists and is not a directory")
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as e:
+        raise InputError("--out", f"cannot create {out}: {e.strerror or e}") from None
     written = []
     styles = ["-", "--"]
     for fig_name, series in FIGURES.items():
@@ -84,10 +107,8 @@ def write_report(run: Path, compare: Path | None = None, out: Path | None = None
 
 
 def _draw_desired(ax, run: Path) -> None:
-    scenario = run / "scenario.yaml"
-    if not scenario.is_file():
+    sc = _scenario(run)
+    if sc is None:
         return
-    from fwjsb.scenario import load_scenario
-
-    pts = load_scenario(scenario).path.build().sample(800)
+    pts = sc.path.build().sample(800)
     ax.plot(pts[:, 1], pts[:, 0], "g-", lw=1, alpha=0.7, label="desired")

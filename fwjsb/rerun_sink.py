@@ -9,6 +9,7 @@ a small wireframe posed by (phi, theta, psi) along the time line; the top view h
 from __future__ import annotations
 
 import math
+import os
 from pathlib import Path
 
 import numpy as np
@@ -18,6 +19,12 @@ import rerun.blueprint as rrb
 
 CHUNK_ROWS = 4096
 FLUSH_CHUNKS = 8  # 32k rows (~14 min of flight at 40 Hz) between flushes
+FLUSH_TIMEOUT_S = 20.0  # a flush holds at most 32k rows (~13 MB, well under a second); this late, it has failed
+RRD_BYTES_PER_ROW = 400  # measured: 155 MB for 432k rows (README, scaling); checked against free space first
+
+
+class RrdWriteError(OSError):
+    """flight.rrd could not be written (disk full, I/O error, a write that never ended)."""
 
 # Telemetry panels: entity -> (series names, columns, scale). Angles are shown in degrees.
 DEG = 180.0 / math.pi
@@ -119,7 +126,17 @@ def _top(enu: np.ndarray) -> np.ndarray:
 
 
 def write_rrd(path: Path, name: str, frame: pd.DataFrame, desired_path: np.ndarray, altitude_m: float) -> None:
-    """Write one flight to `path` (.rrd), readable by `rerun path` and rerun.chunk.RrdReader."""
+    """Write one flight to `path` (.rrd), readable by `rerun path` and rerun.chunk.RrdReader.
+
+    Raises RrdWriteError in bounded time when the write fails. Rerun writes from its own threads and, on a full
+    disk, they block forever (so would disconnect() and the interpreter's exit): so free space is checked
+    first, every flush has a timeout, and after a failed write the caller must leave with os._exit
+    (`abandoned_streams` says whether one is left).
+    """
+    need = RRD_BYTES_PER_ROW * len(frame) + 1_000_000
+    free = _free_bytes(path.parent)
+    if free is not None and free < 1.5 * need:
+        raise RrdWriteError(f"{free / 1e6:.1f} MB free at {path.parent}, flight.rrd needs about {need / 1e6:.1f} MB")
     rec = rr.RecordingStream(application_id="fwjsb", recording_id=name)
     rec.save(str(path), default_blueprint=blueprint())
     rec.log("/world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
@@ -152,6 +169,26 @@ def write_rrd(path: Path, name: str, frame: pd.DataFrame, desired_path: np.ndarr
             values = np.column_stack([c[rows] for c in columns]) * scale
             rec.send_columns(f"/telemetry/{name_}", indexes=times, columns=rr.Scalars.columns(scalars=values))
         if k % FLUSH_CHUNKS == FLUSH_CHUNKS - 1:
-            rec.flush()
-    rec.flush()
+            _flush(rec, path)
+    _flush(rec, path)
     rec.disconnect()
+
+
+abandoned_streams: list = []  # recordings whose writer threads are stuck: never disconnected, never collected
+
+
+def _flush(rec, path: Path) -> None:
+    try:
+        rec.flush(timeout_sec=FLUSH_TIMEOUT_S)
+    except RuntimeError:  # "Flush timed out": the writer thread is stuck (seen on a full disk)
+        abandoned_streams.append(rec)
+        raise RrdWriteError(f"writing {path.name} did not finish within {FLUSH_TIMEOUT_S:g} s (disk full or "
+                            "I/O error)") from None
+
+
+def _free_bytes(folder: Path) -> int | None:
+    try:
+        st = os.statvfs(folder)
+    except (OSError, AttributeError):
+        return None
+    return st.f_bavail * st.f_frsize

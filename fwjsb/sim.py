@@ -16,7 +16,7 @@ import pandas as pd
 
 from fwjsb.airframe import Airframe, load_airframe
 from fwjsb.control.flores import AirplaneConstants, FloresController, Reference
-from fwjsb.control.lyapunov import lyapunov_columns
+from fwjsb.control.lyapunov import LYAPUNOV_COLUMNS, lyapunov_columns
 from fwjsb.control.modes import controller_settings
 from fwjsb.errors import FlightFault, TrimError
 from fwjsb.faults import FaultMonitor
@@ -102,6 +102,11 @@ def _row(st, out, actuators: tuple[float, ...], v_ref: float, gamma_ref: float) 
             cmd.omega_rad_s, *actuators, v_ref, gamma_ref)
 
 
+def _one_line_summary(e: BaseException) -> str:
+    text = " ".join(str(e).split())
+    return f"{type(e).__name__}: {text[:300]}" if text else type(e).__name__
+
+
 def run(scenario: Scenario, on_progress: Callable[[float], None] | None = None,
         should_stop: Callable[[], bool] | None = None) -> Flight:
     """Fly the scenario. Faults end the flight early; the recorded part is returned either way."""
@@ -110,20 +115,20 @@ def run(scenario: Scenario, on_progress: Callable[[float], None] | None = None,
     airframe = load_airframe(sc.aircraft)
     path = sc.path.build()
     v_ref = design_airspeed_mps(sc, airframe)
-    gains, changes = controller_settings(sc.controller, sc.limits)
     guidance_hz = sc.guidance_rate_hz
     substeps = max(1, int(round(sc.rate_hz / guidance_hz)))
-    ref = sc.references
-    reference = Reference(v_ref, math.radians(ref.gamma_deg), ref.altitude_hold_m,
-                          math.radians(ref.altitude_gain_deg_per_m), math.radians(ref.gamma_limit_deg))
-    ctl = FloresController(path, reference, airframe, AirplaneConstants(airframe.mass_kg, airframe.iyy_kg_m2),
-                           substeps / sc.rate_hz, gains, changes, sc.initial.s0_m)
-    n_guidance = int(round(sc.duration_s * guidance_hz))
+    n_guidance = sc.guidance_steps
     recorder = Recorder(n_guidance)
-    monitor = FaultMonitor(sc.faults, airframe.stall_alpha_rad, substeps / sc.rate_hz)
-    status, fault, trim = "completed", None, None
+    status, fault, trim, ctl = "completed", None, None, None
     loop0 = None  # when the guidance loop started (after JSBSim's load and trim)
     try:
+        gains, changes = controller_settings(sc.controller, sc.limits)
+        ref = sc.references
+        reference = Reference(v_ref, math.radians(ref.gamma_deg), ref.altitude_hold_m,
+                              math.radians(ref.altitude_gain_deg_per_m), math.radians(ref.gamma_limit_deg))
+        ctl = FloresController(path, reference, airframe, AirplaneConstants(airframe.mass_kg, airframe.iyy_kg_m2),
+                               substeps / sc.rate_hz, gains, changes, sc.initial.s0_m)
+        monitor = FaultMonitor(sc.faults, airframe.stall_alpha_rad, substeps / sc.rate_hz)
         try:
             plant, trim = _make_plant(sc, airframe)
         except TrimError as e:
@@ -150,10 +155,18 @@ def run(scenario: Scenario, on_progress: Callable[[float], None] | None = None,
                 on_progress(k / n_guidance)
     except FlightFault as f:
         status, fault = "fault", FaultRecord(f.name, f.detail, f.t_s)
+    except Exception as e:  # noqa: BLE001 - a bug or a numerical failure mid-flight: a named fault, flight kept
+        status, fault = "fault", FaultRecord("internal_error", _one_line_summary(e), recorder.last_t_s())
     loop_wall = time.perf_counter() - loop0 if loop0 is not None else 0.0
     frame = recorder.frame()
-    for name, values in lyapunov_columns(frame, ctl.p_entries).items():
-        frame[name] = values  # in place: the recorded columns are not copied
+    try:
+        diagnostics = lyapunov_columns(frame, ctl.p_entries) if ctl is not None else {}
+    except Exception as e:  # noqa: BLE001 - the flight is kept; its diagnostics are NaN
+        diagnostics = {}
+        if fault is None:
+            status, fault = "fault", FaultRecord("internal_error", _one_line_summary(e), recorder.last_t_s())
+    for name in LYAPUNOV_COLUMNS:
+        frame[name] = diagnostics.get(name, math.nan)  # in place: the recorded columns are not copied
     wall = time.perf_counter() - wall0
     limits = (sc.limits.throttle_min, sc.limits.throttle_max) if sc.plant == "jsbsim" else None
     metrics = compute_metrics(frame, sc.expect.after_s, math.radians(sc.limits.bank_deg),
