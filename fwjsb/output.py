@@ -31,6 +31,11 @@ def normalise_out(out: str | Path) -> Path:
     text = os.fsdecode(out)
     if not text.strip():
         raise InputError("--out", "is empty")
+    try:
+        text.encode("utf-8")
+    except UnicodeEncodeError:
+        raise InputError("--out", f"not valid UTF-8 ({text.encode('utf-8', 'backslashreplace').decode()}): the "
+                         "parquet and Rerun writers need UTF-8 file names") from None
     path = Path(os.path.abspath(text))
     if path.name in ("", ".", "..") or path == path.parent:
         raise InputError("--out", f"{text!r} is not a directory name a run can take")

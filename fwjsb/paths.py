@@ -279,7 +279,7 @@ class Waypoints(_TabulatedPath):
     def _segment(self, s):
         i = int(np.searchsorted(self._starts, s, side="right")) - 1
         i = min(max(i, 0), len(self._segments) - 1)
-        return self._segments[i], s - self._starts[i]
+        return self._segments[i], s - float(self._starts[i])  # a Python float (see _fillet_segments)
 
     def point(self, s):
         seg, ds = self._segment(s)
@@ -349,7 +349,9 @@ class _Arc:
 def _fillet_segments(pts: np.ndarray, radius: float) -> list:
     if len(pts) < 2:
         raise ValueError("waypoints: need at least two points")
-    headings = [math.atan2(b[1] - a[1], b[0] - a[0]) for a, b in zip(pts[:-1], pts[1:], strict=True)]
+    # Segments hold Python floats, not numpy scalars: the law's exact sign, (x > 0) - (x < 0), is an int for a
+    # float and a TypeError for a numpy bool.
+    headings = [math.atan2(float(b[1] - a[1]), float(b[0] - a[0])) for a, b in zip(pts[:-1], pts[1:], strict=True)]
     segs: list = []
     cursor = pts[0].copy()
     for i in range(1, len(pts) - 1):
@@ -364,13 +366,13 @@ def _fillet_segments(pts: np.ndarray, radius: float) -> list:
             raise ValueError(f"waypoints: fillet of radius {radius} m does not fit at corner {i}")
         t_in = pts[i] - cut * np.array([math.cos(h_in), math.sin(h_in)])
         if leg_in - cut > 1e-9:
-            segs.append(_Straight(cursor[0], cursor[1], h_in, leg_in - cut))
+            segs.append(_Straight(float(cursor[0]), float(cursor[1]), h_in, leg_in - cut))
         d = 1.0 if turn > 0 else -1.0
         normal = h_in + d * 0.5 * math.pi  # towards the centre
-        cx, cy = t_in[0] + radius * math.cos(normal), t_in[1] + radius * math.sin(normal)
-        angle0 = math.atan2(t_in[1] - cy, t_in[0] - cx)
+        cx, cy = float(t_in[0]) + radius * math.cos(normal), float(t_in[1]) + radius * math.sin(normal)
+        angle0 = math.atan2(float(t_in[1]) - cy, float(t_in[0]) - cx)
         segs.append(_Arc(cx, cy, radius, angle0, d, radius * abs(turn)))
         cursor = pts[i] + cut * np.array([math.cos(h_out), math.sin(h_out)])
     last = float(np.linalg.norm(pts[-1] - cursor))
-    segs.append(_Straight(cursor[0], cursor[1], headings[-1], last))
+    segs.append(_Straight(float(cursor[0]), float(cursor[1]), headings[-1], last))
     return segs

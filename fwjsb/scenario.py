@@ -95,7 +95,7 @@ class ReferencesSpec(Section):
 class CirclePath(Section):
     type: Literal["circle"] = "circle"
     centre_m: Point2 = num((0.0, 0.0), doc="centre (north, east)")
-    radius_m: Number = num(20.0, gt=0.0, le=1e4, doc="paper: 20")
+    radius_m: Number = num(20.0, ge=1.0, le=1e4, doc="paper: 20")
     clockwise: Flag = num(True, doc="clockwise seen from above (heading increases)")
     start_angle_deg: Number = num(0.0, ge=-360.0, le=360.0, doc="where s = 0, seen from the centre, from north")
 
@@ -117,7 +117,7 @@ class LinePath(Section):
 class FigureEightPath(Section):
     type: Literal["figure_eight"] = "figure_eight"
     centre_m: Point2 = num((0.0, 0.0))
-    half_length_m: Number = num(200.0, gt=0.0, le=1e4, doc="tightest turn is about half_length / 4.8")
+    half_length_m: Number = num(200.0, ge=5.0, le=1e4, doc="tightest turn is about half_length / 4.8")
     heading_deg: Number = num(0.0, ge=-360.0, le=360.0, doc="tangent at the crossing")
 
     def build(self) -> paths.Path:
@@ -137,7 +137,7 @@ class WaypointsPath(Section):
     def _distinct(cls, points):
         for i in range(1, len(points)):
             if math.dist(points[i], points[i - 1]) < 1e-3:
-                raise InputError(f"points_m[{i}]", f"coincides with points_m[{i - 1}] (consecutive waypoints "
+                raise InputError(f"[{i}]", f"coincides with points_m[{i - 1}] (consecutive waypoints "
                                  "must differ)")
         return points
 
@@ -163,14 +163,14 @@ PathSpec = Annotated[Union[tuple(Annotated[cls, Tag(name)] for name, cls in PATH
 class GainsSpec(Section):
     """Overrides of the law's gains (null: the mode's default; docs/practical-changes.md)."""
 
-    k_v: Number | None = num(None, gt=0.0, le=1e4)
-    k_gamma: Number | None = num(None, gt=0.0, le=1e4)
-    k_theta1: Number | None = num(None, gt=0.0, le=1e4)
-    k_theta2: Number | None = num(None, gt=0.0, le=1e4)
-    k_s: Number | None = num(None, gt=0.0, le=1e4)
-    k_omega: Number | None = num(None, gt=0.0, le=1e4)
-    psi_a_deg: Number | None = num(None, gt=0.0, le=90.0)
-    k_delta_per_m: Number | None = num(None, gt=0.0, le=100.0)
+    k_v: Number | None = num(None, ge=1e-3, le=1e4)
+    k_gamma: Number | None = num(None, ge=1e-3, le=1e4)
+    k_theta1: Number | None = num(None, ge=1e-3, le=1e4)
+    k_theta2: Number | None = num(None, ge=1e-3, le=1e4)
+    k_s: Number | None = num(None, ge=1e-3, le=1e4)
+    k_omega: Number | None = num(None, ge=1e-3, le=1e4)
+    psi_a_deg: Number | None = num(None, ge=0.1, le=90.0)
+    k_delta_per_m: Number | None = num(None, ge=1e-5, le=100.0)
 
 
 class ChangesSpec(Section):
@@ -189,8 +189,8 @@ class ControllerSpec(Section):
     law: Literal["flores"] = "flores"
     mode: Literal["paper", "practical"] = "paper"
     sign: Literal["exact", "tanh"] | None = num(None, doc="null: exact in paper mode, tanh in practical")
-    sign_epsilon: Number = num(0.05, gt=0.0, le=10.0)
-    guidance_rate_hz: Number | None = num(None, gt=0.0, le=10000.0,
+    sign_epsilon: Number = num(0.05, ge=1e-4, le=10.0)
+    guidance_rate_hz: Number | None = num(None, ge=0.1, le=10000.0,
                                           doc="null: 40 Hz on JSBSim (where rate_hz allows), every step on the "
                                           "point-mass model")
     elevator: Literal["theta", "tau"] = num("theta", doc="6-DOF: track theta_d, or realise the paper's tau")

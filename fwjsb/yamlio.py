@@ -177,6 +177,9 @@ def _build(loader: _Loader, root: yaml.Node) -> Document:
     while stack:
         node, path, store = stack.pop()
         built += 1
+        if len(path) > MAX_DEPTH:  # deeper through aliases than the text looks (an alias inside its own anchor)
+            raise InputError(_at(node.start_mark), f"nested deeper than {MAX_DEPTH} levels (through aliases: is an "
+                             "alias used inside its own anchor?)")
         if built > MAX_NODES:
             raise InputError(_at(node.start_mark), f"more than {MAX_NODES} values (aliases expand)")
         doc.lines.setdefault(path, node.start_mark.line + 1)

@@ -103,7 +103,7 @@ def test_bad_input_is_exit_2_with_one_line(tmp_path):
     (tmp_path / "bad.yaml").write_text("name: x\npath: {type: circle, radius_m: -3}\n")
     r = fwjsb("run", str(tmp_path / "bad.yaml"))
     assert r.returncode == 2
-    assert r.stderr.strip() == f"fwjsb: {tmp_path / 'bad.yaml'}: line 2: path.radius_m: must be > 0, got -3"
+    assert r.stderr.strip() == f"fwjsb: {tmp_path / 'bad.yaml'}: line 2: path.radius_m: must be >= 1, got -3"
     missing = fwjsb("run", str(tmp_path / "nope.yaml"))
     assert missing.returncode == 2 and "no such scenario file" in missing.stderr
 

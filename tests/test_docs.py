@@ -41,3 +41,17 @@ def test_scenario_key_reference_is_current():
     from fwjsb.tools.scenario_doc import DOC, reference
 
     assert read_block(DOC, "keys") == reference().strip(), "run: python -m fwjsb.tools.scenario_doc"
+
+
+def test_the_json_schema_is_current_and_fwjsb_schema_prints_it():
+    import json
+    import subprocess
+    import sys
+
+    from fwjsb.tools.scenario_doc import SCHEMA, schema_text
+
+    assert SCHEMA.read_text() == schema_text(), "run: python -m fwjsb.tools.scenario_doc"
+    r = subprocess.run([sys.executable, "-m", "fwjsb.cli", "schema"], capture_output=True, text=True)
+    schema = json.loads(r.stdout)
+    assert r.returncode == 0 and schema["title"] == "fwjsb scenario"
+    assert schema["additionalProperties"] is False and "path" in schema["required"]

@@ -58,7 +58,7 @@ def test_set_overrides_are_yaml_scalars_never_evaluated(tmp_path):
     sc = load_scenario(f, ["path.radius_m=40", "controller.mode=practical", "description=__import__('os')"])
     assert sc.path.radius_m == 40.0 and sc.controller.mode == "practical"
     assert sc.description == "__import__('os')"
-    with pytest.raises(InputError, match="path.radius_m: must be > 0"):
+    with pytest.raises(InputError, match="--set path.radius_m: must be >= 1"):
         load_scenario(f, ["path.radius_m=-1"])
     with pytest.raises(InputError, match="--set"):
         load_scenario(f, ["noequals"])

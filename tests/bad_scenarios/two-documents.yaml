@@ -1,0 +1,5 @@
+# expect: a second YAML document
+name: one
+path: {type: circle}
+---
+name: two
