@@ -88,6 +88,16 @@ class JSBSimAdapter:
             (lon - self.origin.longitude_rad) * self._m_per_rad_lon,
             h_ft * FT_TO_M, psi, course, vg * FT_TO_M, phi, beta, p, r, thrust * LBF_TO_N))
 
+    def read_power(self, max_volts: float) -> tuple[float, float, float, float]:
+        """(electrical power [W], motor current [A], propeller speed [rpm], load factor [-]).
+
+        JSBSim's brushless DC motor drives the coil with V = throttle position x max volts (its Calculate()),
+        so the battery delivers V I: the electrical power, not the shaft power JSBSim calls power-hp."""
+        n = self.nodes
+        current = n.motor_current.get_double_value()
+        return (n.throttle_pos.get_double_value() * max_volts * current, current, n.prop_rpm.get_double_value(),
+                n.load_factor.get_double_value())
+
     def air_density_kg_m3(self) -> float:
         return self.nodes.rho.get_double_value() * SLUG_FT3_TO_KG_M3
 

@@ -86,6 +86,8 @@ def _print_summary(flight, out: Path | None) -> None:
     status = flight.status
     if flight.fault:
         status = f"fault {flight.fault.name} at {flight.fault.t_s:.2f} s: {flight.fault.detail}"
+    elif flight.status == "path_complete":
+        status = f"path complete at {m['path_complete_t_s']:.2f} s (its end reached)"
     print(f"{sc.name} ({sc.plant}, {sc.controller.mode} mode): {status}")
     note = " (the flight ended before then: no tracking metrics)" if m["sim_time_s"] <= m["after_s"] else ""
     print(f"  metrics after {m['after_s']:g} s{note}: " + ", ".join(f"{k} {_fmt(m.get(k))}" for k in SUMMARY))
@@ -161,10 +163,16 @@ def cmd_run(args) -> int:
     return code
 
 
-def _warn_about(sc) -> None:
-    """Warnings that do not stop a flight (the scenario is valid, but maybe not what was meant)."""
-    for line in getattr(sc, "warnings", lambda: [])():
-        print(f"fwjsb: warning: {line}", file=sys.stderr)
+def _warn_about(sc, where: str = "") -> list[str]:
+    """Print the warnings that do not stop a flight (valid, but maybe not what was meant); return them."""
+    from fwjsb.airframe import load_airframe
+    from fwjsb.feasibility import warnings
+    from fwjsb.sim import design_airspeed_mps
+
+    found = warnings(sc, design_airspeed_mps(sc, load_airframe(sc.aircraft)))
+    for line in found:
+        print(f"fwjsb: warning: {where or sc.name}: {line}", file=sys.stderr)
+    return found
 
 
 def cmd_check(args) -> int:
@@ -174,10 +182,13 @@ def cmd_check(args) -> int:
     scenarios = [load_scenario(p, args.set) for p in args.scenarios]
     _check_stop()
     outs = _run_dirs(scenarios, args.out) if args.out is not None else [None] * len(scenarios)
-    missed = 0
+    missed = infeasible = 0
     print(f"{'scenario':32} {'metric':28} {'bound':>12} {'value':>12}  result")
     for sc, out in zip(scenarios, outs, strict=True):
-        _warn_about(sc)
+        turn = [w for w in _warn_about(sc) if w.startswith("path:")]
+        if turn:
+            infeasible += 1
+            print(f"{sc.name:32} INFEASIBLE: {turn[0]}")
         flight, out = _fly_and_keep(sc, out, rrd=not args.no_rrd)
         if flight.status == "interrupted" or STOP():
             return STOP.exit_code
@@ -188,7 +199,10 @@ def cmd_check(args) -> int:
             print(f"{sc.name:32} (no expect block: checked only that the flight ends without a fault)")
         if out is not None:
             print(f"{sc.name:32} wrote {out}")
-    print(f"{missed} bound(s) missed" if missed else "all bounds met")
+    summary = f"{missed} bound(s) missed" if missed else "all bounds met"
+    if infeasible:
+        summary += f"; {infeasible} scenario(s) ask for a turn tighter than the airplane can hold (INFEASIBLE above)"
+    print(summary)
     return EXIT_MISSED if missed else EXIT_OK
 
 
@@ -200,6 +214,7 @@ def cmd_validate(args) -> int:
         try:
             sc = load_scenario(p, args.set)
             print(f"ok: {p} ({sc.name}, {sc.plant}, {sc.duration_s:g} s at {sc.rate_hz:g} Hz)")
+            _warn_about(sc, str(p))
         except InputError as e:
             print(f"fwjsb: {e}", file=sys.stderr)
             bad += 1

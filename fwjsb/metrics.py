@@ -17,8 +17,10 @@ METRIC_NAMES = [
     "altitude_min_m", "settling_time_s", "bank_saturation_fraction", "throttle_saturation_fraction",
     "omega_total_variation", "omega_max_rad_s", "omega_max_after_5s_rad_s", "omega_sign_switches_per_s",
     "alpha_max_deg", "beta_max_deg", "lyapunov_max_rise_fraction", "steps", "sim_time_s", "wall_time_s",
+    "band_entry_time_s", "time_in_band_fraction", "band_excursions",
+    "energy_wh", "power_mean_w", "power_max_w", "current_max_a", "load_factor_max", "load_factor_min",
 ]
-SETTLE_BAND_M = 2.0  # settling: |e_d| stays inside this band for the rest of the flight
+SETTLE_BAND_M = 2.0  # default band of |e_d| for settling (ExpectSpec.settle_band_m)
 
 
 def _rms(x: np.ndarray) -> float:
@@ -29,8 +31,53 @@ def _max_abs(x: np.ndarray) -> float:
     return float(np.max(np.abs(x))) if x.size else math.nan
 
 
+def band_metrics(t: np.ndarray, error: np.ndarray, band: float, after_s: float) -> dict:
+    """How |error| sits in a band, as control engineers count it.
+
+    settling_time_s: the first time after which |error| stays inside the band to the end of the flight (0 if it
+    never leaves it; NaN if the flight ends outside). One late gust excursion moves it to after that excursion,
+    by definition, so gusty flights also get band_entry_time_s (the first time inside), time_in_band_fraction
+    (of the samples from after_s on) and band_excursions (exits from the band after the first entry).
+    """
+    inside = np.abs(error) <= band
+    if len(t) == 0:
+        return {"settling_time_s": math.nan, "band_entry_time_s": math.nan, "time_in_band_fraction": math.nan,
+                "band_excursions": 0, "settle_band_m": band}
+    outside = np.nonzero(~inside)[0]
+    if outside.size == 0:
+        settling = float(t[0])
+    elif outside[-1] + 1 < len(t):
+        settling = float(t[outside[-1] + 1])
+    else:
+        settling = math.nan  # ends outside: never settled
+    entries = np.nonzero(inside)[0]
+    entry = float(t[entries[0]]) if entries.size else math.nan
+    after_entry = inside[entries[0]:] if entries.size else inside[:0]
+    excursions = int(np.sum(after_entry[:-1] & ~after_entry[1:]))
+    late = inside[t >= after_s]
+    return {"settling_time_s": settling, "band_entry_time_s": entry,
+            "time_in_band_fraction": float(np.mean(late)) if late.size else math.nan,
+            "band_excursions": excursions, "settle_band_m": band}
+
+
+def power_metrics(t: np.ndarray, power_w: np.ndarray, current_a: np.ndarray, load_factor: np.ndarray) -> dict:
+    """Electrical energy (trapezoid over the recorded power, Wh), power, current and load-factor extremes."""
+    finite = np.isfinite(power_w)
+    energy = (float(np.sum(0.5 * (power_w[1:] + power_w[:-1]) * np.diff(t))) / 3600.0
+              if len(t) > 1 and finite.all() else math.nan)
+    return {
+        "energy_wh": energy,
+        "power_mean_w": float(np.mean(power_w)) if power_w.size and finite.all() else math.nan,
+        "power_max_w": float(np.max(power_w)) if power_w.size and finite.all() else math.nan,
+        "current_max_a": float(np.max(current_a)) if current_a.size and np.isfinite(current_a).all() else math.nan,
+        "load_factor_max": float(np.max(load_factor)) if load_factor.size else math.nan,
+        "load_factor_min": float(np.min(load_factor)) if load_factor.size else math.nan,
+    }
+
+
 def compute_metrics(df: pd.DataFrame, after_s: float, bank_limit_rad: float, stall_speed_mps: float,
-                    throttle_limits: tuple[float, float] | None, wall_time_s: float) -> dict:
+                    throttle_limits: tuple[float, float] | None, wall_time_s: float,
+                    settle_band_m: float = SETTLE_BAND_M) -> dict:
     t = df["t_s"].to_numpy()
     late = t >= after_s
     e_d = df["e_d_m"].to_numpy()
@@ -38,15 +85,6 @@ def compute_metrics(df: pd.DataFrame, after_s: float, bank_limit_rad: float, sta
     v = df["airspeed_mps"].to_numpy()
     v_ref = df["airspeed_ref_mps"].to_numpy()
     omega = df["omega_cmd_rad_s"].to_numpy()
-    outside = np.nonzero(np.abs(e_d) > SETTLE_BAND_M)[0]
-    if len(t) == 0:
-        settling = math.nan
-    elif outside.size == 0:
-        settling = 0.0
-    elif outside[-1] + 1 < len(t):
-        settling = float(t[outside[-1] + 1])
-    else:
-        settling = math.nan  # never settled
     dt = float(np.median(np.diff(t))) if len(t) > 1 else math.nan
     duration = float(t[-1] - t[0] + dt) if len(t) > 1 else 0.0
     switches = int(np.sum(np.diff(np.sign(omega[t >= 5.0])) != 0)) if len(t) > 1 else 0
@@ -64,7 +102,6 @@ def compute_metrics(df: pd.DataFrame, after_s: float, bank_limit_rad: float, sta
         "gamma_rms_rad": _rms((df["gamma_rad"] - df["gamma_ref_rad"]).to_numpy()[late]),
         "altitude_change_m": float(df["h_m"].iloc[-1] - df["h_m"].iloc[0]) if len(t) else math.nan,
         "altitude_min_m": float(df["h_m"].min()) if len(t) else math.nan,
-        "settling_time_s": settling,
         "bank_saturation_fraction": float(np.mean(bank_sat)) if has_bank and bank_sat.size else math.nan,
         "throttle_saturation_fraction": math.nan,
         "omega_total_variation": float(np.sum(np.abs(np.diff(omega))) / duration) if duration > 0 else math.nan,
@@ -77,6 +114,8 @@ def compute_metrics(df: pd.DataFrame, after_s: float, bank_limit_rad: float, sta
         "steps": int(len(t)),
         "sim_time_s": duration,
         "wall_time_s": wall_time_s,
+        **band_metrics(t, e_d, settle_band_m, after_s),
+        **power_metrics(t, df["power_w"].to_numpy(), df["current_a"].to_numpy(), df["load_factor"].to_numpy()),
     }
     if throttle_limits is not None:
         thr = df["throttle"].to_numpy()[late]

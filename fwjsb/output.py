@@ -11,6 +11,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import re
 import time
 from pathlib import Path
 
@@ -126,7 +127,8 @@ def finish_run(flight, tmp: Path, out: Path, rrd: bool = True) -> Path:
         if step != "metrics.json":
             _remove_quietly(tmp / step)
         kept = [f for f in ("scenario.yaml", "metrics.json", "timeseries.parquet") if (tmp / f).is_file()]
-        raise OutputError(str(tmp), f"could not write {step} ({e.strerror or e}); kept there: "
+        reason = _reason(e)
+        raise OutputError(str(tmp), f"could not write {step} ({reason}); kept there: "
                           f"{', '.join(kept) or 'nothing'}") from None
     return _move_into_place(tmp, out)
 
@@ -150,6 +152,14 @@ def _move_into_place(tmp: Path, out: Path) -> Path:
                                       f"{e.strerror or e}") from None
         target = out.with_name(f"{out.name}-{k}")
     raise OutputError(str(tmp), f"complete, but {out} and its alternatives are all taken")
+
+
+def _reason(e: OSError) -> str:
+    """'No space left on device', also from pyarrow, whose OSError carries the errno only in its text."""
+    if e.strerror:
+        return e.strerror
+    found = re.search(r"\[errno (\d+)\]", str(e), re.I)
+    return os.strerror(int(found.group(1))) if found else " ".join(str(e).split())[:120]
 
 
 def _remove_quietly(path: Path) -> None:

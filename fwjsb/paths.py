@@ -8,8 +8,9 @@ With the normal n = (-sin psi_f, cos psi_f) (to the right of the direction of tr
 the paper's Serret-Frenet frame are e_s = (p - p(s)) . t and e_d = (p - p(s)) . n, and their rates are
 exactly eq. error_changed_model: e_s' = v cos(psi~) - s' + Cc e_d s', e_d' = v sin(psi~) - Cc e_s s'.
 
-Closed paths (Circle, FigureEight) accept any s and wrap it; open ones (Line, Waypoints) continue
-straight along their end tangents beyond their ends.
+Closed paths (Circle, FigureEight) accept any s and wrap it: they loop. Open ones (Line, Waypoints) end at
+s = length_m: a flight ends with status `path_complete` when its virtual particle gets there (sim.run); their
+geometry still continues straight along the end tangent, so that the last errors are well defined.
 """
 
 from __future__ import annotations
@@ -46,6 +47,14 @@ class Path:
     def closest_s(self, x: float, y: float, s_hint: float | None = None) -> float:
         raise NotImplementedError
 
+    def tightest_turn(self) -> tuple[float, float]:
+        """(radius m, arc length s m where it is) of the path's tightest turn; radius inf for a straight path."""
+        raise NotImplementedError
+
+    def leg_of(self, s: float) -> tuple[int, int]:
+        """(leg, number of legs) at s, counted from 1: a polyline's legs; every other path is one leg."""
+        return 1, 1
+
     def geometry(self, s: float) -> tuple[float, float, float, float]:
         """(x, y, psi_f, Cc) at s in one call: what the controller needs every step. Paths whose point,
         tangent and curvature share work (the circle's angle, a table lookup) override it."""
@@ -77,7 +86,7 @@ class Line(Path):
     start_x_m: float = 0.0
     start_y_m: float = 0.0
     heading_rad: float = 0.0
-    length_m: float = 1000.0  # for drawing and for the end of the line; the particle may go past it
+    length_m: float = 1000.0  # where the line ends (the flight ends there with status path_complete)
 
     def point(self, s):
         return (self.start_x_m + s * math.cos(self.heading_rad), self.start_y_m + s * math.sin(self.heading_rad))
@@ -90,6 +99,9 @@ class Line(Path):
 
     def closest_s(self, x, y, s_hint=None):
         return (x - self.start_x_m) * math.cos(self.heading_rad) + (y - self.start_y_m) * math.sin(self.heading_rad)
+
+    def tightest_turn(self):
+        return math.inf, 0.0
 
 
 @dataclass(frozen=True)
@@ -128,6 +140,9 @@ class Circle(Path):
 
     def curvature(self, s):
         return self._dir / self.radius_m
+
+    def tightest_turn(self):
+        return self.radius_m, 0.0
 
     def closest_s(self, x, y, s_hint=None):
         a = math.atan2(y - self.centre_y_m, x - self.centre_x_m)
@@ -239,7 +254,13 @@ class FigureEight(_TabulatedPath):
 
     @property
     def min_turn_radius_m(self) -> float:
-        return float(1.0 / max(abs(self.curvature(s)) for s in np.linspace(0, self.length_m, 2001)))
+        return self.tightest_turn()[0]
+
+    def tightest_turn(self):
+        s_grid = np.linspace(0, self.length_m, 2001)
+        k = [abs(self.curvature(s)) for s in s_grid]
+        i = int(np.argmax(k))
+        return float(1.0 / k[i]), float(s_grid[i])
 
 
 @dataclass(frozen=True)
@@ -275,6 +296,17 @@ class Waypoints(_TabulatedPath):
                 out[mask, 0] = seg.x0 + ds * math.cos(seg.heading)
                 out[mask, 1] = seg.y0 + ds * math.sin(seg.heading)
         return out
+
+    def tightest_turn(self):
+        arcs = [(seg.radius, float(start)) for seg, start in zip(self._segments, self._starts, strict=False)
+                if isinstance(seg, _Arc)]
+        return min(arcs) if arcs else (math.inf, 0.0)
+
+    def leg_of(self, s):
+        """Leg k runs from waypoint k to k + 1; legs meet in the middle of each corner's fillet."""
+        corners = [float(start) + 0.5 * seg.length for seg, start in zip(self._segments, self._starts, strict=False)
+                   if isinstance(seg, _Arc)]
+        return 1 + int(np.searchsorted(corners, s, side="right")), len(self.points_m) - 1
 
     def _segment(self, s):
         i = int(np.searchsorted(self._starts, s, side="right")) - 1

@@ -23,6 +23,7 @@ COLUMNS = (
     "thrust_cmd_n", "alpha_cmd_rad", "theta_cmd_rad", "q_cmd_rad_s", "tau_cmd_n_m", "omega_cmd_rad_s",
     "phi_cmd_rad", "throttle", "elevator", "aileron", "rudder",
     "airspeed_ref_mps", "gamma_ref_rad",
+    "power_w", "current_a", "propeller_rpm", "load_factor",
 )  # sim.run appends the Lyapunov columns (control/lyapunov.LYAPUNOV_COLUMNS), computed after the flight
 
 BLOCK_ROWS = 1024  # ~290 kB: stays in cache while it fills

@@ -211,14 +211,40 @@ class LimitsSpec(Section):
     alpha_max_deg: Number | None = num(None, ge=-90.0, le=90.0)
 
 
+class WindSpec(Section):
+    """Steady wind as the weather gives it: the speed and the direction it blows FROM (meteorological)."""
+
+    speed_mps: Number = num(0.0, ge=0.0, le=50.0)
+    from_deg: Number = num(0.0, ge=-360.0, le=360.0, doc="where the wind comes from, clockwise from north (270: a "
+                           "west wind, blowing east)")
+
+
 class EnvironmentSpec(Section):
+    wind: WindSpec | None = num(None, doc="steady wind, meteorological: {speed_mps, from_deg}; or give "
+                                "wind_ned_mps, not both")
     wind_ned_mps: tuple[WindComponent, WindComponent, WindComponent] = num(
-        (0.0, 0.0, 0.0), doc="air-mass velocity (north, east, down): where it blows TO")
+        (0.0, 0.0, 0.0), doc="air-mass velocity (north, east, down): where it blows TO (the opposite of the "
+        "weather's convention; see wind)")
     turbulence: Literal["none", "light", "moderate", "severe"] = "none"
     seed: Integer = num(1, ge=0, le=2**31 - 1)
     psi_disturbance_amplitude: Number = num(0.0, ge=0.0, le=1000.0,
                                             doc="reduced plant: the paper's heading-rate disturbance (rad/s)")
     psi_disturbance_frequency_rad_s: Number = num(0.5, gt=0.0, le=1000.0)
+
+    @model_validator(mode="after")
+    def _one_wind(self):
+        if self.wind is not None and any(self.wind_ned_mps):
+            raise InputError("wind", "give the wind once: wind (speed, from) or wind_ned_mps (north, east, down), "
+                             "not both")
+        return self
+
+    @property
+    def wind_vector_ned_mps(self) -> tuple[float, float, float]:
+        """The air-mass velocity (north, east, down), where it blows TO, from whichever form was given."""
+        if self.wind is None:
+            return self.wind_ned_mps
+        to = math.radians(self.wind.from_deg)
+        return (-self.wind.speed_mps * math.cos(to), -self.wind.speed_mps * math.sin(to), 0.0)
 
 
 class FaultSpec(Section):
@@ -234,6 +260,8 @@ class FaultSpec(Section):
 
 class ExpectSpec(Section):
     after_s: Number = num(30.0, ge=0.0, le=1e6, doc="tracking metrics count from this time")
+    settle_band_m: Number = num(2.0, gt=0.0, le=1e4, doc="band of |e_d| for settling_time_s, band_entry_time_s, "
+                                "time_in_band_fraction and band_excursions")
     max: dict[str, Number] | None = num(None, doc="upper bounds, metric name -> value")
     min: dict[str, Number] | None = num(None, doc="lower bounds, metric name -> value")
     fault: str | None = num(None, doc="the fault the flight is expected to end with (null: none)")
@@ -356,8 +384,9 @@ def _check_consistency(sc: Scenario) -> None:
                          f"{MAX_RECORDED_ROWS:,} (~360 MB): shorten the flight or lower "
                          "controller.guidance_rate_hz")
     env = sc.environment
-    if sc.plant == "reduced" and (any(env.wind_ned_mps) or env.turbulence != "none"):
-        key = "environment.wind_ned_mps" if any(env.wind_ned_mps) else "environment.turbulence"
+    if sc.plant == "reduced" and (any(env.wind_vector_ned_mps) or env.turbulence != "none"):
+        key = ("environment.turbulence" if not any(env.wind_vector_ned_mps) else
+               "environment.wind" if env.wind is not None else "environment.wind_ned_mps")
         raise InputError(key, "the point-mass plant (eq. model_lateral) has no air mass; use plant: jsbsim")
     if sc.plant == "jsbsim" and env.psi_disturbance_amplitude:
         raise InputError("environment.psi_disturbance_amplitude", "the paper's heading-rate disturbance acts on the "
@@ -379,6 +408,10 @@ def _check_consistency(sc: Scenario) -> None:
         raise InputError("path", str(e)) from None
     if path.length_m > MAX_PATH_LENGTH_M:
         raise InputError("path", f"is {path.length_m:.3g} m long; at most {MAX_PATH_LENGTH_M:.0e} m")
+    s0 = sc.initial.s0_m
+    if not path.closed and s0 is not None and s0 >= path.length_m:
+        raise InputError("initial.s0_m", f"{s0:g} m is at or past the end of the path ({path.length_m:.0f} m long): "
+                         "the flight would end at once")
 
 
 # --- errors: pydantic's -> one located line ----------------------------------------------------------

@@ -40,7 +40,7 @@ class Flight:
     scenario: Scenario
     frame: pd.DataFrame
     metrics: dict
-    status: str  # "completed", "fault" or "interrupted"
+    status: str  # "completed", "path_complete" (an open path's end reached), "fault" or "interrupted"
     fault: FaultRecord | None
     path: Path
     airspeed_ref_mps: float
@@ -86,20 +86,21 @@ def _make_plant(sc: Scenario, airframe: Airframe):
     severity = {"none": 0, "light": 3, "moderate": 4, "severe": 6}[env.turbulence]
     wind20 = {"none": 0.0, "light": 7.7, "moderate": 15.4, "severe": 23.1}[env.turbulence]  # 15/30/45 kt
     plant = JSBSimPlant(sc.aircraft, sc.rate_hz, inner,
-                        environment=Environment6DOF(env.wind_ned_mps, severity, wind20, env.seed))
+                        environment=Environment6DOF(env.wind_vector_ned_mps, severity, wind20, env.seed))
     trim = plant.reset(InitialState(ini.x_m, ini.y_m, ini.altitude_m, ini.airspeed_mps, math.radians(ini.heading_deg),
                                     math.radians(ini.gamma_deg), pitch, ini.trimmed, ini.throttle))
     return plant, trim
 
 
-def _row(st, out, actuators: tuple[float, ...], v_ref: float, gamma_ref: float) -> tuple[float, ...]:
+def _row(st, out, actuators: tuple[float, ...], v_ref: float, gamma_ref: float,
+         power: tuple[float, float, float, float]) -> tuple[float, ...]:
     """One recorder row, in the order of recorder.COLUMNS."""
     cmd = out.command
     return (st.t_s, st.x_m, st.y_m, st.h_m, st.v_mps, st.ground_speed_mps, st.gamma_rad, st.theta_rad,
             st.alpha_rad, st.q_rad_s, st.phi_rad, st.beta_rad, st.p_rad_s, st.r_rad_s, st.psi_rad,
             st.course_rad, st.thrust_n, out.e_s_m, out.e_d_m, out.s_m, out.psi_tilde_rad, out.delta_rad,
             out.s_dot_mps, cmd.thrust_n, out.alpha_d_rad, cmd.theta_d_rad, cmd.q_d_rad_s, cmd.tau_n_m,
-            cmd.omega_rad_s, *actuators, v_ref, gamma_ref)
+            cmd.omega_rad_s, *actuators, v_ref, gamma_ref, *power)
 
 
 def _one_line_summary(e: BaseException) -> str:
@@ -119,7 +120,7 @@ def run(scenario: Scenario, on_progress: Callable[[float], None] | None = None,
     substeps = max(1, int(round(sc.rate_hz / guidance_hz)))
     n_guidance = sc.guidance_steps
     recorder = Recorder(n_guidance)
-    status, fault, trim, ctl = "completed", None, None, None
+    status, fault, trim, ctl, path_complete_t = "completed", None, None, None, None
     loop0 = None  # when the guidance loop started (after JSBSim's load and trim)
     try:
         gains, changes = controller_settings(sc.controller, sc.limits)
@@ -134,6 +135,7 @@ def run(scenario: Scenario, on_progress: Callable[[float], None] | None = None,
         except TrimError as e:
             raise FlightFault("trim_failure", e.what, 0.0) from None
         step_fault = "jsbsim_run_failed" if sc.plant == "jsbsim" else "non_finite"
+        path_end = None if path.closed else path.length_m  # an open path ends; a closed one loops
         progress_every = max(1, n_guidance // 100)
         loop0 = time.perf_counter()
         for k in range(n_guidance):
@@ -146,9 +148,12 @@ def run(scenario: Scenario, on_progress: Callable[[float], None] | None = None,
             plant.apply(cmd)
             act = plant.actuators
             actuators = (act.phi_cmd_rad, act.throttle, act.elevator, act.aileron, act.rudder) if act else NO_ACTUATORS
-            recorder.append(_row(st, out, actuators, v_ref, out.gamma_d_rad))
+            recorder.append(_row(st, out, actuators, v_ref, out.gamma_d_rad, plant.power_state()))
             monitor.check(st, (cmd.thrust_n, cmd.theta_d_rad, cmd.tau_n_m, cmd.omega_rad_s), out.e_d_m,
                           plant.on_ground())
+            if path_end is not None and out.s_m >= path_end:  # the particle reached the end: nothing left to fly
+                status, path_complete_t = "path_complete", st.t_s
+                break
             if not plant.advance(substeps):
                 raise FlightFault(step_fault, "the plant refused to step", plant.t_s)
             if on_progress is not None and k % progress_every == 0:
@@ -170,11 +175,16 @@ def run(scenario: Scenario, on_progress: Callable[[float], None] | None = None,
     wall = time.perf_counter() - wall0
     limits = (sc.limits.throttle_min, sc.limits.throttle_max) if sc.plant == "jsbsim" else None
     metrics = compute_metrics(frame, sc.expect.after_s, math.radians(sc.limits.bank_deg),
-                              airframe.stall_speed_mps(), limits, wall)
+                              airframe.stall_speed_mps(), limits, wall, sc.expect.settle_band_m)
     metrics["fault"] = fault.name if fault else None
     metrics["fault_detail"] = fault.detail if fault else None
     metrics["fault_t_s"] = fault.t_s if fault else None
     metrics["status"] = status
     metrics["loop_wall_time_s"] = loop_wall  # of wall_time_s, the part spent in the loop (no load, trim, metrics)
     metrics["airspeed_ref_mps"] = v_ref
+    metrics["path_complete_t_s"] = path_complete_t  # when the particle reached an open path's end (null: never)
+    wind = sc.environment.wind_vector_ned_mps
+    metrics["wind_to_ned_mps"] = list(wind)  # where the air goes TO (JSBSim's and wind_ned_mps's convention)
+    metrics["wind_speed_mps"] = math.hypot(wind[0], wind[1])
+    metrics["wind_from_deg"] = math.degrees(math.atan2(-wind[1], -wind[0])) % 360.0 if any(wind[:2]) else None
     return Flight(sc, frame, metrics, status, fault, path, v_ref, trim)

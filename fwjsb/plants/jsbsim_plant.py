@@ -108,6 +108,7 @@ class JSBSimPlant:
             raise InputError("rate_hz", f"must be within 20..2000 for JSBSim, got {rate_hz}")
         _silence_jsbsim()
         self.airframe: Airframe = load_airframe(str(aircraft))
+        self._max_volts = self.airframe.motor.max_volts
         xml = aircraft_xml_path(str(aircraft))
         # JSBSim wants ROOT/<aircraft folder>/NAME/NAME.xml, with paths relative to ROOT; engines are
         # found in NAME/Engines/.
@@ -267,6 +268,10 @@ class JSBSimPlant:
 
     def on_ground(self) -> bool:
         return self.adapter.on_ground()
+
+    def power_state(self) -> tuple[float, float, float, float]:
+        """(electrical power W, motor current A, propeller rpm, load factor) now."""
+        return self.adapter.read_power(self._max_volts)
 
     def apply(self, cmd: Command) -> None:
         """A new command from the guidance law (held until the next one)."""

@@ -47,6 +47,8 @@ SIM_TIME = Property("simulation/sim-time-sec", "s", "simulation time")
 # --- propulsion ----------------------------------------------------------------------------------------
 THRUST = Property("propulsion/engine/thrust-lbs", "lbf", "propeller thrust")
 PROP_RPM = Property("propulsion/engine/propeller-rpm", "rpm", "propeller speed")
+MOTOR_CURRENT = Property("propulsion/engine/current-amperes", "A", "motor current (JSBSim's brushless DC motor)")
+LOAD_FACTOR = Property("forces/load-factor", "-", "load factor: lift over weight")
 SET_RUNNING = Property("propulsion/set-running", "-", "start engines (-1 = all)", writable=True)
 
 # --- aerodynamics (read by tests that check fwjsb's own aero model against JSBSim) ---------------------
