@@ -243,8 +243,10 @@ class EnvironmentSpec(Section):
         """The air-mass velocity (north, east, down), where it blows TO, from whichever form was given."""
         if self.wind is None:
             return self.wind_ned_mps
-        to = math.radians(self.wind.from_deg)
-        return (-self.wind.speed_mps * math.cos(to), -self.wind.speed_mps * math.sin(to), 0.0)
+        frm = math.radians(self.wind.from_deg)
+        # rounded to 1e-12 m/s so that a wind from 270 deg is exactly (0, speed, 0), not (5.5e-16, speed, 0)
+        return (round(-self.wind.speed_mps * math.cos(frm), 12) + 0.0,
+                round(-self.wind.speed_mps * math.sin(frm), 12) + 0.0, 0.0)
 
 
 class FaultSpec(Section):

@@ -52,9 +52,39 @@ def test_gamma_within_0p1_deg_of_gamma_d_by_10s(calm):
     assert worst < 0.1, f"gamma off gamma_d by {worst:.4f} deg after 10 s"
 
 
-def test_theta_equals_alpha_plus_gamma(calm):
+def test_flight_path_angle_follows_eq_model_longitudinal(calm, airframe):
+    """gamma's recorded rate against eq. model_longitudinal's m v gamma' = T sin(alpha) + L - m g cos(gamma),
+    evaluated on the recorded columns (alpha is theta - gamma on this plant by construction, so the relation
+    theta = alpha + gamma cannot fail here; the dynamics can)."""
+    from fwjsb.airframe import G0
+
+    df = calm.frame[(calm.frame.t_s > 1.0) & (calm.frame.t_s < 20.0)]
+    t, gamma, v, alpha, thrust = (df[c].to_numpy() for c in ("t_s", "gamma_rad", "airspeed_mps", "alpha_rad",
+                                                                "thrust_n"))
+    lift = np.array([airframe.lift_drag_n(a, vi, 1.225)[0] for a, vi in zip(alpha, v, strict=True)])
+    m = airframe.mass_kg
+    model = (thrust * np.sin(alpha) + lift - m * G0 * np.cos(gamma)) / (m * v)
+    measured = np.gradient(gamma, t)
+    assert np.abs(model).max() > 0.02  # gamma still moves: the comparison has something to compare
+    np.testing.assert_allclose(measured[5:-5], model[5:-5], atol=1e-5)
+
+
+def test_nominal_start_overshoots_slightly_while_u1_stays_positive(calm):
+    """docs/paper-choices.md: the peak is 0.10 % above v_d at 0.147 s and u1 = T cos(alpha_d) stays positive."""
     df = calm.frame
-    np.testing.assert_allclose(df.theta_rad, df.alpha_rad + df.gamma_rad, atol=1e-12)
+    peak = df.airspeed_mps.idxmax()
+    assert 1.0009 < df.airspeed_mps[peak] / calm.airspeed_ref_mps < 1.0011
+    assert df.t_s[peak] == pytest.approx(0.147, abs=0.002)
+    u1 = df.thrust_cmd_n * np.cos(df.alpha_cmd_rad)
+    assert u1[df.t_s < 1.0].min() == pytest.approx(2.33, abs=0.01)
+
+
+def test_literal_vd_runaway_depends_on_multiplying_k_v_by_m():
+    literal = SCENARIO_DIR / "paper-sec4-reduced-literal-vd.yaml"
+    assert run(load_scenario(literal)).fault.name == "overspeed"
+    unscaled = run(load_scenario(literal, ["controller.gains.k_v=16.666666666666668"]))  # k_v / m
+    assert unscaled.fault is None
+    assert math.degrees(unscaled.frame.alpha_rad.iloc[-1]) == pytest.approx(11.6, abs=0.1)
 
 
 def test_alpha_converges_near_the_best_lift_to_drag_angle(calm, airframe):
