@@ -806,7 +806,7 @@ def check_document(raw: bytes, fly_s: float = 0.0) -> tuple[str, str]:
         else:
             short = dataclasses.replace(sc, duration_s=duration)
         flight = run(short)
-        if flight.status not in ("completed", "fault"):
+        if flight.status not in ("completed", "path_complete", "fault"):
             raise AssertionError(f"flight ended {flight.status}")
         if flight.fault is not None and flight.fault.name == "internal_error":  # a bug, not a named fault
             raise AssertionError(f"valid scenario crashed in flight: {flight.fault.detail}")

@@ -108,7 +108,7 @@ class LinePath(Section):
     type: Literal["line"] = "line"
     start_m: Point2 = num((0.0, 0.0), doc="start (north, east)")
     heading_deg: Number = num(0.0, ge=-360.0, le=360.0)
-    length_m: Number = num(2000.0, gt=0.0, le=MAX_PATH_LENGTH_M)
+    length_m: Number = num(2000.0, ge=1.0, le=MAX_PATH_LENGTH_M, doc="the flight ends there (path_complete)")
 
     def build(self) -> paths.Path:
         return paths.Line(self.start_m[0], self.start_m[1], math.radians(self.heading_deg), self.length_m)

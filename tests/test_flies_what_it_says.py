@@ -191,7 +191,7 @@ def test_list_aligns_every_name():
     assert len(rows) >= 14 and len(columns) == 1, r.stdout
 
 
-# --- the paper's Lyapunov function and disturbance, by hand ------------------------------------------------------------
+# --- the paper's Lyapunov function and disturbance, by hand ---------------------------------------------------
 def test_p_matrix_solves_the_lyapunov_equation_as_computed_by_hand():
     """A~ = [[0, 1], [-10, -5]] (k_theta1 = 10, k_theta2 = 5, Sec. IV), Q = I. Writing P = [[a, b], [b, c]],
     P A~ + A~' P = [[-20 b, a - 5 b - 10 c], [a - 5 b - 10 c, 2 b - 10 c]] = -I gives b = 0.05, c = 0.11,

@@ -150,7 +150,7 @@ def test_degenerate_waypoints_are_refused(tmp_path):
 
 
 @pytest.mark.parametrize("path", ["{type: waypoints}", "{type: figure_eight, half_length_m: 5}",
-                                  "{type: circle, radius_m: 1}", "{type: line, length_m: 1.0e-3}"])
+                                  "{type: circle, radius_m: 1}", "{type: line, length_m: 1}"])
 def test_what_validates_flies_or_faults_by_name(tmp_path, path):
     from fwjsb.sim import run
 
