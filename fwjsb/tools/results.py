@@ -38,8 +38,8 @@ def _fault(m) -> str:
 
 def scenario_table() -> str:
     rows = ["| scenario | plant | mode | e_d RMS (m) | e_d max (m) | e_s RMS (m) | airspeed RMS (m/s) | "
-            "settling (s) | bank limit hit | fault | expect |",
-            "|---|---|---|---:|---:|---:|---:|---:|---:|---|---|"]
+            "settling (s) | time in 2 m band | bank limit hit | energy (Wh) | peak load factor | fault | expect |",
+            "|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|---|"]
     for path in scenario_files():
         sc = load_scenario(path)
         m = run(sc).metrics
@@ -48,8 +48,14 @@ def scenario_table() -> str:
         verdict = "met" if not missed else "MISSED: " + ", ".join(missed)
         rows.append(f"| {sc.name} | {sc.plant} | {sc.controller.mode} | {_f(m['cross_track_rms_m'])} | "
                     f"{_f(m['cross_track_max_m'])} | {_f(m['along_track_rms_m'])} | {_f(m['airspeed_rms_mps'])} | "
-                    f"{_f(m['settling_time_s'])} | {_f(m['bank_saturation_fraction'], 2)} | {_fault(m)} | {verdict} |")
-    return "\n".join(rows) + "\n\nErrors count after each scenario's `expect.after_s` (30 s for the JSBSim circles)."
+                    f"{_f(m['settling_time_s'])} | {_f(m['time_in_band_fraction'], 3)} | "
+                    f"{_f(m['bank_saturation_fraction'], 2)} | {_f(m['energy_wh'], 3)} | "
+                    f"{_f(m['load_factor_max'], 3)} | "
+                    f"{_fault(m)} | {verdict} |")
+    return "\n".join(rows) + ("\n\nErrors count after each scenario's `expect.after_s` (30 s for the JSBSim circles). "
+                              "Settling: the time after which \\|e_d\\| stays within 2 m (`expect.settle_band_m`) to "
+                              "the end; energy: electrical, from the motor model (JSBSim only); load factor: lift over "
+                              "weight.")
 
 
 FOUR_WAYS = [
