@@ -32,9 +32,8 @@ class _Stop:
 
     def install(self) -> None:
         def handler(signum, _frame):
-            if self.signum is not None and signum == signal.SIGINT:
-                raise KeyboardInterrupt  # a second Ctrl-C: the user insists
-            self.signum = signum
+            # Only a flag, also for a second Ctrl-C: what was flown is written first (every write is bounded).
+            self.signum = self.signum or signum
 
         signal.signal(signal.SIGINT, handler)
         signal.signal(signal.SIGTERM, handler)
@@ -240,6 +239,25 @@ def cmd_list(args) -> int:
     return EXIT_OK
 
 
+def cmd_aircraft(args) -> int:
+    from fwjsb.aircraft_report import condition, text
+    from fwjsb.resources import aircraft_names
+
+    if args.name not in aircraft_names():
+        raise InputError("aircraft", f"unknown aircraft {args.name!r:.40} (shipped: {', '.join(aircraft_names())})")
+    if not 5.0 <= args.airspeed <= 40.0:
+        raise InputError("--airspeed", f"must be within 5-40 m/s, got {args.airspeed:g}")
+    if not -20.0 <= args.gamma <= 20.0:
+        raise InputError("--gamma", f"must be within +-20 deg, got {args.gamma:g}")
+    from fwjsb.errors import TrimError
+
+    try:
+        print(text(condition(args.name, args.variant, args.airspeed, args.gamma), args.name, args.variant))
+    except TrimError as e:
+        raise InputError("--airspeed", e.what) from None
+    return EXIT_OK
+
+
 def cmd_schema(args) -> int:
     import json
 
@@ -276,7 +294,8 @@ def _open_viewer(rrd: Path, web: bool = False, bind: str = "127.0.0.1", port: in
         if port is not None:
             command += ["--web-viewer-port", str(port)]
         print(f"no display: serving the web viewer for {target} on {bind} (Ctrl-C to stop)")
-        code = subprocess.run([*command, target], check=False).returncode
+        code = _wait_forwarding_signals(subprocess.Popen([*command, target], stderr=subprocess.PIPE, text=True,
+                                                         errors="backslashreplace", start_new_session=True))
         if code != 0 and not STOP():
             print(f"fwjsb: the Rerun web viewer exited with code {code} (port in use or bad address?)",
                   file=sys.stderr)
@@ -290,6 +309,55 @@ def _open_viewer(rrd: Path, web: bool = False, bind: str = "127.0.0.1", port: in
     return EXIT_OK
 
 
+def _wait_forwarding_signals(viewer) -> int:
+    """Wait for the viewer; on SIGINT/SIGTERM (our flag) stop it too, and give its exit code."""
+    import subprocess
+
+    while True:
+        try:
+            code = viewer.wait(timeout=0.2)
+            break
+        except subprocess.TimeoutExpired:
+            if STOP():  # `python -m rerun` runs the viewer binary as its child: stop the whole process group
+                _signal_group(viewer, signal.SIGTERM)
+                try:
+                    code = viewer.wait(timeout=5)
+                except subprocess.TimeoutExpired:
+                    _signal_group(viewer, signal.SIGKILL)
+                    code = viewer.wait()
+                break
+    if viewer.stderr is not None and code != 0 and not STOP():
+        last = [ln for ln in viewer.stderr.read().splitlines() if ln.strip()]
+        if last:
+            print(f"fwjsb: rerun: {last[-1].strip()[:200]}", file=sys.stderr)
+    return code
+
+
+def _signal_group(proc, signum) -> None:
+    try:
+        os.killpg(proc.pid, signum)
+    except (ProcessLookupError, PermissionError):
+        pass
+
+
+def _port(text: str) -> int:
+    try:
+        port = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a port number: {text!r}") from None
+    if not 1 <= port <= 65535:
+        raise argparse.ArgumentTypeError(f"must be within 1-65535, got {port}")
+    return port
+
+
+class _Parser(argparse.ArgumentParser):
+    """Usage errors as one line (exit 2), like every other bad input."""
+
+    def error(self, message):
+        self.exit(EXIT_INPUT, f"fwjsb: {self.prog.removeprefix('fwjsb').strip() or 'usage'}: {message} "
+                  f"(fwjsb {self.prog.removeprefix('fwjsb').strip()} --help)\n".replace("  ", " "))
+
+
 def cmd_view(args) -> int:
     if args.bind not in LOOPBACK and not args.allow_remote:
         raise InputError("--bind", f"{args.bind} would serve the flight beyond this machine; add --allow-remote "
@@ -300,6 +368,8 @@ def cmd_view(args) -> int:
 def cmd_report(args) -> int:
     from fwjsb.report import write_report
 
+    if args.out is not None and not args.out.strip():
+        raise InputError("--out", "is empty")
     for f in write_report(Path(args.run), Path(args.compare) if args.compare else None,
                           Path(args.out) if args.out else None):
         print(f"wrote {f}")
@@ -307,9 +377,9 @@ def cmd_report(args) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="fwjsb", description="Fly the Flores et al. full controller on the paper's "
+    p = _Parser(prog="fwjsb", description="Fly the Flores et al. full controller on the paper's "
                                 "point-mass model or a JSBSim 6-DOF airplane, from YAML scenarios.")
-    sub = p.add_subparsers(dest="command", required=True)
+    sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
     def scenario_args(sp):
         sp.add_argument("scenarios", nargs="+", metavar="SCENARIO", help="scenario YAML file(s)")
@@ -346,7 +416,7 @@ def build_parser() -> argparse.ArgumentParser:
     vw.add_argument("--bind", default="127.0.0.1", help="address for the web viewer (default 127.0.0.1)")
     vw.add_argument("--allow-remote", action="store_true", help="allow --bind beyond loopback (the flight is "
                     "then visible to the network)")
-    vw.add_argument("--port", type=int, help="web viewer port (default: Rerun's)")
+    vw.add_argument("--port", type=_port, help="web viewer port (default: Rerun's)")
     vw.set_defaults(func=cmd_view)
 
     rp = sub.add_parser("report", help="PNG figures of the paper's plots for a flight")
@@ -354,6 +424,14 @@ def build_parser() -> argparse.ArgumentParser:
     rp.add_argument("--compare", metavar="DIR", help="a second run to overlay (e.g. reduced vs JSBSim)")
     rp.add_argument("--out", metavar="DIR", help="where to write the PNGs (default: DIR/report/)")
     rp.set_defaults(func=cmd_report)
+
+    ac = sub.add_parser("aircraft", help="an airplane's trim and linear modes (JSBSim's linearisation)")
+    ac.add_argument("name", help="a shipped aircraft (fwjsb list)")
+    ac.add_argument("--airspeed", type=float, default=13.0, help="trim airspeed, m/s (default 13)")
+    ac.add_argument("--gamma", type=float, default=0.0, help="trim flight-path angle, deg (default 0)")
+    ac.add_argument("--variant", choices=["realistic", "paper_inertia"], default="realistic",
+                    help="inertias: the build-up (default) or the paper's I_y")
+    ac.set_defaults(func=cmd_aircraft)
 
     sch = sub.add_parser("schema", help="print the JSON Schema of scenario files (for editors)")
     sch.set_defaults(func=cmd_schema)
@@ -369,6 +447,7 @@ def main(argv: list[str] | None = None) -> int:
         args = build_parser().parse_args(argv)
         _check_stop()
         code = args.func(args)
+        sys.stdout.flush()  # a full or closed stdout fails here, inside the handlers below
         _check_stop()
     except InputError as e:
         print(f"fwjsb: {e}", file=sys.stderr)
@@ -378,7 +457,7 @@ def main(argv: list[str] | None = None) -> int:
     except BrokenPipeError:
         code = EXIT_OK
     except OSError as e:  # the environment, not the input: a full disk, an unreadable directory
-        where = f"{os.fsdecode(e.filename)}: " if isinstance(e.filename, str | bytes) else ""
+        where = f"{os.fsdecode(e.filename)}: " if isinstance(e.filename, str | bytes) else "writing the output: "
         print(f"fwjsb: {where}{e.strerror or e}", file=sys.stderr)
         code = STOP.exit_code if STOP() else EXIT_INPUT
     except MemoryError:

@@ -40,6 +40,8 @@ def normalise_out(out: str | Path) -> Path:
     path = Path(os.path.abspath(text))
     if path.name in ("", ".", "..") or path == path.parent:
         raise InputError("--out", f"{text!r} is not a directory name a run can take")
+    if path.name.endswith(INCOMPLETE_SUFFIX):
+        raise InputError("--out", f"must not end in '{INCOMPLETE_SUFFIX}' (fwjsb marks unfinished runs that way)")
     return path
 
 
@@ -63,6 +65,9 @@ def refuse_existing(out: Path) -> None:
     if os.path.lexists(out):
         what = "is a dangling symlink" if out.is_symlink() and not out.exists() else "exists"
         raise InputError("--out", f"{out} {what}; fwjsb never overwrites a run (choose a new directory)")
+    tmp = out.with_name(out.name + INCOMPLETE_SUFFIX)
+    if os.path.lexists(tmp):
+        raise InputError("--out", f"{tmp} exists (another run is writing there, or one was killed)")
     parent = out.parent
     if os.path.lexists(parent) and not parent.is_dir():
         raise InputError("--out", f"{parent} is not a directory")
@@ -110,6 +115,9 @@ def finish_run(flight, tmp: Path, out: Path, rrd: bool = True) -> Path:
     """
     step = "metrics.json"
     try:
+        if not tmp.is_dir():  # removed while flying: the flight is still in memory, so make it again
+            tmp.mkdir(parents=True)
+            (tmp / "scenario.yaml").write_text(dump_scenario(flight.scenario))
         write_metrics(flight, tmp)
         step = "timeseries.parquet"
         # Row groups of 64k rows: the writer holds one group's pages, not a long flight's whole file (~90 MB less

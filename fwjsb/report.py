@@ -48,6 +48,12 @@ def _load(run: Path) -> tuple[pd.DataFrame, str]:
     missing = [c for c in REQUIRED if c not in df.columns]
     if missing:
         raise InputError(str(f), f"missing column(s) {', '.join(missing)}: not an fwjsb time series")
+    if df.empty:
+        raise InputError(str(f), "has no rows: nothing to draw")
+    wanted = set(REQUIRED) | {col for series in FIGURES.values() for col, _, _ in series}
+    for col in sorted(wanted & set(df.columns)):
+        if not pd.api.types.is_numeric_dtype(df[col]):
+            raise InputError(str(f), f"column {col} holds {df[col].dtype} values, not numbers")
     sc = _scenario(run)
     return df, f"{sc.plant}: {run.name}" if sc is not None else run.name
 
@@ -83,11 +89,11 @@ def write_report(run: Path, compare: Path | None = None, out: Path | None = None
         ax.set_ylabel(UNITS[fig_name])
         ax.set_title(fig_name)
         ax.grid(True, alpha=0.3)
-        ax.legend(fontsize=7)
+        if ax.get_legend_handles_labels()[0]:  # a flight without this quantity (all NaN) draws an empty panel
+            ax.legend(fontsize=7)
         fig.tight_layout()
         path = out / f"{fig_name}.png"
-        fig.savefig(path, dpi=110)
-        plt.close(fig)
+        _save(fig, path)
         written.append(path)
     fig, ax = plt.subplots(figsize=(5, 5))
     for (df, label), style in zip(flights, styles, strict=False):
@@ -100,10 +106,18 @@ def write_report(run: Path, compare: Path | None = None, out: Path | None = None
     ax.legend(fontsize=7)
     fig.tight_layout()
     path = out / "path.png"
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    _save(fig, path)
     written.append(path)
     return written
+
+
+def _save(fig, path: Path) -> None:
+    try:
+        fig.savefig(path, dpi=110)
+    except OSError as e:
+        raise InputError(str(path), f"cannot write: {e.strerror or e}") from None
+    finally:
+        plt.close(fig)
 
 
 def _draw_desired(ax, run: Path) -> None:

@@ -299,6 +299,9 @@ class Scenario(Section):
     description: Text = ""
     plant: Literal["jsbsim", "reduced"] = "jsbsim"
     aircraft: Annotated[str, Strict(), Field(max_length=64)] = "uav3kg"
+    aircraft_variant: Literal["realistic", "paper_inertia"] | None = num(
+        None, doc="the airplane's inertias: realistic (its build-up, docs/aircraft.md) or paper_inertia (the "
+        "paper's I_y = 1 kg m^2); null: realistic on jsbsim, paper_inertia on the point-mass plant (the paper's)")
     duration_s: Number = num(60.0, gt=0.0, le=7200.0,
                              doc=f"at most 2 h, and at most {MAX_RECORDED_ROWS:,} recorded rows (duration x "
                              "guidance rate: ~360 B a row in memory)")
@@ -318,6 +321,19 @@ class Scenario(Section):
     def _consistent(self):
         _check_consistency(self)
         return self
+
+    @property
+    def airframe_variant(self) -> str:
+        if self.aircraft_variant is not None:
+            return self.aircraft_variant
+        return "paper_inertia" if self.plant == "reduced" else "realistic"
+
+    def airframe_xml(self) -> Path:
+        """The aircraft XML this scenario flies: the shipped file, or its inertia variant (fwjsb/variants.py)."""
+        from fwjsb.airframe import aircraft_xml_path
+        from fwjsb.variants import variant_xml
+
+        return variant_xml(aircraft_xml_path(self.aircraft), self.airframe_variant)
 
     @property
     def steps(self) -> int:
@@ -400,6 +416,19 @@ def _check_consistency(sc: Scenario) -> None:
     if lim.alpha_min_deg is not None and lim.alpha_max_deg is not None and lim.alpha_min_deg >= lim.alpha_max_deg:
         raise InputError("limits.alpha_min_deg", f"must be below limits.alpha_max_deg ({lim.alpha_min_deg:g} >= "
                          f"{lim.alpha_max_deg:g})")
+    ctl = sc.controller
+    if sc.plant == "jsbsim" and ctl.elevator == "tau" and ctl.inner_loops == "jsbsim":
+        raise InputError("controller.inner_loops", "jsbsim runs the theta elevator loop only; with elevator: tau use "
+                         "inner_loops: python (or null)")
+    from fwjsb.control.modes import controller_settings
+
+    try:  # the law's gains as the flight will build them: a limit given alone meets the mode's other limit here
+        controller_settings(ctl, lim)
+    except ValueError as e:
+        key = "limits.alpha_min_deg" if "alpha" in str(e) else "controller.gains"
+        raise InputError(key, f"with the {ctl.mode} mode's defaults: {e}") from None
+    if sc.name.endswith(".incomplete"):
+        raise InputError("name", "must not end in '.incomplete' (fwjsb marks unfinished runs that way)")
     from fwjsb.resources import aircraft_names
 
     if sc.aircraft not in aircraft_names():
@@ -419,7 +448,7 @@ def _check_consistency(sc: Scenario) -> None:
 # --- errors: pydantic's -> one located line ----------------------------------------------------------
 def _show(value) -> str:
     if isinstance(value, float):
-        return f"{value:g}"
+        return repr(value)  # exactly: 7200.0001 must not print as 7200
     if isinstance(value, dict):
         return "a mapping"
     if isinstance(value, list | tuple):
@@ -456,7 +485,7 @@ def _key(loc: tuple) -> str:
             text += f"[{part}]"
         else:
             part = str(part)
-            if not part.isprintable() or len(part) > 40:
+            if not part.isprintable() or len(part) > 40 or not part:
                 part = repr(part[:40])
             text += f".{part}" if text else part
     return text
@@ -500,7 +529,8 @@ def _translate(err: dict) -> tuple[tuple, str]:
     if kind in ("greater_than", "greater_than_equal", "less_than", "less_than_equal"):
         op = {"greater_than": ">", "greater_than_equal": ">=", "less_than": "<", "less_than_equal": "<="}[kind]
         bound = next(iter(v for k, v in ctx.items() if k in ("gt", "ge", "lt", "le")))
-        return loc, f"must be {op} {bound:g}, got {_show(value)}"
+        shown = str(bound) if isinstance(bound, int) else f"{bound:g}"
+        return loc, f"must be {op} {shown}, got {_show(value)}"
     if kind == "finite_number":
         return loc, f"must be a finite number, got {_show(value)}"
     if kind == "literal_error":
@@ -534,7 +564,9 @@ def _located(e: ValidationError, doc: yamlio.Document | None) -> InputError:
     key = _key(loc) or "document"
     if doc is not None and any(loc[:len(o)] == o for o in doc.overridden):
         return InputError(f"--set {key}", what)
-    n = doc.line_of(loc) if doc is not None else None
+    if doc is not None and loc[:1] and any(o[:1] == loc[:1] for o in doc.overridden) and loc not in doc.lines:
+        return InputError(f"{key} (after --set)", what)
+    n = doc.line_of(loc) if doc is not None and (loc in doc.lines or len(loc) > 1) else None
     return InputError(f"line {n}: {key}" if n is not None else key, what)
 
 
@@ -592,6 +624,8 @@ def read_input_file(p: Path, what: str = "scenario file", max_bytes: int = yamli
     """The bytes of a regular file, or one InputError saying why not (missing, a directory, a FIFO, no
     permission, an I/O error, too big). Never blocks on a FIFO or a device."""
     name = os.fsdecode(p)
+    if not name:
+        raise InputError("''", f"an empty name is not a {what}")
     try:
         fd = os.open(p, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_NOCTTY", 0))
     except FileNotFoundError:
@@ -627,7 +661,7 @@ def read_input_file(p: Path, what: str = "scenario file", max_bytes: int = yamli
 
 
 def load_scenario(path: str | Path, overrides: list[str] | None = None) -> Scenario:
-    p = Path(path)
+    p = Path(path) if os.fsdecode(path) else ""
     name = os.fsdecode(p)
     raw = read_input_file(p)
     try:

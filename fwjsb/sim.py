@@ -85,7 +85,7 @@ def _make_plant(sc: Scenario, airframe: Airframe):
     env = sc.environment
     severity = {"none": 0, "light": 3, "moderate": 4, "severe": 6}[env.turbulence]
     wind20 = {"none": 0.0, "light": 7.7, "moderate": 15.4, "severe": 23.1}[env.turbulence]  # 15/30/45 kt
-    plant = JSBSimPlant(sc.aircraft, sc.rate_hz, inner,
+    plant = JSBSimPlant(str(sc.airframe_xml()), sc.rate_hz, inner,
                         environment=Environment6DOF(env.wind_vector_ned_mps, severity, wind20, env.seed))
     trim = plant.reset(InitialState(ini.x_m, ini.y_m, ini.altitude_m, ini.airspeed_mps, math.radians(ini.heading_deg),
                                     math.radians(ini.gamma_deg), pitch, ini.trimmed, ini.throttle))
@@ -113,7 +113,7 @@ def run(scenario: Scenario, on_progress: Callable[[float], None] | None = None,
     """Fly the scenario. Faults end the flight early; the recorded part is returned either way."""
     sc = scenario
     wall0 = time.perf_counter()
-    airframe = load_airframe(sc.aircraft)
+    airframe = load_airframe(str(sc.airframe_xml()))
     path = sc.path.build()
     v_ref = design_airspeed_mps(sc, airframe)
     guidance_hz = sc.guidance_rate_hz

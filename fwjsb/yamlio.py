@@ -222,6 +222,8 @@ def parse_document(raw: bytes, max_bytes: int = MAX_FILE_BYTES) -> Document:
     """Bytes -> Document, refusing what a scenario never needs. Raises InputError(where='line N' | 'document')."""
     if len(raw) > max_bytes:
         raise InputError("document", f"{len(raw)} bytes; at most {max_bytes} are allowed")
+    if raw.startswith((b"\xff\xfe\x00\x00", b"\x00\x00\xfe\xff")):
+        raise InputError("document", "not UTF-8 text (a UTF-32 byte-order mark); save the file as UTF-8")
     if raw.startswith((b"\xff\xfe", b"\xfe\xff")):
         raise InputError("document", "not UTF-8 text (a UTF-16 byte-order mark); save the file as UTF-8")
     try:

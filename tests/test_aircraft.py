@@ -15,24 +15,38 @@ FT = 0.3048
 
 
 def test_uav3kg_loads_and_flies_in_plain_jsbsim_without_fwjsb_code():
+    """Plain JSBSim loads the shipped airplane and flies it. Its own trim does not converge with the physical rotor
+    (docs/aircraft.md), so this flight starts untrimmed, near the cruise: 5 s later it is still flying."""
     jsbsim.FGJSBBase().debug_lvl = 0
     fdm = jsbsim.FGFDMExec(str(PACKAGE_DIR))
     assert fdm.load_model("uav3kg"), "plain JSBSim could not load aircraft/uav3kg"
     fdm.set_dt(1 / 120)
     fdm["ic/h-sl-ft"] = 100 / FT
     fdm["ic/vt-fps"] = 13 / FT
+    fdm["ic/alpha-deg"] = 6.0
     fdm["propulsion/set-running"] = -1
     fdm.run_ic()
     fdm["fcs/throttle-cmd-norm"] = 0.5
-    for _ in range(120):
-        fdm.run()
-    fdm["ic/vt-fps"] = 13 / FT
-    fdm.run_ic()
-    fdm["simulation/do_simple_trim"] = 1
     for _ in range(600):
         assert fdm.run()
     v = fdm["velocities/vt-fps"] * FT
-    assert abs(v - 13.0) < 0.3, f"airspeed after 5 s trimmed flight in plain JSBSim: {v:.2f} m/s"
+    assert 9.0 < v < 17.0, f"airspeed after 5 s in plain JSBSim: {v:.2f} m/s"
+    assert fdm["position/h-sl-ft"] * FT > 80.0
+
+
+def test_plain_jsbsims_trim_fails_with_the_physical_rotor_and_fwjsb_trims_through_the_twin():
+    """The reason for the trim twin (fwjsb/variants.py): if JSBSim's own trim ever converges on the physical rotor,
+    the twin is no longer needed."""
+    jsbsim.FGJSBBase().debug_lvl = 0
+    fdm = jsbsim.FGFDMExec(str(PACKAGE_DIR))
+    fdm.load_model("uav3kg")
+    fdm.set_dt(1 / 120)
+    fdm["ic/h-sl-ft"] = 100 / FT
+    fdm["ic/vt-fps"] = 13 / FT
+    fdm["propulsion/set-running"] = -1
+    fdm.run_ic()
+    with pytest.raises(jsbsim.TrimFailureError):
+        fdm.do_trim(1)
 
 
 @pytest.mark.parametrize("airspeed", list(range(9, 21)))

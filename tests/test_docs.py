@@ -55,3 +55,11 @@ def test_the_json_schema_is_current_and_fwjsb_schema_prints_it():
     schema = json.loads(r.stdout)
     assert r.returncode == 0 and schema["title"] == "fwjsb scenario"
     assert schema["additionalProperties"] is False and "path" in schema["required"]
+
+
+def test_the_modes_and_inertia_tables_in_docs_aircraft_are_current():
+    from fwjsb.aircraft_report import envelope_table
+    from fwjsb.tools.inertia import DOC, build_up, table
+
+    assert read_block(DOC, "modes") == envelope_table().strip(), "run: python -m fwjsb.aircraft_report --write"
+    assert read_block(DOC, "inertia") == table(build_up()).strip(), "run: python -m fwjsb.tools.inertia --write"

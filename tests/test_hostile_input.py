@@ -403,14 +403,34 @@ def test_view_passes_an_absolute_path_and_reports_a_viewer_that_fails(a_run, tmp
     shutil.copy(a_run / "flight.rrd", odd)
     calls = []
 
-    class Done:
-        returncode = 1
+    class FailedViewer:
+        stderr = None
 
-    monkeypatch.setattr(subprocess, "run", lambda cmd, check=False: calls.append(cmd) or Done())
+        def __init__(self, cmd, **kwargs):
+            calls.append(cmd)
+
+        def wait(self, timeout=None):
+            return 1
+
+    monkeypatch.setattr(subprocess, "Popen", FailedViewer)
     monkeypatch.setattr(cli, "STOP", cli._Stop())
     code = cli.cmd_view(cli.build_parser().parse_args(["view", str(odd), "--serve-web"]))
     assert code == 2
     assert calls[0][-1] == str(odd) and os.path.isabs(calls[0][-1])
+
+
+def test_view_stops_its_viewer_on_sigterm_and_checks_the_port(a_run):
+    r = fwjsb("view", str(a_run), "--port", "99999")
+    assert_one_line_exit_2(r)
+    assert "must be within 1-65535" in r.stderr
+    proc = subprocess.Popen([sys.executable, "-m", "fwjsb.cli", "view", str(a_run), "--serve-web", "--port", "9871"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    time.sleep(3.0)
+    proc.send_signal(signal.SIGTERM)
+    _, err = proc.communicate(timeout=30)
+    if proc.returncode == 2 and "in use" in err:
+        pytest.skip("Rerun's ports are taken on this machine")
+    assert proc.returncode == 143, err
 
 
 # --- round trip, zero-step flights, check without expect --------------------------------------------------

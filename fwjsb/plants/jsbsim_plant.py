@@ -11,7 +11,7 @@ loops (throttle, elevator, aileron, rudder) closed at that rate.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import jsbsim
 
@@ -25,6 +25,7 @@ from fwjsb.inner.rudder_from_sideslip import RudderFromSideslip
 from fwjsb.inner.throttle_from_thrust import ThrottleFromThrust
 from fwjsb.plants.properties import PropertyNodes
 from fwjsb.states import Command, ReducedState
+from fwjsb.variants import TRIM_ROTOR_IXX, variant_xml
 
 _SILENCED = False
 
@@ -110,6 +111,8 @@ class JSBSimPlant:
         self.airframe: Airframe = load_airframe(str(aircraft))
         self._max_volts = self.airframe.motor.max_volts
         xml = aircraft_xml_path(str(aircraft))
+        self._xml = xml
+        self._twin: JSBSimPlant | None = None  # built on the first trim of a light rotor (_trim_with_twin)
         # JSBSim wants ROOT/<aircraft folder>/NAME/NAME.xml, with paths relative to ROOT; engines are
         # found in NAME/Engines/.
         self.fdm = jsbsim.FGFDMExec(str(xml.parent.parent.parent), None)
@@ -173,7 +176,12 @@ class JSBSimPlant:
         ad.set_initial_conditions(initial.x_m, initial.y_m, initial.h_m, initial.airspeed_mps,
                                   initial.psi_rad, initial.gamma_rad, alpha0)
         self.fdm.run_ic()
-        trim = self._trim(initial) if initial.trimmed else None
+        if not initial.trimmed:
+            trim = None
+        elif self.airframe.propeller.ixx_kg_m2 < TRIM_ROTOR_IXX:
+            trim = self._trim_with_twin(initial, alpha0)
+        else:
+            trim = self._trim(initial)
         if any(env.wind_ned_mps):
             # Trimmed in still air (JSBSim's trim does not converge in wind); now the same air-relative state
             # in the moving air mass. Surfaces, throttle and rotor keep their trimmed values.
@@ -233,6 +241,31 @@ class JSBSimPlant:
         throttle_ff(self._throttle.ff)
         thrust(cmd.thrust_n)
 
+    def _trim_with_twin(self, initial: InitialState, alpha0: float) -> TrimResult:
+        """Trim a light rotor's airplane through its twin with a TRIM_ROTOR_IXX rotor (fwjsb/variants.py): JSBSim
+        trims the twin; its solution is this airplane's steady state too (the rotor's inertia does not enter a
+        steady state), so it is copied here (surfaces, trims, throttle, alpha, bank) and the rotor is spun up to
+        its trimmed speed at the trimmed throttle before the initial state is set again."""
+        if self._twin is None:
+            heavy = variant_xml(aircraft_xml_path(self._xml), rotor_ixx_kg_m2=TRIM_ROTOR_IXX)
+            self._twin = JSBSimPlant(heavy, 1.0 / self.dt, InnerLoopSettings(), self.adapter.origin)
+        trim = self._twin.reset(replace(initial, trimmed=True))
+        tw, n = self._twin.nodes, self.nodes
+        for node in ("pitch_trim", "roll_trim", "yaw_trim", "throttle_cmd", "elevator_cmd", "aileron_cmd",
+                     "rudder_cmd"):
+            getattr(n, node).set_double_value(getattr(tw, node).get_double_value())
+        phi = tw.phi.get_double_value()
+        ad = self.adapter
+        for _ in range(int(0.5 / self.dt)):  # the rotor to its trimmed speed (its time constant is ~0.05 s)
+            ad.set_initial_conditions(initial.x_m, initial.y_m, initial.h_m, initial.airspeed_mps,
+                                      initial.psi_rad, initial.gamma_rad, trim.alpha_rad, phi)
+            self.fdm.run_ic()
+            self._run()
+        ad.set_initial_conditions(initial.x_m, initial.y_m, initial.h_m, initial.airspeed_mps,
+                                  initial.psi_rad, initial.gamma_rad, trim.alpha_rad, phi)
+        self.fdm.run_ic()
+        return trim
+
     def _trim(self, initial: InitialState) -> TrimResult:
         try:
             # Through FGFDMExec, not the cached node: only this path turns JSBSim's C++ trim failure into
@@ -240,8 +273,8 @@ class JSBSimPlant:
             self.fdm.do_trim(1)
         except jsbsim.TrimFailureError:
             raise TrimError("initial", f"JSBSim cannot trim {self.airframe.name} at airspeed "
-                            f"{initial.airspeed_mps:g} m/s, flight-path angle "
-                            f"{math.degrees(initial.gamma_rad):g} deg (outside its flight envelope?)") from None
+                            f"{initial.airspeed_mps:g} m/s, flight-path angle {math.degrees(initial.gamma_rad):g} deg, "
+                            f"altitude {initial.h_m:g} m (outside its flight envelope, or on the ground?)") from None
         n = self.nodes
         # JSBSim's trim leaves its aileron and rudder solution in the *commands*, which the inner loops
         # own; move it into the trim inputs so that the loops start from the trimmed surfaces.

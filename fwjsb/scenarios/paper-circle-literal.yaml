@@ -1,7 +1,9 @@
 name: paper-circle-literal
 description: |
   paper-circle with the law exactly as printed (paper mode, the paper's gains, exact sign) on the JSBSim
-  airplane: a regression test of a negative result.
+  airplane: a regression test of a negative result. On the realistic airframe the airspeed runs away to 27 m/s
+  at full throttle and the bank is pinned at its limit, 22 m cross-track RMS, but it stays airborne for the 120 s;
+  with the paper's I_y (paper-circle-literal-paper-inertia) it flies into the ground at 64 s.
 plant: jsbsim
 duration_s: 120
 rate_hz: 120
@@ -13,7 +15,7 @@ controller:
   elevator: tau
 expect:                 # what really happens, kept as a regression test of a negative result
   after_s: 0
-  fault: ground_contact
+  fault: null
   min:
     cross_track_rms_m: 10
     airspeed_rms_mps: 5

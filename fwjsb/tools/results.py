@@ -40,22 +40,35 @@ def scenario_table() -> str:
     rows = ["| scenario | plant | mode | e_d RMS (m) | e_d max (m) | e_s RMS (m) | airspeed RMS (m/s) | "
             "settling (s) | time in 2 m band | bank limit hit | energy (Wh) | peak load factor | fault | expect |",
             "|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|---|"]
-    for path in scenario_files():
-        sc = load_scenario(path)
+    for path, sets in _with_paper_inertia_twins(scenario_files()):
+        sc = load_scenario(path, sets)
         m = run(sc).metrics
         checks = check_expectations(m, m["fault"], sc.expect)
         missed = [c[0] for c in checks if not c[3]]
         verdict = "met" if not missed else "MISSED: " + ", ".join(missed)
-        rows.append(f"| {sc.name} | {sc.plant} | {sc.controller.mode} | {_f(m['cross_track_rms_m'])} | "
+        label = sc.name + (" (paper I_y)" if sets else "")
+        rows.append(f"| {label} | {sc.plant} | {sc.controller.mode} | {_f(m['cross_track_rms_m'])} | "
                     f"{_f(m['cross_track_max_m'])} | {_f(m['along_track_rms_m'])} | {_f(m['airspeed_rms_mps'])} | "
                     f"{_f(m['settling_time_s'])} | {_f(m['time_in_band_fraction'], 3)} | "
                     f"{_f(m['bank_saturation_fraction'], 2)} | {_f(m['energy_wh'], 3)} | "
                     f"{_f(m['load_factor_max'], 3)} | "
                     f"{_fault(m)} | {verdict} |")
-    return "\n".join(rows) + ("\n\nErrors count after each scenario's `expect.after_s` (30 s for the JSBSim circles). "
+    return "\n".join(rows) + ("\n\nRows marked (paper I_y) fly the same scenario with "
+                              "`aircraft_variant: paper_inertia` "
+                              "(I_y = 1 kg m^2, the paper's; checked against the same expect block). "
+                              "Errors count after each scenario's `expect.after_s` (30 s for the JSBSim circles). "
                               "Settling: the time after which \\|e_d\\| stays within 2 m (`expect.settle_band_m`) to "
                               "the end; energy: electrical, from the motor model (JSBSim only); load factor: lift over "
                               "weight.")
+
+
+def _with_paper_inertia_twins(files):
+    """Each shipped scenario, and each JSBSim one on the realistic airframe again with the paper's inertia."""
+    for path in files:
+        yield path, []
+        sc = load_scenario(path)
+        if sc.plant == "jsbsim" and sc.aircraft_variant is None:
+            yield path, ["aircraft_variant=paper_inertia"]
 
 
 FOUR_WAYS = [
@@ -63,6 +76,8 @@ FOUR_WAYS = [
     ("point-mass", "practical", "paper-sec4-reduced.yaml", ["controller.mode=practical"]),
     ("JSBSim 6-DOF", "paper", "paper-circle-literal.yaml", []),
     ("JSBSim 6-DOF", "practical", "paper-circle.yaml", []),
+    ("JSBSim 6-DOF, paper I_y", "paper", "paper-circle-literal.yaml", ["aircraft_variant=paper_inertia"]),
+    ("JSBSim 6-DOF, paper I_y", "practical", "paper-circle.yaml", ["aircraft_variant=paper_inertia"]),
 ]
 
 
@@ -79,7 +94,8 @@ def four_ways_table() -> str:
                     f"{_f(m['airspeed_rms_mps'])} | {_f(thrust)} | {_f(m['omega_max_rad_s'])} | "
                     f"{_f(m['omega_sign_switches_per_s'])} | {_fault(m)} |")
     return ("The paper's circle (R = 20 m, gamma_d = 1 deg, the paper's start x0 = 10, y0 = -5, psi0 = 0) flown four "
-            "ways. Point-mass: V0 = 1 m/s and 1 kHz as in Sec. IV; JSBSim: trimmed at 13 m/s, 120 Hz.\n\n"
+            "ways. Point-mass: V0 = 1 m/s and 1 kHz as in Sec. IV (the paper's I_y = 1); JSBSim: trimmed at 13 m/s, "
+            "120 Hz, on the realistic airframe (I_y = 0.22 kg m^2) and with the paper's I_y.\n\n"
             + "\n".join(rows))
 
 

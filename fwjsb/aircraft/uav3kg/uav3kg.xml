@@ -2,7 +2,8 @@
 <!--
   uav3kg: a 3 kg electric fixed-wing UAV for the fwjsb testbed.
 
-  Mass and pitch inertia are the paper's (Flores et al., Sec. IV: m = 3 kg, I_y = 1 kg m^2).
+  Mass is the paper's (Flores et al., Sec. IV: m = 3 kg); the inertias come from a component build-up
+  (docs/aircraft.md), the paper's I_y = 1 kg m^2 being a named variant (fwjsb/variants.py).
   Geometry, aerodynamics and propulsion are chosen from published small-UAV data so that the
   best lift-to-drag angle of attack (6 deg, as the paper states) is the cruise point and the
   paper's V_d formula holds; every number and its source is in docs/aircraft.md.
@@ -35,13 +36,13 @@
   </metrics>
 
   <mass_balance>
-    <!-- I_y is the paper's value; I_x, I_z are estimates (docs/aircraft.md): I_x from a 2 m wing
-         of ~1 kg, I_z close to I_x + I_y as for a nearly planar airframe. -->
-    <ixx unit="KG*M2"> 0.25 </ixx>
-    <iyy unit="KG*M2"> 1.00 </iyy>
-    <izz unit="KG*M2"> 1.20 </izz>
+    <!-- From the component build-up of docs/aircraft.md (the tool fwjsb.tools.inertia with its write option sets
+         these four numbers). The paper's I_y = 1 kg m^2 is the run-time variant paper_inertia. -->
+    <ixx unit="KG*M2"> 0.3253 </ixx>
+    <iyy unit="KG*M2"> 0.2216 </iyy>
+    <izz unit="KG*M2"> 0.5345 </izz>
     <ixy unit="KG*M2"> 0 </ixy>
-    <ixz unit="KG*M2"> 0 </ixz>
+    <ixz unit="KG*M2"> 0.0138 </ixz>
     <iyz unit="KG*M2"> 0 </iyz>
     <emptywt unit="KG"> 3.0 </emptywt>
     <location name="CG" unit="M"> <x> 0.30 </x> <y> 0 </y> <z> 0 </z> </location>

@@ -5,7 +5,7 @@
      J = 0.5); see docs/aircraft.md. The table below is our own, not any vendor's file. -->
 <propeller name="prop_12x6">
   <!-- blade (25 g, (1/12) m D^2 = 1.9e-4) plus motor bell (~6e-5) -->
-  <ixx unit="KG*M2"> 1e-3 </ixx>
+  <ixx unit="KG*M2"> 2.5e-4 </ixx>
   <diameter unit="IN"> 12 </diameter>
   <numblades> 2 </numblades>
   <constspeed> 0 </constspeed>

@@ -1,0 +1,69 @@
+"""Variants of a shipped airplane, made at run time: the same aircraft files with other inertias.
+
+The shipped XML is the airplane (plain JSBSim loads it as it is). A variant is a copy of its folder, written once
+per process into a temporary directory, where only numbers of the <mass_balance> inertia or the propeller's
+rotor inertia differ. Two uses:
+
+- `paper_inertia`: the paper's I_y = 1.0 kg m^2 (Sec. IV) with the I_x and I_z fwjsb shipped with it before it had
+  a build-up (0.25 and 1.2): for like-for-like comparisons with the point-mass model, whose I_y the paper fixes.
+- the trim twin: the same airplane with a rotor of TRIM_ROTOR_IXX. JSBSim's trim does not converge with the
+  physical rotor inertia (its engine steady-state search diverges on a light electric rotor); a steady state does
+  not depend on the rotor's inertia, so the twin's trim is the airplane's trim (plants/jsbsim_plant.py).
+"""
+
+from __future__ import annotations
+
+import atexit
+import re
+import shutil
+import tempfile
+from pathlib import Path
+
+INERTIA_VARIANTS: dict[str, dict[str, float] | None] = {
+    "realistic": None,  # the shipped XML: the build-up of docs/aircraft.md
+    "paper_inertia": {"ixx": 0.25, "iyy": 1.0, "izz": 1.2, "ixz": 0.0},
+}
+TRIM_ROTOR_IXX = 1.0e-3  # kg m^2: JSBSim's trim converges from 9 to 20 m/s with this rotor (docs/aircraft.md)
+
+_made: dict[tuple, Path] = {}
+_root: Path | None = None
+
+
+def _scratch() -> Path:
+    global _root
+    if _root is None:
+        _root = Path(tempfile.mkdtemp(prefix="fwjsb-variants-"))
+        atexit.register(shutil.rmtree, _root, True)
+    return _root
+
+
+def _set_number(text: str, tag: str, value: float, where: str) -> str:
+    pattern = re.compile(rf"(<{tag}\b[^>]*>)\s*[-+0-9.eE]+\s*(</{tag}>)")
+    if not pattern.search(text):
+        raise ValueError(f"{where}: no <{tag}> to set")
+    return pattern.sub(lambda m: f"{m.group(1)} {value!r} {m.group(2)}", text, count=1)
+
+
+def variant_xml(xml: Path, inertia: str = "realistic", rotor_ixx_kg_m2: float | None = None) -> Path:
+    """The aircraft XML `xml` (ROOT/aircraft/NAME/NAME.xml) with another inertia set and/or rotor inertia.
+    The shipped file itself when nothing changes."""
+    body = INERTIA_VARIANTS[inertia]
+    if body is None and rotor_ixx_kg_m2 is None:
+        return xml
+    key = (str(xml), inertia, rotor_ixx_kg_m2)
+    if key in _made:
+        return _made[key]
+    name = xml.stem
+    target = _scratch() / f"v{len(_made)}" / "aircraft" / name
+    shutil.copytree(xml.parent, target)
+    if body is not None:
+        text = (target / xml.name).read_text()
+        for tag, value in body.items():
+            text = _set_number(text, tag, value, str(xml))
+        (target / xml.name).write_text(text)
+    if rotor_ixx_kg_m2 is not None:
+        thruster = re.search(r'<thruster\s+file="([^"]+)"', (target / xml.name).read_text())
+        prop = target / "Engines" / f"{thruster.group(1)}.xml"
+        prop.write_text(_set_number(prop.read_text(), "ixx", rotor_ixx_kg_m2, str(prop)))
+    _made[key] = target / xml.name
+    return _made[key]
