@@ -31,6 +31,8 @@ class _Stop:
         return self.signum is not None
 
     def install(self) -> None:
+        """Called first in main(); a signal caught earlier (fwjsb/entry.py) is already in signum."""
+
         def handler(signum, _frame):
             # Only a flag, also for a second Ctrl-C: what was flown is written first (every write is bounded).
             self.signum = self.signum or signum
