@@ -111,6 +111,9 @@ class Airframe:
     cm_alpha: float
     cm_q: float
     cm_de: float
+    cl_p: float  # roll damping, per rad of p b / (2 V)
+    cl_da: float  # per rad of aileron
+    cn_dr: float  # per rad of rudder
     elevator_max_rad: float
     aileron_max_rad: float
     rudder_max_rad: float
@@ -325,6 +328,9 @@ def load_airframe(name_or_path: str) -> Airframe:
         cm_alpha=_function_gain(root, P.XML_CM_ALPHA.name),
         cm_q=_function_gain(root, P.XML_CM_Q.name),
         cm_de=_function_gain(root, P.XML_CM_DE.name),
+        cl_p=_function_gain(root, P.XML_CL_P.name),
+        cl_da=_function_gain(root, P.XML_CL_DA.name),
+        cn_dr=_function_gain(root, P.XML_CN_DR.name),
         elevator_max_rad=_scale_range(root, P.XML_ELEVATOR_SCALE.name),
         aileron_max_rad=_scale_range(root, P.XML_AILERON_SCALE.name),
         rudder_max_rad=_scale_range(root, P.XML_RUDDER_SCALE.name),

@@ -164,10 +164,10 @@ def _move_into_place(tmp: Path, out: Path) -> Path:
 
 def _reason(e: OSError) -> str:
     """'No space left on device', also from pyarrow, whose OSError carries the errno only in its text."""
-    if e.strerror:
-        return e.strerror
     found = re.search(r"\[errno (\d+)\]", str(e), re.I)
-    return os.strerror(int(found.group(1))) if found else " ".join(str(e).split())[:120]
+    if found:
+        return os.strerror(int(found.group(1)))
+    return e.strerror or " ".join(str(e).split())[:120]
 
 
 def _remove_quietly(path: Path) -> None:

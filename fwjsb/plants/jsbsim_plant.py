@@ -20,6 +20,7 @@ from fwjsb.airframe import G0, RHO_SL, Airframe, aircraft_xml_path, load_airfram
 from fwjsb.errors import InputError, TrimError
 from fwjsb.inner.aileron_from_bank import AileronFromBank
 from fwjsb.inner.bank_from_yaw_rate import bank_from_yaw_rate
+from fwjsb.inner.design import design as design_inner_loops
 from fwjsb.inner.elevator_from_pitch import ElevatorFromPitch, ElevatorFromTorque
 from fwjsb.inner.rudder_from_sideslip import RudderFromSideslip
 from fwjsb.inner.throttle_from_thrust import ThrottleFromThrust
@@ -130,9 +131,11 @@ class JSBSimPlant:
         # the inner loops' gains are tuned at the cruise (best-L/D) dynamic pressure and scheduled from it
         cruise_cl = float(af.cl_static(af.best_lift_to_drag_alpha_rad()))
         qbar_ref = 0.5 * RHO_SL * af.level_flight_airspeed_mps(cruise_cl) ** 2
-        self._aileron = AileronFromBank(self.dt, qbar_ref)
-        self._rudder = RudderFromSideslip(self.dt, qbar_ref)
-        self._pitch = ElevatorFromPitch(self.dt, qbar_ref)
+        # gains from the airframe (inertias, control derivatives, natural dynamics): fwjsb/inner/design.py
+        self.gains = design_inner_loops(af, qbar_ref)
+        self._aileron = AileronFromBank(self.dt, qbar_ref, **self.gains.aileron)
+        self._rudder = RudderFromSideslip(self.dt, qbar_ref, **self.gains.rudder)
+        self._pitch = ElevatorFromPitch(self.dt, qbar_ref, **self.gains.elevator)
         self._torque = ElevatorFromTorque(af)
         self._throttle = ThrottleFromThrust(af, self.dt)
         self._use_tau = inner.elevator_mode == "tau"

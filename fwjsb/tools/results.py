@@ -64,10 +64,13 @@ def scenario_table() -> str:
 
 def _with_paper_inertia_twins(files):
     """Each shipped scenario, and each JSBSim one on the realistic airframe again with the paper's inertia."""
+    files = list(files)
+    shipped = {p.stem for p in files}
     for path in files:
         yield path, []
         sc = load_scenario(path)
-        if sc.plant == "jsbsim" and sc.aircraft_variant is None:
+        has_own_twin = f"{path.stem}-paper-inertia" in shipped  # with its own expect block
+        if sc.plant == "jsbsim" and sc.aircraft_variant is None and not has_own_twin:
             yield path, ["aircraft_variant=paper_inertia"]
 
 
