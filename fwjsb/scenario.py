@@ -349,7 +349,7 @@ class Scenario(Section):
 
         Default on JSBSim: 40 Hz, an autopilot's guidance rate (PX4 runs L1/TECS at 50 Hz), chosen by
         measurement (benchmarks/guidance_rate.py, README): every shipped scenario's cross-track RMS is within
-        4.1 % of its value at 120 Hz, where 20 Hz costs up to 10 % and 10 Hz up to 23 % (the bank command is held
+        3.4 % of its value at 120 Hz, where 20 Hz costs up to 7.3 % and 10 Hz up to 22 % (the bank command is held
         longer between updates). The inner loops stay at rate_hz. On the point-mass model the law runs every
         step: the exact-sign law is a continuous-time result (docs/paper-choices.md).
         """
