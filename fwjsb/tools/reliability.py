@@ -170,7 +170,8 @@ def disk_full() -> tuple[str, bool]:
             r = _fwjsb("run", str(d / "s.yaml"), "--out", str(mount / "run"), timeout=120)
             wall = time.monotonic() - t0
             ok = _clean(r, 2) and "run.incomplete" in r.stderr
-            return f"exit {r.returncode} after {wall:.1f} s: {r.stderr.strip()[-110:]}", ok
+            said = r.stderr.strip().split("run.incomplete: ", 1)[-1]
+            return f"exit {r.returncode} after {wall:.1f} s, data left in run.incomplete, named: {said}", ok
         finally:
             subprocess.run(["umount", "-l", str(mount)], capture_output=True)
 
