@@ -135,9 +135,8 @@ def _fly_and_keep(sc, out: Path | None, rrd: bool):
         try:
             out = finish_run(flight, tmp, out, rrd=rrd)
         finally:
-            from fwjsb import rerun_sink
-
-            if rerun_sink.abandoned_streams:  # a stuck Rerun writer would hang the interpreter's exit
+            rerun_sink = sys.modules.get("fwjsb.rerun_sink")  # imported only if an .rrd was written (0.4 s of rerun)
+            if rerun_sink is not None and rerun_sink.abandoned_streams:  # a stuck writer would hang the exit
                 _print_summary(flight, None)
                 STOP.abandon = True
     return flight, out
