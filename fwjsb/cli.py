@@ -255,7 +255,7 @@ def cmd_aircraft(args) -> int:
     try:
         print(text(condition(args.name, args.variant, args.airspeed, args.gamma), args.name, args.variant))
     except TrimError as e:
-        raise InputError("--airspeed", e.what) from None
+        raise InputError("--airspeed/--gamma", e.what) from None
     return EXIT_OK
 
 

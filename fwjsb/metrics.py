@@ -61,9 +61,13 @@ def band_metrics(t: np.ndarray, error: np.ndarray, band: float, after_s: float) 
 
 
 def power_metrics(t: np.ndarray, power_w: np.ndarray, current_a: np.ndarray, load_factor: np.ndarray) -> dict:
-    """Electrical energy (trapezoid over the recorded power, Wh), power, current and load-factor extremes."""
+    """Electrical energy drawn from the battery (trapezoid over the recorded power where positive, Wh), power,
+    current and load-factor extremes. JSBSim's motor current (V - rpm / Kv) / R turns negative when the propeller
+    drives the motor (throttle cut at speed): power_w keeps that sign; energy_wh counts only what is drawn, as a
+    hobby ESC without regenerative braking does."""
     finite = np.isfinite(power_w)
-    energy = (float(np.sum(0.5 * (power_w[1:] + power_w[:-1]) * np.diff(t))) / 3600.0
+    drawn = np.maximum(power_w, 0.0)  # a braking motor (negative power) is not counted as charging the battery
+    energy = (float(np.sum(0.5 * (drawn[1:] + drawn[:-1]) * np.diff(t))) / 3600.0
               if len(t) > 1 and finite.all() else math.nan)
     return {
         "energy_wh": energy,
@@ -77,7 +81,9 @@ def power_metrics(t: np.ndarray, power_w: np.ndarray, current_a: np.ndarray, loa
 
 def compute_metrics(df: pd.DataFrame, after_s: float, bank_limit_rad: float, stall_speed_mps: float,
                     throttle_limits: tuple[float, float] | None, wall_time_s: float,
-                    settle_band_m: float = SETTLE_BAND_M) -> dict:
+                    settle_band_m: float = SETTLE_BAND_M, last_row_flown: bool = True) -> dict:
+    """Metrics of a recorded flight. last_row_flown: False when the flight ended on its last row without flying
+    the guidance step after it (path_complete): then the flight lasted t[-1] - t[0], not one step more."""
     t = df["t_s"].to_numpy()
     late = t >= after_s
     e_d = df["e_d_m"].to_numpy()
@@ -86,7 +92,7 @@ def compute_metrics(df: pd.DataFrame, after_s: float, bank_limit_rad: float, sta
     v_ref = df["airspeed_ref_mps"].to_numpy()
     omega = df["omega_cmd_rad_s"].to_numpy()
     dt = float(np.median(np.diff(t))) if len(t) > 1 else math.nan
-    duration = float(t[-1] - t[0] + dt) if len(t) > 1 else 0.0
+    duration = float(t[-1] - t[0] + (dt if last_row_flown else 0.0)) if len(t) > 1 else 0.0
     switches = int(np.sum(np.diff(np.sign(omega[t >= 5.0])) != 0)) if len(t) > 1 else 0
     bank_sat = np.abs(df["phi_cmd_rad"].to_numpy()[late]) >= bank_limit_rad * 0.999
     has_bank = bool(np.isfinite(df["phi_cmd_rad"]).any())  # the point-mass plant has no bank

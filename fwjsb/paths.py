@@ -303,9 +303,12 @@ class Waypoints(_TabulatedPath):
         return min(arcs) if arcs else (math.inf, 0.0)
 
     def leg_of(self, s):
-        """Leg k runs from waypoint k to k + 1; legs meet in the middle of each corner's fillet."""
-        corners = [float(start) + 0.5 * seg.length for seg, start in zip(self._segments, self._starts, strict=False)
-                   if isinstance(seg, _Arc)]
+        """Leg k runs from waypoint k to k + 1. Legs meet at the point of the path closest to each inner waypoint:
+        the middle of its fillet, or the waypoint itself where the path goes straight through it."""
+        corners, hint = [], 0.0
+        for a, b in zip(self.points_m[:-1], self.points_m[1:-1], strict=False):
+            hint += math.dist(a, b)
+            corners.append(self.closest_s(b[0], b[1], s_hint=hint))
         return 1 + int(np.searchsorted(corners, s, side="right")), len(self.points_m) - 1
 
     def _segment(self, s):

@@ -443,6 +443,12 @@ def _check_consistency(sc: Scenario) -> None:
     if not path.closed and s0 is not None and s0 >= path.length_m:
         raise InputError("initial.s0_m", f"{s0:g} m is at or past the end of the path ({path.length_m:.0f} m long): "
                          "the flight would end at once")
+    if not path.closed and s0 is None:
+        closest = path.closest_s(sc.initial.x_m, sc.initial.y_m)
+        if closest >= path.length_m:
+            raise InputError("initial.s0_m", f"null starts at the closest point of the path, which is its end "
+                             f"(s = {closest:.0f} m of {path.length_m:.0f} m) from initial x, y: the flight would "
+                             "end at once; give s0_m or start elsewhere")
 
 
 # --- errors: pydantic's -> one located line ----------------------------------------------------------

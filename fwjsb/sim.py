@@ -175,7 +175,8 @@ def run(scenario: Scenario, on_progress: Callable[[float], None] | None = None,
     wall = time.perf_counter() - wall0
     limits = (sc.limits.throttle_min, sc.limits.throttle_max) if sc.plant == "jsbsim" else None
     metrics = compute_metrics(frame, sc.expect.after_s, math.radians(sc.limits.bank_deg),
-                              airframe.stall_speed_mps(), limits, wall, sc.expect.settle_band_m)
+                              airframe.stall_speed_mps(), limits, wall, sc.expect.settle_band_m,
+                              last_row_flown=status != "path_complete")
     metrics["fault"] = fault.name if fault else None
     metrics["fault_detail"] = fault.detail if fault else None
     metrics["fault_t_s"] = fault.t_s if fault else None

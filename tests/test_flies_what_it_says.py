@@ -61,6 +61,44 @@ def test_a_start_past_the_end_of_an_open_path_is_refused(tmp_path):
     assert r.returncode == 2 and "initial.s0_m: 500 m is at or past the end of the path" in r.stderr
 
 
+def test_a_closest_point_start_at_an_open_paths_end_is_refused(tmp_path):
+    f = tmp_path / "s.yaml"
+    f.write_text("name: t\ninitial: {x_m: 50, y_m: 0, s0_m: null}\npath: {type: line, length_m: 10}\n")
+    r = fwjsb("validate", str(f))
+    assert r.returncode == 2
+    assert "initial.s0_m: null starts at the closest point of the path, which is its end" in r.stderr
+
+
+def test_legs_are_counted_through_a_waypoint_the_path_goes_straight_through(tmp_path):
+    from fwjsb.paths import Waypoints
+
+    w = Waypoints(((0, 0), (300, 0), (600, 0), (600, 300), (900, 300)), 40.0)
+    assert [w.leg_of(w.closest_s(x, y))[0] for x, y in ((150, 0), (450, 0), (600, 150), (800, 300))] == [1, 2, 3, 4]
+    f = tmp_path / "s.yaml"
+    f.write_text("name: legs\ninitial: {x_m: 800, y_m: 305, s0_m: null}\n"
+                 "path: {type: waypoints, points_m: [[0, 0], [300, 0], [600, 0], [600, 300], [900, 300]]}\n")
+    assert "on leg 4 of 4: legs 1-3 are never flown" in fwjsb("validate", str(f)).stderr
+
+
+def test_a_path_complete_flight_lasts_until_its_last_row():
+    sc = scenario(duration_s=60, initial={"x_m": 0, "y_m": 0, "s0_m": 0},
+                  path={"type": "line", "heading_deg": 0, "length_m": 20})
+    flight = run(sc)
+    assert flight.status == "path_complete"
+    assert flight.metrics["sim_time_s"] == pytest.approx(flight.metrics["path_complete_t_s"] - flight.frame.t_s[0])
+
+
+def test_energy_counts_what_the_battery_gives_not_what_a_braking_motor_would_return():
+    flight = run(scenario(duration_s=20, initial={"x_m": 0, "y_m": 0, "s0_m": 0, "airspeed_mps": 25},
+                          path={"type": "line", "heading_deg": 0, "length_m": 2000}))
+    df = flight.frame
+    assert df.power_w.min() < 0  # too fast: the throttle is cut and the propeller drives the motor
+    drawn = np.maximum(df.power_w.to_numpy(), 0.0)
+    t = df.t_s.to_numpy()
+    expected = float(np.sum(0.5 * (drawn[1:] + drawn[:-1]) * np.diff(t))) / 3600.0
+    assert flight.metrics["energy_wh"] == pytest.approx(expected) and expected > 0
+
+
 def test_a_closest_point_start_near_a_later_leg_is_warned(tmp_path):
     f = tmp_path / "s.yaml"
     f.write_text("name: legs\ninitial: {x_m: 590, y_m: 600, s0_m: null}\n"
@@ -160,7 +198,9 @@ def test_the_point_mass_plant_records_its_load_factor_and_no_motor():
     flight = run(load_scenario("scenarios/paper-sec4-reduced.yaml", ["duration_s=5"]))
     late = flight.frame[flight.frame.t_s > 3]
     assert late.power_w.isna().all() and math.isnan(flight.metrics["energy_wh"])
-    assert late.load_factor.mean() == pytest.approx(math.cos(math.radians(1.0)), abs=0.01)  # a steady climb
+    # a steady climb: L = m g cos(gamma) - T sin(alpha), so L / (m g) is a little below cos(gamma)
+    expected = np.cos(late.gamma_rad) - late.thrust_n * np.sin(late.alpha_rad) / (3.0 * 9.80665)
+    np.testing.assert_allclose(late.load_factor, expected, atol=2e-3)
 
 
 # --- the weather's wind --------------------------------------------------------------------------------------------

@@ -96,12 +96,11 @@ class ReducedPlant:
         self._cmd = cmd
 
     def power_state(self) -> tuple[float, float, float, float]:
-        """(nan, nan, nan, load factor): the point-mass model has no motor; its load factor is the normal force
-        over the weight, (L + T sin alpha) / (m g) (eq. model_longitudinal)."""
+        """(nan, nan, nan, load factor): the point-mass model has no motor; its load factor is lift over weight,
+        L / (m g), as JSBSim's forces/load-factor on the 6-DOF plant (the thrust's normal part is not in it)."""
         v, gamma, theta = self.x[0], self.x[1], self.x[2]
-        alpha = theta - gamma
-        lift, _ = self.airframe.lift_drag_n(alpha, v, self.rho)
-        return (math.nan, math.nan, math.nan, (lift + self._cmd.thrust_n * math.sin(alpha)) / (self.m * self.g))
+        lift, _ = self.airframe.lift_drag_n(theta - gamma, v, self.rho)
+        return (math.nan, math.nan, math.nan, lift / (self.m * self.g))
 
     def on_ground(self) -> bool:
         return self.x[7] <= 0.0
