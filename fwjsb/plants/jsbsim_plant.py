@@ -99,6 +99,10 @@ class Environment6DOF:
     seed: int = 1
 
 
+_TRIM_CONTROLS = ("pitch_trim", "roll_trim", "yaw_trim", "throttle_cmd", "elevator_cmd", "aileron_cmd", "rudder_cmd")
+_TWIN_TRIMS: dict[tuple, tuple] = {}  # (aircraft, dt, origin, initial) -> the twin's trim: plain numbers, per process
+
+
 class JSBSimPlant:
     def __init__(self, aircraft: str = "uav3kg", rate_hz: float = 120.0,
                  inner: InnerLoopSettings | None = None, origin: GeoOrigin | None = None,
@@ -113,7 +117,6 @@ class JSBSimPlant:
         self._max_volts = self.airframe.motor.max_volts
         xml = aircraft_xml_path(str(aircraft))
         self._xml = xml
-        self._twin: JSBSimPlant | None = None  # built on the first trim of a light rotor (_trim_with_twin)
         # JSBSim wants ROOT/<aircraft folder>/NAME/NAME.xml, with paths relative to ROOT; engines are
         # found in NAME/Engines/.
         self.fdm = jsbsim.FGFDMExec(str(xml.parent.parent.parent), None)
@@ -249,15 +252,17 @@ class JSBSimPlant:
         trims the twin; its solution is this airplane's steady state too (the rotor's inertia does not enter a
         steady state), so it is copied here (surfaces, trims, throttle, alpha, bank) and the rotor is spun up to
         its trimmed speed at the trimmed throttle before the initial state is set again."""
-        if self._twin is None:
+        key = (str(self._xml), self.dt, self.adapter.origin, initial)
+        if key not in _TWIN_TRIMS:  # numbers only: the same condition in the same process (a sweep) trims once
             heavy = variant_xml(aircraft_xml_path(self._xml), rotor_ixx_kg_m2=TRIM_ROTOR_IXX)
-            self._twin = JSBSimPlant(heavy, 1.0 / self.dt, InnerLoopSettings(), self.adapter.origin)
-        trim = self._twin.reset(replace(initial, trimmed=True))
-        tw, n = self._twin.nodes, self.nodes
-        for node in ("pitch_trim", "roll_trim", "yaw_trim", "throttle_cmd", "elevator_cmd", "aileron_cmd",
-                     "rudder_cmd"):
-            getattr(n, node).set_double_value(getattr(tw, node).get_double_value())
-        phi = tw.phi.get_double_value()
+            twin = JSBSimPlant(heavy, 1.0 / self.dt, InnerLoopSettings(), self.adapter.origin)
+            twin_trim = twin.reset(replace(initial, trimmed=True))
+            controls = {node: getattr(twin.nodes, node).get_double_value() for node in _TRIM_CONTROLS}
+            _TWIN_TRIMS[key] = (twin_trim, controls, twin.nodes.phi.get_double_value())
+        trim, controls, phi = _TWIN_TRIMS[key]
+        n = self.nodes
+        for node, value in controls.items():
+            getattr(n, node).set_double_value(value)
         ad = self.adapter
         for _ in range(int(0.5 / self.dt)):  # the rotor to its trimmed speed (its time constant is ~0.05 s)
             ad.set_initial_conditions(initial.x_m, initial.y_m, initial.h_m, initial.airspeed_mps,
