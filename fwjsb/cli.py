@@ -287,6 +287,7 @@ def _open_viewer(rrd: Path, web: bool = False, bind: str = "127.0.0.1", port: in
     """Start Rerun's viewer on `rrd`. The file is passed as an absolute path, so no file name can be read as
     a viewer option. Returns 0, or EXIT_INPUT when the viewer could not start (port in use, bad address)."""
     import subprocess
+    import tempfile
     import time
 
     target = os.path.abspath(rrd)
@@ -295,12 +296,13 @@ def _open_viewer(rrd: Path, web: bool = False, bind: str = "127.0.0.1", port: in
         if port is not None:
             command += ["--web-viewer-port", str(port)]
         print(f"no display: serving the web viewer for {target} on {bind} (Ctrl-C to stop)")
-        code = _wait_forwarding_signals(subprocess.Popen([*command, target], stderr=subprocess.PIPE, text=True,
-                                                         errors="backslashreplace", start_new_session=True))
-        if code != 0 and not STOP():
-            print(f"fwjsb: the Rerun web viewer exited with code {code} (port in use or bad address?)",
-                  file=sys.stderr)
-            return EXIT_INPUT
+        # the viewer's log goes to a file, not a pipe: a pipe nobody reads fills up and blocks the viewer
+        with tempfile.TemporaryFile("w+", errors="backslashreplace") as log:
+            code = _wait_forwarding_signals(subprocess.Popen([*command, target], stderr=log,
+                                                             start_new_session=True))
+            if code != 0 and not STOP():
+                print(f"fwjsb: the Rerun web viewer exited with code {code}: {_last_line(log)}", file=sys.stderr)
+                return EXIT_INPUT
         return EXIT_OK
     viewer = subprocess.Popen([sys.executable, "-m", "rerun", target])
     time.sleep(1.0)
@@ -327,11 +329,13 @@ def _wait_forwarding_signals(viewer) -> int:
                     _signal_group(viewer, signal.SIGKILL)
                     code = viewer.wait()
                 break
-    if viewer.stderr is not None and code != 0 and not STOP():
-        last = [ln for ln in viewer.stderr.read().splitlines() if ln.strip()]
-        if last:
-            print(f"fwjsb: rerun: {last[-1].strip()[:200]}", file=sys.stderr)
     return code
+
+
+def _last_line(log) -> str:
+    log.seek(0)
+    lines = [ln.strip() for ln in log.read().splitlines() if ln.strip()]
+    return lines[-1][:200] if lines else "no message"
 
 
 def _signal_group(proc, signum) -> None:

@@ -404,8 +404,6 @@ def test_view_passes_an_absolute_path_and_reports_a_viewer_that_fails(a_run, tmp
     calls = []
 
     class FailedViewer:
-        stderr = None
-
         def __init__(self, cmd, **kwargs):
             calls.append(cmd)
 
