@@ -214,9 +214,9 @@ class LimitsSpec(Section):
 class WindSpec(Section):
     """Steady wind as the weather gives it: the speed and the direction it blows FROM (meteorological)."""
 
-    speed_mps: Number = num(0.0, ge=0.0, le=50.0)
-    from_deg: Number = num(0.0, ge=-360.0, le=360.0, doc="where the wind comes from, clockwise from north (270: a "
-                           "west wind, blowing east)")
+    speed_mps: Number = Field(ge=0.0, le=50.0, description="required")
+    from_deg: Number = Field(ge=-360.0, le=360.0, description="required: where the wind comes from, clockwise from "
+                             "north (270: a west wind, blowing east)")
 
 
 class EnvironmentSpec(Section):
@@ -394,7 +394,7 @@ def _check_consistency(sc: Scenario) -> None:
     g = sc.controller.guidance_rate_hz
     if g is not None and (g > sc.rate_hz or abs(sc.rate_hz / g - round(sc.rate_hz / g)) > 1e-9):
         raise InputError("controller.guidance_rate_hz", f"must divide rate_hz = {sc.rate_hz:g}, got {g:g}")
-    if sc.guidance_steps < 1:
+    if sc.duration_s * sc.guidance_rate_hz < 1.0 - 1e-9:
         raise InputError("duration_s", f"{sc.duration_s:g} s at {sc.guidance_rate_hz:g} Hz is no guidance step; "
                          f"at least {1 / sc.guidance_rate_hz:g} s")
     if sc.guidance_steps > MAX_RECORDED_ROWS:
@@ -446,9 +446,9 @@ def _check_consistency(sc: Scenario) -> None:
     if not path.closed and s0 is None:
         closest = path.closest_s(sc.initial.x_m, sc.initial.y_m)
         if closest >= path.length_m:
-            raise InputError("initial.s0_m", f"null starts at the closest point of the path, which is its end "
-                             f"(s = {closest:.0f} m of {path.length_m:.0f} m) from initial x, y: the flight would "
-                             "end at once; give s0_m or start elsewhere")
+            raise InputError("initial.s0_m", f"null starts at the closest point of the path to initial x, y, which "
+                             f"is its end ({path.length_m:.0f} m along it): the flight would end at once; give s0_m "
+                             "or start elsewhere")
 
 
 # --- errors: pydantic's -> one located line ----------------------------------------------------------
