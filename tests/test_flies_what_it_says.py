@@ -66,7 +66,7 @@ def test_a_closest_point_start_at_an_open_paths_end_is_refused(tmp_path):
     f.write_text("name: t\ninitial: {x_m: 50, y_m: 0, s0_m: null}\npath: {type: line, length_m: 10}\n")
     r = fwjsb("validate", str(f))
     assert r.returncode == 2
-    assert "initial.s0_m: null starts at the closest point of the path, which is its end" in r.stderr
+    assert "initial.s0_m: null starts at the closest point of the path to initial x, y, which is its end" in r.stderr
 
 
 def test_legs_are_counted_through_a_waypoint_the_path_goes_straight_through(tmp_path):
