@@ -22,7 +22,6 @@ Used by tests/test_fuzz_scenarios.py.
 from __future__ import annotations
 
 import copy
-import dataclasses
 import json
 import math
 import random
@@ -71,7 +70,7 @@ def _load_bases() -> tuple[tuple[bytes, ...], tuple[dict, ...]]:
 
 
 BASE_TEXTS, BASE_DOCS = _load_bases()
-BASE = BASE_DOCS[0]  # the first shipped scenario (was the only base)
+BASE = BASE_DOCS[0]  # the first shipped scenario
 
 try:
     from fwjsb.metrics import METRIC_NAMES as _METRICS
@@ -800,12 +799,7 @@ def check_document(raw: bytes, fly_s: float = 0.0) -> tuple[str, str]:
     if fly_s > 0:
         from fwjsb.sim import run
 
-        duration = min(sc.duration_s, fly_s)
-        if hasattr(sc, "model_copy"):  # the pydantic Scenario
-            short = sc.model_copy(update={"duration_s": duration})
-        else:
-            short = dataclasses.replace(sc, duration_s=duration)
-        flight = run(short)
+        flight = run(sc.model_copy(update={"duration_s": min(sc.duration_s, fly_s)}))
         if flight.status not in ("completed", "path_complete", "fault"):
             raise AssertionError(f"flight ended {flight.status}")
         if flight.fault is not None and flight.fault.name == "internal_error":  # a bug, not a named fault
