@@ -14,6 +14,7 @@ gives them. docs/scenarios.md (generated) lists every key; `fwjsb schema` prints
 from __future__ import annotations
 
 import difflib
+import functools
 import math
 import os
 import re
@@ -92,40 +93,57 @@ class ReferencesSpec(Section):
     gamma_limit_deg: Number = num(10.0, gt=0.0, le=30.0)
 
 
-class CirclePath(Section):
+class PathSection(Section):
+    """A path's keys. build() makes the path once per distinct spec and process: validation, the feasibility
+    warnings and the flight all ask for it, and a figure-eight's arc-length table takes ~20 ms to make. Paths are
+    immutable, so one object serves every caller."""
+
+    def build(self) -> paths.Path:
+        return _built(self)
+
+    def make(self) -> paths.Path:
+        raise NotImplementedError
+
+
+@functools.lru_cache(maxsize=64)
+def _built(spec: PathSection) -> paths.Path:
+    return spec.make()
+
+
+class CirclePath(PathSection):
     type: Literal["circle"] = "circle"
     centre_m: Point2 = num((0.0, 0.0), doc="centre (north, east)")
     radius_m: Number = num(20.0, ge=1.0, le=1e4, doc="paper: 20")
     clockwise: Flag = num(True, doc="clockwise seen from above (heading increases)")
     start_angle_deg: Number = num(0.0, ge=-360.0, le=360.0, doc="where s = 0, seen from the centre, from north")
 
-    def build(self) -> paths.Path:
+    def make(self) -> paths.Path:
         return paths.Circle(self.centre_m[0], self.centre_m[1], self.radius_m, self.clockwise,
                             math.radians(self.start_angle_deg))
 
 
-class LinePath(Section):
+class LinePath(PathSection):
     type: Literal["line"] = "line"
     start_m: Point2 = num((0.0, 0.0), doc="start (north, east)")
     heading_deg: Number = num(0.0, ge=-360.0, le=360.0)
     length_m: Number = num(2000.0, ge=1.0, le=MAX_PATH_LENGTH_M, doc="the flight ends there (path_complete)")
 
-    def build(self) -> paths.Path:
+    def make(self) -> paths.Path:
         return paths.Line(self.start_m[0], self.start_m[1], math.radians(self.heading_deg), self.length_m)
 
 
-class FigureEightPath(Section):
+class FigureEightPath(PathSection):
     type: Literal["figure_eight"] = "figure_eight"
     centre_m: Point2 = num((0.0, 0.0))
     half_length_m: Number = num(200.0, ge=5.0, le=1e4, doc="tightest turn is about half_length / 4.8")
     heading_deg: Number = num(0.0, ge=-360.0, le=360.0, doc="tangent at the crossing")
 
-    def build(self) -> paths.Path:
+    def make(self) -> paths.Path:
         return paths.FigureEight(self.centre_m[0], self.centre_m[1], self.half_length_m,
                                  math.radians(self.heading_deg))
 
 
-class WaypointsPath(Section):
+class WaypointsPath(PathSection):
     type: Literal["waypoints"] = "waypoints"
     points_m: Annotated[tuple[Point2, ...], Field(min_length=2, max_length=1000)] = num(
         ((0.0, 0.0), (300.0, 0.0), (300.0, 300.0)),
@@ -141,7 +159,7 @@ class WaypointsPath(Section):
                                  "must differ)")
         return points
 
-    def build(self) -> paths.Path:
+    def make(self) -> paths.Path:
         return paths.Waypoints(self.points_m, self.fillet_radius_m)
 
 
@@ -372,14 +390,6 @@ class Scenario(Section):
 
     def to_dict(self) -> dict:
         return self.model_dump(mode="python")
-
-    def replaced(self, **changes) -> Scenario:
-        """A copy with top-level keys changed, validated again (model_copy alone would not validate)."""
-        return Scenario.model_validate({**self.to_dict(), **{k: _plain(v) for k, v in changes.items()}})
-
-
-def _plain(value):
-    return value.model_dump() if isinstance(value, BaseModel) else value
 
 
 def _check_consistency(sc: Scenario) -> None:
