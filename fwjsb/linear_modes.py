@@ -214,11 +214,3 @@ def linear_modes(fdm, include_integrators: bool = False) -> list[Mode]:
     notes); its dt is kept."""
     return modes_from_linearisation(linearise(fdm), include_integrators)
 
-
-def format_modes(modes: list[Mode]) -> str:
-    rows = [f"{'mode':16s} {'lambda':>20s} {'omega rad/s':>11s} {'zeta':>6s} {'tau s':>8s} {'t2 s':>7s}  dominant"]
-    for m in modes:
-        lam = f"{m.eigenvalue.real:+.4f}{m.eigenvalue.imag:+.4f}j"
-        rows.append(f"{m.name:16s} {lam:>20s} {m.frequency_rad_s:11.3f} {m.damping:6.3f} "
-                    f"{m.time_constant_s:8.3f} {m.doubling_time_s:7.2f}  {','.join(m.dominant_states)}")
-    return "\n".join(rows)

@@ -254,7 +254,7 @@ class JSBSimPlant:
         its trimmed speed at the trimmed throttle before the initial state is set again."""
         key = (str(self._xml), self.dt, self.adapter.origin, initial)
         if key not in _TWIN_TRIMS:  # numbers only: the same condition in the same process (a sweep) trims once
-            heavy = variant_xml(aircraft_xml_path(self._xml), rotor_ixx_kg_m2=TRIM_ROTOR_IXX)
+            heavy = variant_xml(self._xml, rotor_ixx_kg_m2=TRIM_ROTOR_IXX)
             twin = JSBSimPlant(heavy, 1.0 / self.dt, InnerLoopSettings(), self.adapter.origin)
             twin_trim = twin.reset(replace(initial, trimmed=True))
             controls = {node: getattr(twin.nodes, node).get_double_value() for node in _TRIM_CONTROLS}

@@ -93,6 +93,9 @@ def build_up() -> dict:
 
 
 def table(b: dict) -> str:
+    from fwjsb.variants import INERTIA_VARIANTS
+
+    paper = INERTIA_VARIANTS["paper_inertia"]
     rows = ["| part | mass (kg) | x (m) | z (m) | shape | source |", "|---|---:|---:|---:|---|---|"]
     for p in b["parts"]:
         shape = {"point": "point", "rod_x": f"rod {p.size_a_m:g} m"}.get(p.shape,
@@ -102,7 +105,8 @@ def table(b: dict) -> str:
     rows += ["", "| | I_x | I_y | I_z | I_xz (kg m^2) |", "|---|---:|---:|---:|---:|",
              f"| uav3kg, this build-up (the default, `realistic`) | {b['ixx']:.3f} | {b['iyy']:.3f} | "
              f"{b['izz']:.3f} | {b['ixz']:.4f} |",
-             "| uav3kg `paper_inertia` (the paper's I_y; fwjsb's earlier I_x, I_z) | 0.250 | 1.000 | 1.200 | 0 |"]
+             "| uav3kg `paper_inertia` (the paper's I_y; fwjsb's earlier I_x, I_z) | "
+             f"{paper['ixx']:.3f} | {paper['iyy']:.3f} | {paper['izz']:.3f} | {paper['ixz']:g} |"]
     for name, m, ix, iy, iz, ixz in PUBLISHED:
         cells = " | ".join("-" if v is None else f"{v:.3f}" for v in (ix, iy, iz, ixz))
         rows.append(f"| {name}, {m:g} kg | {cells} |")
