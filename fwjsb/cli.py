@@ -163,14 +163,15 @@ def cmd_run(args) -> int:
     return code
 
 
-def _warn_about(sc, where: str = "") -> list[str]:
-    """Print the warnings that do not stop a flight (valid, but maybe not what was meant); return them."""
+def _warn_about(sc, where: str = ""):
+    """Print the warnings that do not stop a flight (valid, but maybe not what was meant); return them
+    (feasibility.Warnings)."""
     from fwjsb.airframe import load_airframe
     from fwjsb.feasibility import warnings
     from fwjsb.sim import design_airspeed_mps
 
     found = warnings(sc, design_airspeed_mps(sc, load_airframe(sc.aircraft)))
-    for line in found:
+    for line in found.lines():
         print(f"fwjsb: warning: {where or sc.name}: {line}", file=sys.stderr)
     return found
 
@@ -185,10 +186,10 @@ def cmd_check(args) -> int:
     missed = infeasible = 0
     print(f"{'scenario':32} {'metric':28} {'bound':>12} {'value':>12}  result")
     for sc, out in zip(scenarios, outs, strict=True):
-        turn = [w for w in _warn_about(sc) if w.startswith("path:")]
+        turn = _warn_about(sc).turn
         if turn:
             infeasible += 1
-            print(f"{sc.name:32} INFEASIBLE: {turn[0]}")
+            print(f"{sc.name:32} INFEASIBLE: {turn}")
         flight, out = _fly_and_keep(sc, out, rrd=not args.no_rrd)
         if flight.status == "interrupted" or STOP():
             return STOP.exit_code

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import NamedTuple
 
 from fwjsb.airframe import G0
 
@@ -64,5 +65,13 @@ def skipped_legs(sc) -> str | None:
             "are never flown (set initial.s0_m: 0 to fly the whole path)")
 
 
-def warnings(sc, v_d: float) -> list[str]:
-    return [w for w in (infeasible_turn(sc, v_d), skipped_legs(sc)) if w]
+class Warnings(NamedTuple):
+    turn: str | None  # the path turns tighter than the airplane can hold (check reports it as INFEASIBLE)
+    skipped_legs: str | None
+
+    def lines(self) -> list[str]:
+        return [w for w in self if w]
+
+
+def warnings(sc, v_d: float) -> Warnings:
+    return Warnings(infeasible_turn(sc, v_d), skipped_legs(sc))
