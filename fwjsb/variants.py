@@ -37,11 +37,13 @@ def _scratch() -> Path:
     return _root
 
 
-def _set_number(text: str, tag: str, value: float, where: str) -> str:
+def set_xml_number(text: str, tag: str, value: str, where: str) -> str:
+    """The XML `text` with the number of its first <tag> replaced by `value` (already formatted), attributes and
+    everything else kept as written."""
     pattern = re.compile(rf"(<{tag}\b[^>]*>)\s*[-+0-9.eE]+\s*(</{tag}>)")
     if not pattern.search(text):
         raise ValueError(f"{where}: no <{tag}> to set")
-    return pattern.sub(lambda m: f"{m.group(1)} {value!r} {m.group(2)}", text, count=1)
+    return pattern.sub(lambda m: f"{m.group(1)} {value} {m.group(2)}", text, count=1)
 
 
 def variant_xml(xml: Path, inertia: str = "realistic", rotor_ixx_kg_m2: float | None = None) -> Path:
@@ -59,11 +61,11 @@ def variant_xml(xml: Path, inertia: str = "realistic", rotor_ixx_kg_m2: float | 
     if body is not None:
         text = (target / xml.name).read_text()
         for tag, value in body.items():
-            text = _set_number(text, tag, value, str(xml))
+            text = set_xml_number(text, tag, repr(value), str(xml))
         (target / xml.name).write_text(text)
     if rotor_ixx_kg_m2 is not None:
         thruster = re.search(r'<thruster\s+file="([^"]+)"', (target / xml.name).read_text())
         prop = target / "Engines" / f"{thruster.group(1)}.xml"
-        prop.write_text(_set_number(prop.read_text(), "ixx", rotor_ixx_kg_m2, str(prop)))
+        prop.write_text(set_xml_number(prop.read_text(), "ixx", repr(rotor_ixx_kg_m2), str(prop)))
     _made[key] = target / xml.name
     return _made[key]

@@ -12,7 +12,6 @@ Sources for the masses are in docs/aircraft.md (typical parts of a 3 kg, 2 m ele
 from __future__ import annotations
 
 import argparse
-import re
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -114,9 +113,11 @@ def table(b: dict) -> str:
 
 
 def write_xml(b: dict) -> None:
+    from fwjsb.variants import set_xml_number
+
     text = XML.read_text()
     for tag in ("ixx", "iyy", "izz", "ixz"):
-        text = re.sub(rf'(<{tag} unit="KG\*M2">)\s*[-+0-9.eE]+\s*(</{tag}>)', rf"\g<1> {b[tag]:.4f} \g<2>", text)
+        text = set_xml_number(text, tag, f"{b[tag]:.4f}", str(XML))
     XML.write_text(text)
 
 
