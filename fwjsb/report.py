@@ -34,8 +34,9 @@ UNITS = {"airspeed": "m/s", "thrust": "N", "angles": "deg", "tau": "N m", "omega
 REQUIRED = ("t_s", "x_m", "y_m")  # what every figure needs; the others are drawn where present
 
 
-def _load(run: Path) -> tuple[pd.DataFrame, str]:
-    """A run directory's time series and its label; a damaged directory is one InputError line."""
+def _load(run: Path) -> tuple[pd.DataFrame, str, object]:
+    """A run directory's time series, its label and its scenario (None without scenario.yaml); a damaged
+    directory is one InputError line."""
     if not run.is_dir():
         raise InputError(str(run), "no such run directory" if not run.exists() else "not a run directory")
     f = run / "timeseries.parquet"
@@ -55,7 +56,7 @@ def _load(run: Path) -> tuple[pd.DataFrame, str]:
         if not pd.api.types.is_numeric_dtype(df[col]):
             raise InputError(str(f), f"column {col} holds {df[col].dtype} values, not numbers")
     sc = _scenario(run)
-    return df, f"{sc.plant}: {run.name}" if sc is not None else run.name
+    return df, (f"{sc.plant}: {run.name}" if sc is not None else run.name), sc
 
 
 def _scenario(run: Path):
@@ -81,7 +82,7 @@ def write_report(run: Path, compare: Path | None = None, out: Path | None = None
     styles = ["-", "--"]
     for fig_name, series in FIGURES.items():
         fig, ax = plt.subplots(figsize=(7, 3.2))
-        for (df, label), style in zip(flights, styles, strict=False):
+        for (df, label, _), style in zip(flights, styles, strict=False):
             for col, name, scale in series:
                 if col in df and df[col].notna().any():
                     ax.plot(df["t_s"], df[col] * scale, style, label=f"{name} ({label})" if compare else name)
@@ -96,9 +97,9 @@ def write_report(run: Path, compare: Path | None = None, out: Path | None = None
         _save(fig, path)
         written.append(path)
     fig, ax = plt.subplots(figsize=(5, 5))
-    for (df, label), style in zip(flights, styles, strict=False):
+    for (df, label, _), style in zip(flights, styles, strict=False):
         ax.plot(df["y_m"], df["x_m"], style, label=f"flown ({label})")
-    _draw_desired(ax, run)
+    _draw_desired(ax, flights[0][2])
     ax.set_xlabel("y east (m)")
     ax.set_ylabel("x north (m)")
     ax.set_aspect("equal")
@@ -120,8 +121,7 @@ def _save(fig, path: Path) -> None:
         plt.close(fig)
 
 
-def _draw_desired(ax, run: Path) -> None:
-    sc = _scenario(run)
+def _draw_desired(ax, sc) -> None:
     if sc is None:
         return
     pts = sc.path.build().sample(800)
