@@ -59,6 +59,8 @@ class JSBSimAdapter:
             n.phi, n.p, n.theta, n.q, n.beta, n.r, n.alpha, n.airspeed, n.qbar, n.thrust))
         self._set_controls = (n.throttle_cmd.set_double_value, n.elevator_cmd.set_double_value,
                               n.aileron_cmd.set_double_value, n.rudder_cmd.set_double_value)
+        self._get_power = tuple(node.get_double_value for node in (  # read at the guidance rate
+            n.throttle_pos, n.motor_current, n.prop_rpm, n.load_factor))
         self._get_state = tuple(node.get_double_value for node in (
             n.airspeed, n.gamma, n.theta, n.q, n.alpha, n.latitude, n.longitude, n.altitude, n.psi, n.course,
             n.ground_speed, n.phi, n.beta, n.p, n.r, n.thrust))
@@ -93,10 +95,9 @@ class JSBSimAdapter:
 
         JSBSim's brushless DC motor drives the coil with V = throttle position x max volts (its Calculate()),
         so the battery delivers V I: the electrical power, not the shaft power JSBSim calls power-hp."""
-        n = self.nodes
-        current = n.motor_current.get_double_value()
-        return (n.throttle_pos.get_double_value() * max_volts * current, current, n.prop_rpm.get_double_value(),
-                n.load_factor.get_double_value())
+        throttle, current, rpm, load_factor = self._get_power
+        i = current()
+        return throttle() * max_volts * i, i, rpm(), load_factor()
 
     def air_density_kg_m3(self) -> float:
         return self.nodes.rho.get_double_value() * SLUG_FT3_TO_KG_M3
