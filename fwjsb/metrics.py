@@ -1,5 +1,10 @@
 """Flight metrics from the recorded time series (metrics.json, `fwjsb check`, the expect blocks).
 
+Every law gets these, computed the same way: the tracking metrics from the recorded position and the path's
+geometry (the signed distance to the closest point of the path, the `cross_track_m` column: fwjsb.paths.track_errors),
+not from a law's own error estimate. A law adds its own figures (Controller.flight_metrics: the paper's law reports
+its errors at the virtual particle, omega's chattering and the Lyapunov function's rises).
+
 Tracking metrics count from `after_s` on (the scenario's expect.after_s): the approach to the path is
 a transient, the tracking after it is what a bound should hold.
 """
@@ -11,24 +16,25 @@ import math
 import numpy as np
 import pandas as pd
 
+from fwjsb.numerics import max_abs, rms
+
 METRIC_NAMES = [
-    "cross_track_rms_m", "cross_track_max_m", "along_track_rms_m", "along_track_max_m",
+    "cross_track_rms_m", "cross_track_max_m",
     "airspeed_rms_mps", "airspeed_min_mps", "stall_margin_min", "gamma_rms_rad", "altitude_change_m",
-    "altitude_min_m", "settling_time_s", "bank_saturation_fraction", "throttle_saturation_fraction",
-    "omega_total_variation", "omega_max_rad_s", "omega_max_after_5s_rad_s", "omega_sign_switches_per_s",
-    "alpha_max_deg", "beta_max_deg", "lyapunov_max_rise_fraction", "steps", "sim_time_s", "wall_time_s",
+    "altitude_min_m", "altitude_rms_m", "settling_time_s", "bank_saturation_fraction", "throttle_saturation_fraction",
+    "throttle_variation_per_s", "aileron_variation_per_s",
+    "alpha_max_deg", "beta_max_deg", "steps", "sim_time_s", "wall_time_s",
     "band_entry_time_s", "time_in_band_fraction", "band_excursions",
     "energy_wh", "power_mean_w", "power_max_w", "current_max_a", "load_factor_max", "load_factor_min",
 ]
 SETTLE_BAND_M = 2.0  # default band of |e_d| for settling (ExpectSpec.settle_band_m)
 
 
-def _rms(x: np.ndarray) -> float:
-    return float(np.sqrt(np.mean(np.square(x)))) if x.size else math.nan
-
-
-def _max_abs(x: np.ndarray) -> float:
-    return float(np.max(np.abs(x))) if x.size else math.nan
+def _variation_per_s(x: np.ndarray, duration: float) -> float:
+    """Total variation per second (sum of |steps| / duration): how busy a command is (control effort)."""
+    if duration <= 0 or x.size < 2 or not np.isfinite(x).all():
+        return math.nan
+    return float(np.sum(np.abs(np.diff(x))) / duration)
 
 
 def band_metrics(t: np.ndarray, error: np.ndarray, band: float, after_s: float) -> dict:
@@ -81,42 +87,40 @@ def power_metrics(t: np.ndarray, power_w: np.ndarray, current_a: np.ndarray, loa
 
 def compute_metrics(df: pd.DataFrame, after_s: float, bank_limit_rad: float, stall_speed_mps: float,
                     throttle_limits: tuple[float, float] | None, wall_time_s: float,
-                    settle_band_m: float = SETTLE_BAND_M, last_row_flown: bool = True) -> dict:
+                    settle_band_m: float = SETTLE_BAND_M, last_row_flown: bool = True,
+                    altitude_ref_m: np.ndarray | None = None) -> dict:
     """Metrics of a recorded flight. last_row_flown: False when the flight ended on its last row without flying
-    the guidance step after it (path_complete): then the flight lasted t[-1] - t[0], not one step more."""
+    the guidance step after it (path_complete): then the flight lasted t[-1] - t[0], not one step more.
+    altitude_ref_m: the altitude the flight is to hold at each row (altitude_rms_m;
+    fwjsb.control.law.altitude_demand_m); None: its starting altitude."""
     t = df["t_s"].to_numpy()
     late = t >= after_s
-    e_d = df["e_d_m"].to_numpy()
-    e_s = df["e_s_m"].to_numpy()
+    e_d = df["cross_track_m"].to_numpy()
     v = df["airspeed_mps"].to_numpy()
     v_ref = df["airspeed_ref_mps"].to_numpy()
-    omega = df["omega_cmd_rad_s"].to_numpy()
+    h = df["h_m"].to_numpy()
     dt = float(np.median(np.diff(t))) if len(t) > 1 else math.nan
     duration = float(t[-1] - t[0] + (dt if last_row_flown else 0.0)) if len(t) > 1 else 0.0
-    switches = int(np.sum(np.diff(np.sign(omega[t >= 5.0])) != 0)) if len(t) > 1 else 0
     bank_sat = np.abs(df["phi_cmd_rad"].to_numpy()[late]) >= bank_limit_rad * 0.999
     has_bank = bool(np.isfinite(df["phi_cmd_rad"]).any())  # the point-mass plant has no bank
+    h_ref = altitude_ref_m if altitude_ref_m is not None else (h[0] if h.size else math.nan)
     m = {
         "after_s": after_s,
-        "cross_track_rms_m": _rms(e_d[late]),
-        "cross_track_max_m": _max_abs(e_d[late]),
-        "along_track_rms_m": _rms(e_s[late]),
-        "along_track_max_m": _max_abs(e_s[late]),
-        "airspeed_rms_mps": _rms((v - v_ref)[late]),
+        "cross_track_rms_m": rms(e_d[late]),
+        "cross_track_max_m": max_abs(e_d[late]),
+        "airspeed_rms_mps": rms((v - v_ref)[late]),
         "airspeed_min_mps": float(np.min(v)) if v.size else math.nan,
         "stall_margin_min": float(np.min(v) / stall_speed_mps) if v.size else math.nan,
-        "gamma_rms_rad": _rms((df["gamma_rad"] - df["gamma_ref_rad"]).to_numpy()[late]),
-        "altitude_change_m": float(df["h_m"].iloc[-1] - df["h_m"].iloc[0]) if len(t) else math.nan,
-        "altitude_min_m": float(df["h_m"].min()) if len(t) else math.nan,
+        "gamma_rms_rad": rms((df["gamma_rad"] - df["gamma_ref_rad"]).to_numpy()[late]),
+        "altitude_change_m": float(h[-1] - h[0]) if len(t) else math.nan,
+        "altitude_min_m": float(np.min(h)) if len(t) else math.nan,
+        "altitude_rms_m": rms((h - h_ref)[late]),
         "bank_saturation_fraction": float(np.mean(bank_sat)) if has_bank and bank_sat.size else math.nan,
         "throttle_saturation_fraction": math.nan,
-        "omega_total_variation": float(np.sum(np.abs(np.diff(omega))) / duration) if duration > 0 else math.nan,
-        "omega_max_rad_s": _max_abs(omega),
-        "omega_max_after_5s_rad_s": _max_abs(omega[t >= 5.0]),
-        "omega_sign_switches_per_s": switches / max(duration - 5.0, 1e-9) if duration > 5.0 else math.nan,
-        "alpha_max_deg": math.degrees(_max_abs(df["alpha_rad"].to_numpy())),
-        "beta_max_deg": math.degrees(_max_abs(df["beta_rad"].to_numpy())),
-        "lyapunov_max_rise_fraction": _lyapunov_rise(df["lyapunov_v"].to_numpy()),
+        "throttle_variation_per_s": _variation_per_s(df["throttle"].to_numpy(), duration),
+        "aileron_variation_per_s": _variation_per_s(df["aileron"].to_numpy(), duration),
+        "alpha_max_deg": math.degrees(max_abs(df["alpha_rad"].to_numpy())),
+        "beta_max_deg": math.degrees(max_abs(df["beta_rad"].to_numpy())),
         "steps": int(len(t)),
         "sim_time_s": duration,
         "wall_time_s": wall_time_s,
@@ -129,13 +133,6 @@ def compute_metrics(df: pd.DataFrame, after_s: float, bank_limit_rad: float, sta
         pinned = (thr <= lo + 1e-6) | (thr >= hi - 1e-6)
         m["throttle_saturation_fraction"] = float(np.mean(pinned)) if thr.size else math.nan
     return m
-
-
-def _lyapunov_rise(v: np.ndarray) -> float:
-    """Largest one-sample increase of V, as a fraction of V(0) (the proof says V never increases)."""
-    if v.size < 2 or not v[0] > 0:
-        return math.nan
-    return float(np.max(np.diff(v)) / v[0])
 
 
 def check_expectations(metrics: dict, fault: str | None, expect) -> list[tuple[str, str, float | str, bool]]:

@@ -79,6 +79,28 @@ class Path:
         return np.array([self.point(s) for s in np.linspace(0.0, end, n)])
 
 
+def track_errors(path: Path, x_m: np.ndarray, y_m: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(s, cross-track) of each recorded position: the arc length of the path's closest point and the signed
+    distance to it (> 0 right of the path, as e_d). The same for every law: the tracking metrics read these.
+
+    Each closest point is searched near the previous one, so a figure-eight's crossing does not make the closest
+    point jump to the other lobe; the first is the global closest point. An open path's closest point stays
+    within [0, length]: past an end the cross-track is the distance to the line extending it, as the errors are
+    defined everywhere else in this module.
+    """
+    if isinstance(path, _TabulatedPath):
+        return path.track_errors(np.asarray(x_m, dtype=float), np.asarray(y_m, dtype=float))
+    n = len(x_m)
+    s_out, e_out = np.empty(n), np.empty(n)
+    hint = None
+    for i, (x, y) in enumerate(zip(np.asarray(x_m).tolist(), np.asarray(y_m).tolist(), strict=True)):
+        s = path.closest_s(x, y, s_hint=hint)
+        s_out[i] = s
+        e_out[i] = path.frenet(s, x, y)[1]
+        hint = s
+    return s_out, e_out
+
+
 @dataclass(frozen=True)
 class Line(Path):
     """The straight line through `start` with tangent angle `heading_rad`, s = 0 at `start`."""
@@ -179,6 +201,68 @@ class _TabulatedPath(Path):
         if self.closed and s_hint is not None:
             s += self.length_m * round((s_hint - s) / self.length_m)
         return s
+
+    def track_errors(self, x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """track_errors() on the table: the nearest table point searched within a quarter of the path around the
+        previous one (a loop over the samples), then each position projected on the table's segment on either side
+        of it (vectorised). The table is dense (<= 0.5 m), so the projection is the closest point to within a
+        millimetre."""
+        pts, s_tab = self._table_points, self._s
+        m = len(s_tab) - 1 if self.closed else len(s_tab)  # a closed table repeats its first point at the end
+        half = max(1, m // 4)
+        stride = max(1, m // 4096)  # a coarse copy of the table, searched whole at every sample
+        coarse = np.arange(0, m, stride)
+        cx, cy = pts[coarse, 0], pts[coarse, 1]
+        px, py = pts[:m, 0], pts[:m, 1]
+        nearest = np.empty(len(x), dtype=np.int64)
+        i_prev = None
+        for k, (xk, yk) in enumerate(zip(x.tolist(), y.tolist(), strict=True)):
+            if i_prev is not None:
+                if self.closed:
+                    idx = np.arange(i_prev - half, i_prev + half + 1) % m
+                else:
+                    idx = np.arange(max(0, i_prev - half), min(m, i_prev + half + 1))
+                d2 = (px[idx] - xk) ** 2 + (py[idx] - yk) ** 2
+                j = int(np.argmin(d2))
+                i_local, d_local = int(idx[j]), math.sqrt(float(d2[j]))
+            # Elsewhere on the path (the other lobe of a figure-eight), a point clearly nearer (by 1 m and 10 %)
+            # takes over: at the start, or once the airplane has left the branch it was near.
+            d2c = (cx - xk) ** 2 + (cy - yk) ** 2
+            jc = int(np.argmin(d2c))
+            if i_prev is None or math.sqrt(float(d2c[jc])) < min(d_local - 1.0, 0.9 * d_local):
+                lo_c, hi_c = int(coarse[jc]) - stride, int(coarse[jc]) + stride + 1
+                idx = np.arange(lo_c, hi_c) % m if self.closed else np.arange(max(0, lo_c), min(m, hi_c))
+                d2 = (px[idx] - xk) ** 2 + (py[idx] - yk) ** 2
+                i_local = int(idx[int(np.argmin(d2))])
+            i_prev = i_local
+            nearest[k] = i_prev
+        # project on the segments before and after the nearest point; keep the nearer projection
+        best_d2 = np.full(len(x), np.inf)
+        s_out, e_out = np.empty(len(x)), np.empty(len(x))
+        for lo in (nearest - 1, nearest):
+            if self.closed:
+                a, b = lo % m, lo % m + 1
+            else:
+                a = np.clip(lo, 0, m - 2)
+                b = a + 1
+            ax, ay, bx, by = pts[a, 0], pts[a, 1], pts[b, 0], pts[b, 1]
+            dx, dy = bx - ax, by - ay
+            seg2 = np.maximum(dx * dx + dy * dy, 1e-300)
+            u = ((x - ax) * dx + (y - ay) * dy) / seg2
+            # within the segment, except beyond an open path's ends, where the end segment extends straight
+            u_lo = np.where(~self.closed & (a == 0), -np.inf, 0.0)
+            u_hi = np.where(~self.closed & (b == m - 1), np.inf, 1.0)
+            u = np.clip(u, u_lo, u_hi)
+            qx, qy = ax + u * dx, ay + u * dy
+            d2 = (x - qx) ** 2 + (y - qy) ** 2
+            better = d2 < best_d2
+            seg = np.sqrt(seg2)
+            cross = ((x - qx) * -dy + (y - qy) * dx) / seg  # (p - q) . n, n = (-t_east, t_north): right of the path
+            s_here = s_tab[a] + u * (s_tab[b] - s_tab[a])
+            best_d2 = np.where(better, d2, best_d2)
+            s_out = np.where(better, s_here, s_out)
+            e_out = np.where(better, cross, e_out)
+        return s_out, e_out
 
     def _wrap_diff(self, a, b):
         d = a - (b % self.length_m if self.closed else b)

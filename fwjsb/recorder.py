@@ -1,30 +1,48 @@
 """The flight recorder: preallocated numpy columns, filled row by row, handed to pandas once.
 
-Column names are `t_s` then `quantity_unit` (DESIGN.md). One row per guidance step. Stored column-major
+Column names are `t_s` then `quantity_unit` (DESIGN.md). One row per guidance step: the COLUMNS every law records
+(the state, the command, the actuators, the references, the motor), then the law's own diagnostics, named by the
+law (its `diagnostics` NamedTuple type, fwjsb/control/law.py). Stored column-major
 (one contiguous array per column), so pandas and pyarrow take the columns without copying them: a 1-hour
 flight recorded at 120 Hz is 125 MB of data and is held once.
 
-A row arrives as a tuple of floats. Writing it across 36 column arrays costs ~0.85 us; packing it into one
+A row arrives as a tuple of floats. Writing it across ~40 column arrays costs ~0.85 us; packing it into one
 contiguous row (struct.pack_into) costs ~0.35 us. So rows are packed into a small row-major block, and the
 block is transposed into the columns when it is full (and when the frame is taken).
 """
 
 from __future__ import annotations
 
+import math
 import struct
 
 import numpy as np
 import pandas as pd
 
+from fwjsb.states import Command, ReducedState
+
+# The state's columns are ReducedState's fields, in its order (a row starts with *state), under their names
+STATE_COLUMNS = tuple({"v_mps": "airspeed_mps"}.get(name, name) for name in ReducedState._fields)
 COLUMNS = (
-    "t_s", "x_m", "y_m", "h_m", "airspeed_mps", "ground_speed_mps", "gamma_rad", "theta_rad", "alpha_rad",
-    "q_rad_s", "phi_rad", "beta_rad", "p_rad_s", "r_rad_s", "psi_rad", "course_rad", "thrust_n",
-    "e_s_m", "e_d_m", "s_m", "psi_tilde_rad", "delta_rad", "s_dot_mps",
-    "thrust_cmd_n", "alpha_cmd_rad", "theta_cmd_rad", "q_cmd_rad_s", "tau_cmd_n_m", "omega_cmd_rad_s",
-    "phi_cmd_rad", "throttle", "elevator", "aileron", "rudder",
+    *STATE_COLUMNS,
+    "thrust_cmd_n", "theta_cmd_rad", "q_cmd_rad_s", "tau_cmd_n_m", "omega_cmd_rad_s",  # the command
+    "phi_cmd_rad", "throttle", "elevator", "aileron", "rudder",  # what the inner loops sent (NaN: point mass)
     "airspeed_ref_mps", "gamma_ref_rad",
     "power_w", "current_a", "propeller_rpm", "load_factor",
-)  # sim.run appends the Lyapunov columns (control/lyapunov.LYAPUNOV_COLUMNS), computed after the flight
+)  # every law's; then the law's diagnostics; after the flight sim.run adds the path's geometry (path_s_m,
+# cross_track_m: fwjsb.paths.track_errors) and the law's own post-flight columns (Controller.flight_columns)
+
+NO_ACTUATORS = (math.nan,) * 5  # the point-mass plant has no bank command, throttle or surfaces
+
+
+def common_row(st: ReducedState, cmd: Command, actuators, v_ref: float, gamma_ref: float,
+               power: tuple[float, float, float, float]) -> tuple[float, ...]:
+    """The COLUMNS part of a row. actuators: the plant's Actuators (None on the point-mass plant)."""
+    act = (actuators.phi_cmd_rad, actuators.throttle, actuators.elevator, actuators.aileron,
+           actuators.rudder) if actuators is not None else NO_ACTUATORS
+    return (*st, cmd.thrust_n, cmd.theta_d_rad, cmd.q_d_rad_s, cmd.tau_n_m, cmd.omega_rad_s, *act, v_ref, gamma_ref,
+            *power)
+
 
 BLOCK_ROWS = 1024  # ~290 kB: stays in cache while it fills
 
@@ -33,14 +51,18 @@ INITIAL_ROWS = 16_384  # columns start this long (or the planned length, if shor
 
 
 class Recorder:
-    """Rows of COLUMNS. Memory grows with what is flown, not with what was planned: a flight that faults after
-    a second holds a second of rows (scenario.MAX_RECORDED_ROWS caps the plan at validation)."""
+    """Rows of `columns` (COLUMNS and a law's diagnostics). Memory grows with what is flown, not with what was
+    planned: a flight that faults after a second holds a second of rows (scenario.MAX_RECORDED_ROWS caps the plan
+    at validation)."""
 
-    def __init__(self, rows: int):
-        self._data = np.full((len(COLUMNS), max(1, min(rows, INITIAL_ROWS))), np.nan)
-        self._block = np.empty((BLOCK_ROWS, len(COLUMNS)))
-        self._pack = struct.Struct(f"={len(COLUMNS)}d").pack_into
-        self._row_bytes = 8 * len(COLUMNS)
+    def __init__(self, rows: int, columns: tuple[str, ...] = COLUMNS):
+        if len(set(columns)) != len(columns):
+            raise ValueError(f"recorder columns repeat a name: {sorted(c for c in columns if columns.count(c) > 1)}")
+        self.columns = tuple(columns)
+        self._data = np.full((len(columns), max(1, min(rows, INITIAL_ROWS))), np.nan)
+        self._block = np.empty((BLOCK_ROWS, len(columns)))
+        self._pack = struct.Struct(f"={len(columns)}d").pack_into
+        self._row_bytes = 8 * len(columns)
         self._in_block = 0  # rows packed in the block, not yet in the columns
         self._stored = 0  # rows in the columns
 
@@ -57,7 +79,7 @@ class Recorder:
     def _flush(self) -> None:
         n, start = self._in_block, self._stored
         if start + n > self._data.shape[1]:  # double (amortised: each row is copied about once)
-            grown = np.full((len(COLUMNS), max(start + n, 2 * self._data.shape[1])), np.nan)
+            grown = np.full((len(self.columns), max(start + n, 2 * self._data.shape[1])), np.nan)
             grown[:, :start] = self._data[:, :start]
             self._data = grown
         self._data[:, start:start + n] = self._block[:n].T
@@ -74,4 +96,4 @@ class Recorder:
         """The recorded rows as a DataFrame over the same memory (no copy)."""
         self._flush()
         n = self._stored
-        return pd.DataFrame({name: self._data[j, :n] for j, name in enumerate(COLUMNS)}, copy=False)
+        return pd.DataFrame({name: self._data[j, :n] for j, name in enumerate(self.columns)}, copy=False)

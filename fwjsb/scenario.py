@@ -24,7 +24,6 @@ from typing import Annotated, Any, Literal, Union
 
 from pydantic import (
     BaseModel,
-    ConfigDict,
     Discriminator,
     Field,
     Strict,
@@ -36,6 +35,7 @@ from pydantic import (
 
 from fwjsb import paths, yamlio
 from fwjsb.errors import InputError
+from fwjsb.spec import Flag, Integer, Number, Section, Text, num
 
 DEFAULT_GUIDANCE_HZ = 40.0  # on JSBSim; see Scenario.guidance_rate_hz
 MAX_STEPS = 20_000_000  # plant steps (duration x rate): bounds the wall time of one flight
@@ -45,23 +45,9 @@ MAX_STEPS = 20_000_000  # plant steps (duration x rate): bounds the wall time of
 MAX_RECORDED_ROWS = 1_000_000
 MAX_PATH_LENGTH_M = 1e6  # 21 h of flight at 13 m/s; also bounds the path tables built at validation
 
-Number = Annotated[float, Strict()]  # an int or float in YAML; never a bool or a string
-Integer = Annotated[int, Strict()]
-Flag = Annotated[bool, Strict()]
-Text = Annotated[str, Strict(), Field(max_length=2000)]
 Coordinate = Annotated[float, Strict(), Field(ge=-1e5, le=1e5)]  # m, in the local frame (100 km around the origin)
 WindComponent = Annotated[float, Strict(), Field(ge=-50.0, le=50.0)]
 Point2 = tuple[Coordinate, Coordinate]
-
-
-def num(default, *, doc: str = "", **bounds):
-    """A field with bounds and its meaning: num(20.0, gt=0, doc="...")."""
-    return Field(default, description=doc or None, **bounds)
-
-
-class Section(BaseModel):
-    model_config = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False, validate_default=False,
-                              hide_input_in_errors=False)
 
 
 # --- sections ---------------------------------------------------------------------------------------
@@ -178,45 +164,27 @@ PathSpec = Annotated[Union[tuple(Annotated[cls, Tag(name)] for name, cls in PATH
                                    custom_error_message="unknown path type")]
 
 
-class GainsSpec(Section):
-    """Overrides of the law's gains (null: the mode's default; docs/practical-changes.md)."""
+def _law_kind(value: Any) -> str | None:
+    from fwjsb.control.registry import LAWS
 
-    k_v: Number | None = num(None, ge=1e-3, le=1e4)
-    k_gamma: Number | None = num(None, ge=1e-3, le=1e4)
-    k_theta1: Number | None = num(None, ge=1e-3, le=1e4)
-    k_theta2: Number | None = num(None, ge=1e-3, le=1e4)
-    k_s: Number | None = num(None, ge=1e-3, le=1e4)
-    k_omega: Number | None = num(None, ge=1e-3, le=1e4)
-    psi_a_deg: Number | None = num(None, ge=0.1, le=90.0)
-    k_delta_per_m: Number | None = num(None, ge=1e-5, le=100.0)
+    if isinstance(value, dict):
+        kind = value.get("law", "flores")
+        return kind if isinstance(kind, str) and kind in LAWS else None
+    return getattr(value, "law", None)
 
 
-class ChangesSpec(Section):
-    """Overrides of the practical changes (null: the mode's default)."""
+def _controller_union():
+    """The `controller:` block: one model per registered law (fwjsb/control/registry.py), chosen by `law`."""
+    from fwjsb.control.registry import LAWS
 
-    signed_thrust: Flag | None = None
-    alpha_from_lift_slope: Flag | None = None
-    turn_compensation: Flag | None = None
-    cross_term_weight: Number | None = num(None, ge=0.0, le=10.0)
-    heading_gain: Number | None = num(None, ge=0.0, le=100.0)
-    course_and_ground_speed: Flag | None = None
-    cross_track_integral: Number | None = num(None, ge=0.0, le=10.0)
+    return Annotated[Union[tuple(Annotated[law.spec, Tag(name)] for name, law in LAWS.items())],  # noqa: UP007
+                     Discriminator(_law_kind, custom_error_type="law_name", custom_error_message="unknown law")]
 
 
-class ControllerSpec(Section):
-    law: Literal["flores"] = "flores"
-    mode: Literal["paper", "practical"] = "paper"
-    sign: Literal["exact", "tanh"] | None = num(None, doc="null: exact in paper mode, tanh in practical")
-    sign_epsilon: Number = num(0.05, ge=1e-4, le=10.0)
-    guidance_rate_hz: Number | None = num(None, ge=0.1, le=10000.0,
-                                          doc="null: 40 Hz on JSBSim (where rate_hz allows), every step on the "
-                                          "point-mass model")
-    elevator: Literal["theta", "tau"] = num("theta", doc="6-DOF: track theta_d, or realise the paper's tau")
-    inner_loops: Literal["python", "jsbsim"] | None = num(
-        None, doc="6-DOF: the inner loops as JSBSim components inside fdm.run() (faster) or in Python between "
-        "steps (the reference); the two fly identical series. null: jsbsim, or python with elevator: tau")
-    gains: GainsSpec = Field(default_factory=GainsSpec)
-    changes: ChangesSpec = Field(default_factory=ChangesSpec)
+def _default_controller():
+    from fwjsb.control.modes import FloresSpec
+
+    return FloresSpec()
 
 
 class LimitsSpec(Section):
@@ -289,13 +257,15 @@ class ExpectSpec(Section):
     @field_validator("max", "min")
     @classmethod
     def _metric_names(cls, table):
+        from fwjsb.control.registry import all_metric_names
         from fwjsb.metrics import METRIC_NAMES
 
+        known = [*METRIC_NAMES, *all_metric_names()]
         for key in table or {}:
-            if key not in METRIC_NAMES:
-                close = difflib.get_close_matches(key, METRIC_NAMES, n=1)
+            if key not in known:
+                close = difflib.get_close_matches(key, known, n=1)
                 raise InputError(key, "unknown metric" + (f" (did you mean {close[0]}?)" if close else
-                                                          f" (known: {', '.join(METRIC_NAMES)})"))
+                                                          f" (known: {', '.join(known)})"))
         return table
 
     @field_validator("fault")
@@ -329,7 +299,7 @@ class Scenario(Section):
     initial: InitialSpec = Field(default_factory=InitialSpec)
     references: ReferencesSpec = Field(default_factory=ReferencesSpec)
     path: PathSpec
-    controller: ControllerSpec = Field(default_factory=ControllerSpec)
+    controller: _controller_union() = Field(default_factory=_default_controller)
     limits: LimitsSpec = Field(default_factory=LimitsSpec)
     environment: EnvironmentSpec = Field(default_factory=EnvironmentSpec)
     faults: FaultSpec = Field(default_factory=FaultSpec)
@@ -427,16 +397,24 @@ def _check_consistency(sc: Scenario) -> None:
         raise InputError("limits.alpha_min_deg", f"must be below limits.alpha_max_deg ({lim.alpha_min_deg:g} >= "
                          f"{lim.alpha_max_deg:g})")
     ctl = sc.controller
-    if sc.plant == "jsbsim" and ctl.elevator == "tau" and ctl.inner_loops == "jsbsim":
+    if sc.plant == "jsbsim" and ctl.elevator_mode == "tau" and ctl.inner_loops == "jsbsim":
         raise InputError("controller.inner_loops", "jsbsim runs the theta elevator loop only; with elevator: tau use "
                          "inner_loops: python (or null)")
-    from fwjsb.control.modes import controller_settings
+    from fwjsb.control.registry import LAWS
+    from fwjsb.metrics import METRIC_NAMES
 
-    try:  # the law's gains as the flight will build them: a limit given alone meets the mode's other limit here
-        controller_settings(ctl, lim)
-    except ValueError as e:
-        key = "limits.alpha_min_deg" if "alpha" in str(e) else "controller.gains"
-        raise InputError(key, f"with the {ctl.mode} mode's defaults: {e}") from None
+    law = LAWS[ctl.law]
+    if sc.plant not in law.plants:
+        raise InputError("controller.law", f"{ctl.law} flies on plant: {' or '.join(law.plants)} only (it commands "
+                         "throttle and bank, which the point-mass model does not have)")
+    for side in ("max", "min"):
+        for key in getattr(sc.expect, side) or {}:
+            if key not in METRIC_NAMES and key not in law.metrics:
+                owners = [name for name, other in LAWS.items() if key in other.metrics]
+                raise InputError(f"expect.{side}.{key}", f"a metric of {', '.join(owners)} only; law {ctl.law} "
+                                 "does not have it")
+    if law.check is not None:
+        law.check(sc)
     if sc.name.endswith(".incomplete"):
         raise InputError("name", "must not end in '.incomplete' (fwjsb marks unfinished runs that way)")
     from fwjsb.resources import aircraft_names
@@ -488,6 +466,12 @@ def _model_at(raw_loc: tuple) -> type[BaseModel] | None:
         if part == "path" and model is Scenario:
             model = PATH_TYPES.get(parts.pop(0)) if parts else None
             continue
+        if part == "controller" and model is Scenario:
+            from fwjsb.control.registry import LAWS
+
+            law = LAWS.get(parts.pop(0)) if parts else None
+            model = law.spec if law is not None else None
+            continue
         info = model.model_fields.get(part)
         ann = info.annotation if info is not None else None
         model = ann if isinstance(ann, type) and issubclass(ann, BaseModel) else None
@@ -508,10 +492,14 @@ def _key(loc: tuple) -> str:
 
 
 def _strip_tags(loc: tuple) -> tuple:
-    """pydantic adds the union's tag to the location (path.circle.radius_m): drop it."""
+    """pydantic adds the unions' tags to the location (path.circle.radius_m, controller.flores.mode): drop them."""
+    from fwjsb.control.registry import LAWS
+
     out = []
     for i, part in enumerate(loc):
-        if i > 0 and loc[i - 1] == "path" and part in PATH_TYPES:
+        if i == 1 and loc[0] == "path" and part in PATH_TYPES:
+            continue
+        if i == 1 and loc[0] == "controller" and part in LAWS:
             continue
         out.append(part)
     return tuple(out)
@@ -542,6 +530,15 @@ def _translate(err: dict) -> tuple[tuple, str]:
         close = difflib.get_close_matches(str(kind_value), list(PATH_TYPES), n=1)
         return loc + ("type",), (f"must be one of {', '.join(PATH_TYPES)}, got {_show(kind_value)}"
                                  + (f" (did you mean {close[0]}?)" if close else ""))
+    if kind == "law_name":
+        from fwjsb.control.registry import LAWS
+
+        if not isinstance(value, dict):
+            return loc, f"must be a mapping (with law: {', '.join(LAWS)}), got {_show(value)}"
+        name = value.get("law")
+        close = difflib.get_close_matches(str(name), list(LAWS), n=1)
+        return loc + ("law",), (f"must be one of {', '.join(LAWS)}, got {_show(name)}"
+                                + (f" (did you mean {close[0]}?)" if close else ""))
     if kind in ("greater_than", "greater_than_equal", "less_than", "less_than_equal"):
         op = {"greater_than": ">", "greater_than_equal": ">=", "less_than": "<", "less_than_equal": "<="}[kind]
         bound = next(iter(v for k, v in ctx.items() if k in ("gt", "ge", "lt", "le")))
@@ -695,6 +692,15 @@ def load_scenario(path: str | Path, overrides: list[str] | None = None) -> Scena
 def dump_scenario(sc: Scenario) -> str:
     """The resolved scenario as YAML that loads back to an equal Scenario (ambiguous strings quoted)."""
     return yamlio.dump(sc.to_dict())
+
+
+def rebuild_controller_union() -> None:
+    """After fwjsb.control.registry.register: the `controller` field takes the registered laws' blocks."""
+    from pydantic.fields import FieldInfo
+
+    Scenario.model_fields["controller"] = FieldInfo.from_annotated_attribute(
+        _controller_union(), Field(default_factory=_default_controller))
+    Scenario.model_rebuild(force=True)
 
 
 def json_schema() -> dict:

@@ -1,8 +1,9 @@
 """The loop: `run(scenario) -> Flight`, a pure function of a picklable Scenario.
 
-Plant (JSBSim or the paper's point-mass model) -> ReducedState -> controller -> Command -> plant, with
-the guidance law at `controller.guidance_rate_hz` and the plant (and, on JSBSim, the inner loops) at
-`rate_hz`. No global state: thousands of flights can run in worker processes.
+Plant (JSBSim or the paper's point-mass model) -> ReducedState -> law -> Command -> plant, with the law at
+`controller.guidance_rate_hz` and the plant (and, on JSBSim, the inner loops) at `rate_hz`. The law is whichever
+`controller.law` names (fwjsb/control/registry.py): this file knows none of them. No global state: thousands of
+flights can run in worker processes.
 """
 
 from __future__ import annotations
@@ -11,21 +12,20 @@ import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
+from operator import itemgetter
 
 import pandas as pd
 
 from fwjsb.airframe import Airframe, load_airframe
-from fwjsb.control.flores import AirplaneConstants, FloresController, Reference
-from fwjsb.control.lyapunov import LYAPUNOV_COLUMNS, lyapunov_columns
-from fwjsb.control.modes import controller_settings
+from fwjsb.control import registry
+from fwjsb.control.law import LawSetup, altitude_demand_m
 from fwjsb.errors import FlightFault, TrimError
 from fwjsb.faults import FaultMonitor
 from fwjsb.metrics import compute_metrics
-from fwjsb.paths import Path
-from fwjsb.recorder import Recorder
+from fwjsb.paths import Path, track_errors
+from fwjsb.recorder import COLUMNS, Recorder, common_row
 from fwjsb.scenario import Scenario
-
-NO_ACTUATORS = (math.nan,) * 5  # the point-mass plant has no bank command, throttle or surfaces
+from fwjsb.states import Command
 
 
 @dataclass(frozen=True)
@@ -63,7 +63,7 @@ def design_airspeed_mps(scenario: Scenario, airframe: Airframe) -> float:
     return airframe.level_flight_airspeed_mps(cl)
 
 
-def _make_plant(sc: Scenario, airframe: Airframe):
+def _make_plant(sc: Scenario, airframe: Airframe, throttle_direct: bool = False):
     ini = sc.initial
     # untrimmed starts: the scenario's pitch, or alpha 6 deg (the best L/D) above the flight path
     pitch = math.radians(ini.pitch_deg if ini.pitch_deg is not None else 6.0 + ini.gamma_deg)
@@ -79,9 +79,10 @@ def _make_plant(sc: Scenario, airframe: Airframe):
     from fwjsb.plants.jsbsim_plant import Environment6DOF, InitialState, InnerLoopSettings, JSBSimPlant
 
     lim = sc.limits
-    inner = InnerLoopSettings(bank_limit_rad=math.radians(lim.bank_deg), elevator_mode=sc.controller.elevator,
+    inner = InnerLoopSettings(bank_limit_rad=math.radians(lim.bank_deg), elevator_mode=sc.controller.elevator_mode,
                               throttle_min=lim.throttle_min, throttle_max=lim.throttle_max,
-                              pitch_limit_rad=math.radians(lim.pitch_deg), where=sc.inner_loops)
+                              pitch_limit_rad=math.radians(lim.pitch_deg), where=sc.inner_loops,
+                              throttle_direct=throttle_direct)
     env = sc.environment
     severity = {"none": 0, "light": 3, "moderate": 4, "severe": 6}[env.turbulence]
     wind20 = {"none": 0.0, "light": 7.7, "moderate": 15.4, "severe": 23.1}[env.turbulence]  # 15/30/45 kt
@@ -90,17 +91,6 @@ def _make_plant(sc: Scenario, airframe: Airframe):
     trim = plant.reset(InitialState(ini.x_m, ini.y_m, ini.altitude_m, ini.airspeed_mps, math.radians(ini.heading_deg),
                                     math.radians(ini.gamma_deg), pitch, ini.trimmed, ini.throttle))
     return plant, trim
-
-
-def _row(st, out, actuators: tuple[float, ...], v_ref: float, gamma_ref: float,
-         power: tuple[float, float, float, float]) -> tuple[float, ...]:
-    """One recorder row, in the order of recorder.COLUMNS."""
-    cmd = out.command
-    return (st.t_s, st.x_m, st.y_m, st.h_m, st.v_mps, st.ground_speed_mps, st.gamma_rad, st.theta_rad,
-            st.alpha_rad, st.q_rad_s, st.phi_rad, st.beta_rad, st.p_rad_s, st.r_rad_s, st.psi_rad,
-            st.course_rad, st.thrust_n, out.e_s_m, out.e_d_m, out.s_m, out.psi_tilde_rad, out.delta_rad,
-            out.s_dot_mps, cmd.thrust_n, out.alpha_d_rad, cmd.theta_d_rad, cmd.q_d_rad_s, cmd.tau_n_m,
-            cmd.omega_rad_s, *actuators, v_ref, gamma_ref, *power)
 
 
 def _one_line_summary(e: BaseException) -> str:
@@ -119,24 +109,24 @@ def run(scenario: Scenario, on_progress: Callable[[float], None] | None = None,
     guidance_hz = sc.guidance_rate_hz
     substeps = max(1, int(round(sc.rate_hz / guidance_hz)))
     n_guidance = sc.guidance_steps
-    recorder = Recorder(n_guidance)
+    law = registry.get(sc.controller.law)
     status, fault, trim, ctl, path_complete_t = "completed", None, None, None, None
+    recorder = Recorder(n_guidance)  # replaced by one with the law's columns once the law is built
     loop0 = None  # when the guidance loop started (after JSBSim's load and trim)
     try:
-        gains, changes = controller_settings(sc.controller, sc.limits)
-        ref = sc.references
-        reference = Reference(v_ref, math.radians(ref.gamma_deg), ref.altitude_hold_m,
-                              math.radians(ref.altitude_gain_deg_per_m), math.radians(ref.gamma_limit_deg))
-        ctl = FloresController(path, reference, airframe, AirplaneConstants(airframe.mass_kg, airframe.iyy_kg_m2),
-                               substeps / sc.rate_hz, gains, changes, sc.initial.s0_m)
-        monitor = FaultMonitor(sc.faults, airframe.stall_alpha_rad, substeps / sc.rate_hz)
+        dt = substeps / sc.rate_hz
+        ctl = law.build(LawSetup(sc, airframe, path, v_ref, dt))
+        recorder = Recorder(n_guidance, COLUMNS + tuple(ctl.diagnostics._fields))
+        checked = itemgetter(*(Command._fields.index(f) for f in registry.COMMAND_FIELDS[law.command]))
+        monitor = FaultMonitor(sc.faults, airframe.stall_alpha_rad, dt)
         try:
-            plant, trim = _make_plant(sc, airframe)
+            plant, trim = _make_plant(sc, airframe, throttle_direct=law.command == "attitude")
         except TrimError as e:
             raise FlightFault("trim_failure", e.what, 0.0) from None
         step_fault = "jsbsim_run_failed" if sc.plant == "jsbsim" else "non_finite"
         path_end = None if path.closed else path.length_m  # an open path ends; a closed one loops
         progress_every = max(1, n_guidance // 100)
+        ctl.reset(plant.observe())
         loop0 = time.perf_counter()
         for k in range(n_guidance):
             if should_stop is not None and should_stop():
@@ -146,12 +136,10 @@ def run(scenario: Scenario, on_progress: Callable[[float], None] | None = None,
             out = ctl.step(st)
             cmd = out.command
             plant.apply(cmd)
-            act = plant.actuators
-            actuators = (act.phi_cmd_rad, act.throttle, act.elevator, act.aileron, act.rudder) if act else NO_ACTUATORS
-            recorder.append(_row(st, out, actuators, v_ref, out.gamma_d_rad, plant.power_state()))
-            monitor.check(st, (cmd.thrust_n, cmd.theta_d_rad, cmd.tau_n_m, cmd.omega_rad_s), out.e_d_m,
-                          plant.on_ground())
-            if path_end is not None and out.s_m >= path_end:  # the particle reached the end: nothing left to fly
+            recorder.append((*common_row(st, cmd, plant.actuators, v_ref, out.gamma_ref_rad, plant.power_state()),
+                             *out.diagnostics))
+            monitor.check(st, checked(cmd), out.cross_track_m, plant.on_ground())
+            if path_end is not None and out.path_s_m >= path_end:  # the law reached the end: nothing left to fly
                 status, path_complete_t = "path_complete", st.t_s
                 break
             if not plant.advance(substeps):
@@ -164,19 +152,31 @@ def run(scenario: Scenario, on_progress: Callable[[float], None] | None = None,
         status, fault = "fault", FaultRecord("internal_error", _one_line_summary(e), recorder.last_t_s())
     loop_wall = time.perf_counter() - loop0 if loop0 is not None else 0.0
     frame = recorder.frame()
+    # The common tracking errors, from the recorded position and the path's geometry (the same for every law)
+    frame["path_s_m"], frame["cross_track_m"] = track_errors(path, frame["x_m"].to_numpy(), frame["y_m"].to_numpy())
+    own_metrics = {}
     try:
-        diagnostics = lyapunov_columns(frame, ctl.p_entries) if ctl is not None else {}
-    except Exception as e:  # noqa: BLE001 - the flight is kept; its diagnostics are NaN
-        diagnostics = {}
+        for name, column in (ctl.flight_columns(frame) if ctl is not None else {}).items():
+            frame[name] = column  # in place: the recorded columns are not copied
+    except Exception as e:  # noqa: BLE001 - the flight is kept; its diagnostics are missing
         if fault is None:
             status, fault = "fault", FaultRecord("internal_error", _one_line_summary(e), recorder.last_t_s())
-    for name in LYAPUNOV_COLUMNS:
-        frame[name] = diagnostics.get(name, math.nan)  # in place: the recorded columns are not copied
     wall = time.perf_counter() - wall0
     limits = (sc.limits.throttle_min, sc.limits.throttle_max) if sc.plant == "jsbsim" else None
+    h0 = float(frame["h_m"].iloc[0]) if len(frame) else sc.initial.altitude_m
     metrics = compute_metrics(frame, sc.expect.after_s, math.radians(sc.limits.bank_deg),
                               airframe.stall_speed_mps(), limits, wall, sc.expect.settle_band_m,
-                              last_row_flown=status != "path_complete")
+                              last_row_flown=status != "path_complete",
+                              altitude_ref_m=altitude_demand_m(sc.references, h0, v_ref, frame["t_s"].to_numpy()))
+    try:
+        own_metrics = ctl.flight_metrics(frame, metrics) if ctl is not None and len(frame) else {}
+    except Exception as e:  # noqa: BLE001 - the flight is kept; the law's own metrics are missing
+        if fault is None:
+            status, fault = "fault", FaultRecord("internal_error", _one_line_summary(e), recorder.last_t_s())
+    metrics.update(own_metrics)
+    for name in law.metrics:
+        metrics.setdefault(name, math.nan)
+    metrics["law"] = sc.controller.law
     metrics["fault"] = fault.name if fault else None
     metrics["fault_detail"] = fault.detail if fault else None
     metrics["fault_t_s"] = fault.t_s if fault else None

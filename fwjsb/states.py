@@ -40,13 +40,18 @@ class ReducedState(NamedTuple):
 
 
 class Command(NamedTuple):
-    """What the paper's controller asks of a plant.
+    """What a law asks of the plant: one record for both families of laws.
 
-    thrust_n: the propulsive force T (eq. T_control); theta_d_rad / q_d_rad_s: the pitch the longitudinal
-    law wants (eq. alpha_comand: theta_d = alpha_d + gamma_d); tau_n_m: the paper's pitch torque
-    (eq. control_tau, including the feed-forward I_y q_d_dot); omega_rad_s: the yaw-rate command
-    (eq. control_omega). The point-mass plant applies thrust, tau and omega directly; the JSBSim plant
-    turns them into throttle, elevator, aileron and rudder through its inner loops.
+    The paper's family (fwjsb/control/flores.py) sets thrust_n, the propulsive force T (eq. T_control);
+    theta_d_rad / q_d_rad_s, the pitch the longitudinal law wants (eq. alpha_comand: theta_d = alpha_d + gamma_d);
+    tau_n_m, the paper's pitch torque (eq. control_tau, with the feed-forward I_y q_d_dot); and omega_rad_s, the
+    yaw-rate command (eq. control_omega). The point-mass plant applies thrust, tau and omega directly; the JSBSim
+    plant turns them into throttle, elevator, aileron and rudder through its inner loops.
+
+    An autopilot's family (L1 or NPFG with TECS) sets throttle (0..1, straight to the motor), theta_d_rad (and
+    q_d_rad_s) for the same pitch loop, and bank_rad for the same roll loop; its thrust_n, tau_n_m and omega_rad_s
+    are NaN. The attitude loops, the limits and the airframe are the same for both: a comparison is of guidance and
+    energy control only.
     """
 
     thrust_n: float
@@ -56,3 +61,8 @@ class Command(NamedTuple):
     q_d_rad_s: float = 0.0
     turn_speed_mps: float | None = None  # the speed omega turns (ground speed when omega is a course rate);
     # None: the airspeed. The coordinated-turn bank is atan(turn_speed omega / g).
+    throttle: float | None = None  # set: the motor gets this throttle (no thrust loop)
+    bank_rad: float | None = None  # set: the roll loop gets this bank (instead of the bank omega needs)
+
+
+NAN = float("nan")

@@ -42,7 +42,8 @@ def test_run_exits_0_and_writes_the_four_files(flown):
                                                      "timeseries.parquet"]
     assert not (d / "run.incomplete").exists()
     df = pd.read_parquet(out / "timeseries.parquet")
-    assert list(df.columns[:2]) == ["t_s", "x_m"] and len(df) == 6 * 40  # recorded at the 40 Hz guidance rate
+    assert df.columns[0] == "t_s" and {"x_m", "cross_track_m"} <= set(df.columns)
+    assert len(df) == 6 * 40  # recorded at the 40 Hz guidance rate
     metrics = json.loads((out / "metrics.json").read_text())
     for key in ("cross_track_rms_m", "cross_track_max_m", "along_track_rms_m", "airspeed_rms_mps", "gamma_rms_rad",
                 "altitude_change_m", "settling_time_s", "bank_saturation_fraction", "throttle_saturation_fraction",

@@ -6,6 +6,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from fwjsb.control.flores import flores_metrics
 from fwjsb.metrics import check_expectations, compute_metrics
 from fwjsb.recorder import COLUMNS
 from fwjsb.rerun_sink import _quaternions_enu_from_euler
@@ -18,13 +19,16 @@ def _frame(n=1000, dt=0.1, **columns):
     data["airspeed_mps"] = np.full(n, 13.0)
     data["airspeed_ref_mps"] = np.full(n, 13.0)
     data["lyapunov_v"] = np.linspace(10.0, 0.0, n)
+    data["cross_track_m"] = np.zeros(n)
+    for name in ("e_s_m", "e_d_m"):
+        data[name] = np.zeros(n)
     data.update(columns)
     return pd.DataFrame(data)
 
 
 def test_tracking_metrics_count_from_after_s_only():
     e_d = np.where(np.arange(1000) < 300, 10.0, 0.5 * np.sin(np.arange(1000)))
-    m = compute_metrics(_frame(e_d_m=e_d), after_s=30.0, bank_limit_rad=0.8, stall_speed_mps=8.5,
+    m = compute_metrics(_frame(cross_track_m=e_d), after_s=30.0, bank_limit_rad=0.8, stall_speed_mps=8.5,
                         throttle_limits=(0.0, 1.0), wall_time_s=1.0)
     late = e_d[300:]
     assert m["cross_track_rms_m"] == pytest.approx(np.sqrt(np.mean(late**2)))
@@ -50,14 +54,35 @@ def test_omega_switching_and_lyapunov_rise():
     omega = np.where(np.arange(1000) % 2 == 0, 20.0, -20.0)
     v = np.linspace(10.0, 0.0, 1000)
     v[600] = v[599] + 0.5  # one rise of 0.5 = 5 % of V(0)
-    m = compute_metrics(_frame(omega_cmd_rad_s=omega, lyapunov_v=v), 0.0, 0.8, 8.5, None, 0.0)
+    m = flores_metrics(_frame(omega_cmd_rad_s=omega, lyapunov_v=v), 0.0, 100.0)
     assert m["omega_sign_switches_per_s"] == pytest.approx((1000 - 50 - 1) / 95.0, rel=1e-3)
     assert m["omega_max_after_5s_rad_s"] == 20.0
     assert m["lyapunov_max_rise_fraction"] == pytest.approx(0.5 / 10.0)
 
 
+def test_the_paper_laws_particle_errors_are_its_own_metrics_and_the_common_ones_read_the_geometry():
+    """cross_track_* come from cross_track_m (the distance to the path's closest point), never from the law's e_d."""
+    frame = _frame(cross_track_m=np.full(1000, 2.0), e_d_m=np.full(1000, 0.5), e_s_m=np.full(1000, -3.0))
+    m = compute_metrics(frame, 0.0, 0.8, 8.5, None, 0.0)
+    own = flores_metrics(frame, 0.0, m["sim_time_s"])
+    assert m["cross_track_rms_m"] == 2.0 and "along_track_rms_m" not in m
+    assert own["particle_cross_track_rms_m"] == 0.5 and own["along_track_max_m"] == 3.0
+
+
+def test_control_effort_is_total_variation_per_second_and_altitude_rms_is_against_the_demand():
+    n = 1000  # 100 s at 10 Hz
+    throttle = np.where(np.arange(n) % 2 == 0, 0.6, 0.4)  # 999 steps of 0.2 in 100 s: 1.998 per second
+    aileron = np.linspace(0.0, 0.5, n)  # one monotone sweep of 0.5: 0.005 per second
+    h = np.full(n, 103.0)
+    m = compute_metrics(_frame(throttle=throttle, aileron=aileron, h_m=h), 0.0, 0.8, 8.5, None, 0.0,
+                        altitude_ref_m=np.full(n, 100.0))
+    assert m["throttle_variation_per_s"] == pytest.approx(999 * 0.2 / 100.0)
+    assert m["aileron_variation_per_s"] == pytest.approx(0.5 / 100.0)
+    assert m["altitude_rms_m"] == pytest.approx(3.0)
+
+
 def test_never_settling_is_nan_and_no_bank_is_nan():
-    m = compute_metrics(_frame(e_d_m=np.full(1000, 5.0), phi_cmd_rad=np.full(1000, np.nan)), 0.0, 0.8, 8.5,
+    m = compute_metrics(_frame(cross_track_m=np.full(1000, 5.0), phi_cmd_rad=np.full(1000, np.nan)), 0.0, 0.8, 8.5,
                         None, 0.0)
     assert math.isnan(m["settling_time_s"]) and math.isnan(m["bank_saturation_fraction"])
 

@@ -22,8 +22,12 @@ import math
 from dataclasses import dataclass, field, fields
 from typing import NamedTuple
 
+import numpy as np
+
 from fwjsb.airframe import G0, RHO_SL, Airframe
-from fwjsb.control.lyapunov import pitch_lyapunov_matrix
+from fwjsb.control.law import LawOutput
+from fwjsb.control.lyapunov import lyapunov_columns, pitch_lyapunov_matrix
+from fwjsb.numerics import max_abs, rms
 from fwjsb.paths import Path, wrap_angle
 from fwjsb.states import Command, ReducedState
 
@@ -220,20 +224,26 @@ def lateral_law(e_s: float, e_d: float, psi_tilde: float, v: float, curvature: f
 
 
 # --------------------------------------------------------------------------------------------------
-# The stateful wrapper
+# The stateful wrapper: the law behind fwjsb/control/law.py's Controller protocol
 # --------------------------------------------------------------------------------------------------
-class FloresOutput(NamedTuple):
-    command: Command
-    s_m: float
-    e_s_m: float
-    e_d_m: float
+class FloresDiagnostics(NamedTuple):
+    """The law's own recorded columns: its errors at the virtual particle and its internal commands."""
+
+    e_s_m: float  # along-track error at the particle (eq. error_changed_model)
+    e_d_m: float  # cross-track error at the particle (not the geometric distance to the path: the particle lags)
+    s_m: float  # the particle's arc length
     psi_tilde_rad: float
-    delta_rad: float
-    s_dot_mps: float
-    alpha_d_rad: float
-    gamma_d_rad: float
-    u1_n: float
-    u2_n: float
+    delta_rad: float  # the approach angle delta(e_d)
+    s_dot_mps: float  # eq. sdot
+    alpha_cmd_rad: float  # alpha_d (eq. alpha_comand)
+
+
+# The law's own metrics (flight_metrics), beside the common ones of fwjsb/metrics.py.
+FLORES_METRICS = (
+    "particle_cross_track_rms_m", "particle_cross_track_max_m", "along_track_rms_m", "along_track_max_m",
+    "omega_total_variation", "omega_max_rad_s", "omega_max_after_5s_rad_s", "omega_sign_switches_per_s",
+    "lyapunov_max_rise_fraction",
+)
 
 
 @dataclass
@@ -262,20 +272,21 @@ class FloresController:
     changes: PracticalChanges = PAPER
     s0_m: float | None = 0.0  # None: start the particle at the closest point of the path
 
+    diagnostics = FloresDiagnostics
+
     def __post_init__(self):
         self.approach = TanhApproach(self.gains.psi_a, self.gains.k_delta)
         self.sign = make_sign(self.gains.sign, self.gains.sign_epsilon)
         self.p_matrix = pitch_lyapunov_matrix(self.gains.k_theta1, self.gains.k_theta2)
         self.p_entries = (float(self.p_matrix[0, 0]), float(self.p_matrix[0, 1]), float(self.p_matrix[1, 1]))
-        self.reset()
-
-    def reset(self) -> None:
         self.s = self.s0_m
         self.e_d_integral = 0.0
 
-    def step(self, st: ReducedState) -> FloresOutput:
-        if self.s is None:
-            self.s = self.path.closest_s(st.x_m, st.y_m)
+    def reset(self, st: ReducedState) -> None:
+        self.s = self.path.closest_s(st.x_m, st.y_m) if self.s0_m is None else self.s0_m
+        self.e_d_integral = 0.0
+
+    def step(self, st: ReducedState) -> LawOutput:
         use_course = self.changes.course_and_ground_speed
         psi = st.course_rad if use_course else st.psi_rad
         v_lat = st.ground_speed_mps if use_course else st.v_mps
@@ -291,11 +302,46 @@ class FloresController:
         # In field order, through _make: this runs every step, and a NamedTuple built with keywords costs ~3x
         # more, positionally ~2x (the records of the laws above are built the same way).
         command = Command._make((lon.thrust_n, lon.theta_d_rad, lon.tau_n_m, lat.omega_rad_s, lon.q_d_rad_s,
-                                 v_lat if use_course else None))
-        out = FloresOutput._make((command, self.s, e_s, e_d, psi_tilde, lat.delta_rad, lat.s_dot_mps,
-                                  lon.alpha_d_rad, gamma_d, lon.u1_n, lon.u2_n))
+                                 v_lat if use_course else None, None, None))
+        diagnostics = FloresDiagnostics._make((e_s, e_d, self.s, psi_tilde, lat.delta_rad, lat.s_dot_mps,
+                                               lon.alpha_d_rad))
+        out = LawOutput._make((command, gamma_d, e_d, self.s, diagnostics))
         self.s += lat.s_dot_mps * self.dt  # the virtual particle moves at s_dot (eq. sdot)
         if abs(e_d) < CROSS_TRACK_INTEGRAL_BAND_M:  # trim out the steady offset, not the approach
             self.e_d_integral += e_d * self.dt
         return out
 
+    def flight_columns(self, frame) -> dict:
+        """The Lyapunov function of the proof and its terms, from the recorded errors (control/lyapunov.py)."""
+        return lyapunov_columns(frame, self.p_entries)
+
+    def flight_metrics(self, frame, common: dict) -> dict:
+        return flores_metrics(frame, common["after_s"], common["sim_time_s"])
+
+
+def flores_metrics(frame, after_s: float, duration: float) -> dict:
+    """The paper's own figures: its errors at the particle (e_d, e_s), omega's chattering, V's rises."""
+    t = frame["t_s"].to_numpy()
+    late = t >= after_s
+    e_d = frame["e_d_m"].to_numpy()[late]
+    e_s = frame["e_s_m"].to_numpy()[late]
+    omega = frame["omega_cmd_rad_s"].to_numpy()
+    switches = int(np.sum(np.diff(np.sign(omega[t >= 5.0])) != 0)) if len(t) > 1 else 0
+    return {
+        "particle_cross_track_rms_m": rms(e_d),
+        "particle_cross_track_max_m": max_abs(e_d),
+        "along_track_rms_m": rms(e_s),
+        "along_track_max_m": max_abs(e_s),
+        "omega_total_variation": float(np.sum(np.abs(np.diff(omega))) / duration) if duration > 0 else math.nan,
+        "omega_max_rad_s": max_abs(omega),
+        "omega_max_after_5s_rad_s": max_abs(omega[t >= 5.0]),
+        "omega_sign_switches_per_s": switches / max(duration - 5.0, 1e-9) if duration > 5.0 else math.nan,
+        "lyapunov_max_rise_fraction": _lyapunov_rise(frame["lyapunov_v"].to_numpy()),
+    }
+
+
+def _lyapunov_rise(v: np.ndarray) -> float:
+    """Largest one-sample increase of V, as a fraction of V(0) (the proof says V never increases)."""
+    if v.size < 2 or not v[0] > 0:
+        return math.nan
+    return float(np.max(np.diff(v)) / v[0])

@@ -1,4 +1,4 @@
-"""The controller's two modes, and how a scenario's controller block becomes gains and switches.
+"""The paper's law as a scenario names it: its `controller:` block, its two modes, and how it is built.
 
 `paper`: the law as printed, with the paper's Sec. IV gains (and the choices docs/paper-choices.md lists
 where the paper is silent). `practical`: the named changes of docs/practical-changes.md, each a switch
@@ -9,8 +9,66 @@ from __future__ import annotations
 
 import math
 from dataclasses import replace
+from typing import Literal
 
-from fwjsb.control.flores import FloresGains, PracticalChanges
+from pydantic import Field
+
+from fwjsb.control.flores import (
+    FLORES_METRICS,
+    AirplaneConstants,
+    FloresController,
+    FloresGains,
+    PracticalChanges,
+    Reference,
+)
+from fwjsb.control.law import LawSetup, LawSpec
+from fwjsb.errors import InputError
+from fwjsb.spec import Flag, Number, Section, num
+
+
+class FloresGainsSpec(Section):
+    """Overrides of the law's gains (null: the mode's default; docs/practical-changes.md)."""
+
+    k_v: Number | None = num(None, ge=1e-3, le=1e4)
+    k_gamma: Number | None = num(None, ge=1e-3, le=1e4)
+    k_theta1: Number | None = num(None, ge=1e-3, le=1e4)
+    k_theta2: Number | None = num(None, ge=1e-3, le=1e4)
+    k_s: Number | None = num(None, ge=1e-3, le=1e4)
+    k_omega: Number | None = num(None, ge=1e-3, le=1e4)
+    psi_a_deg: Number | None = num(None, ge=0.1, le=90.0)
+    k_delta_per_m: Number | None = num(None, ge=1e-5, le=100.0)
+
+
+class ChangesSpec(Section):
+    """Overrides of the practical changes (null: the mode's default)."""
+
+    signed_thrust: Flag | None = None
+    alpha_from_lift_slope: Flag | None = None
+    turn_compensation: Flag | None = None
+    cross_term_weight: Number | None = num(None, ge=0.0, le=10.0)
+    heading_gain: Number | None = num(None, ge=0.0, le=100.0)
+    course_and_ground_speed: Flag | None = None
+    cross_track_integral: Number | None = num(None, ge=0.0, le=10.0)
+
+
+class FloresSpec(LawSpec):
+    """controller.law: flores, the paper's full controller (the default)."""
+
+    law: Literal["flores"] = "flores"
+    mode: Literal["paper", "practical"] = "paper"
+    sign: Literal["exact", "tanh"] | None = num(None, doc="null: exact in paper mode, tanh in practical")
+    sign_epsilon: Number = num(0.05, ge=1e-4, le=10.0)
+    elevator: Literal["theta", "tau"] = num("theta", doc="6-DOF: track theta_d, or realise the paper's tau")
+    gains: FloresGainsSpec = Field(default_factory=FloresGainsSpec)
+    changes: ChangesSpec = Field(default_factory=ChangesSpec)
+
+    @property
+    def elevator_mode(self) -> str:
+        return self.elevator
+
+    @property
+    def label(self) -> str:
+        return f"flores, {self.mode} mode"
 
 PAPER_GAINS = FloresGains()
 PAPER_CHANGES = PracticalChanges()
@@ -57,3 +115,26 @@ def controller_settings(controller, limits) -> tuple[FloresGains, PracticalChang
     changes = replace(changes, **{k: getattr(ch, k) for k in PracticalChanges.__dataclass_fields__
                                   if getattr(ch, k) is not None})
     return gains, changes
+
+
+def check(sc) -> None:
+    """The gains as the flight will build them: a limit given alone meets the mode's other limit here."""
+    try:
+        controller_settings(sc.controller, sc.limits)
+    except ValueError as e:
+        key = "limits.alpha_min_deg" if "alpha" in str(e) else "controller.gains"
+        raise InputError(key, f"with the {sc.controller.mode} mode's defaults: {e}") from None
+
+
+def build(setup: LawSetup) -> FloresController:
+    sc = setup.scenario
+    gains, changes = controller_settings(sc.controller, sc.limits)
+    ref = sc.references
+    reference = Reference(setup.airspeed_ref_mps, math.radians(ref.gamma_deg), ref.altitude_hold_m,
+                          math.radians(ref.altitude_gain_deg_per_m), math.radians(ref.gamma_limit_deg))
+    af = setup.airframe
+    return FloresController(setup.path, reference, af, AirplaneConstants(af.mass_kg, af.iyy_kg_m2), setup.dt_s,
+                            gains, changes, sc.initial.s0_m)
+
+
+METRICS = FLORES_METRICS

@@ -66,6 +66,9 @@ class InnerLoopSettings:
     # run as JSBSim components inside fdm.run() (the aircraft XML's "fwjsb inner loops" system), for speed, with
     # the same series bit for bit (tests/test_inner_loops_fcs.py). Scenarios default to jsbsim.
     where: str = "python"
+    # True for the autopilots' laws (Command.throttle set): the throttle goes straight to the motor, the thrust loop
+    # (feed-forward from the thrust model + integral on measured thrust) is off.
+    throttle_direct: bool = False
 
 
 @dataclass(frozen=True)
@@ -140,7 +143,8 @@ class JSBSimPlant:
         self._rudder = RudderFromSideslip(self.dt, qbar_ref, **self.gains.rudder)
         self._pitch = ElevatorFromPitch(self.dt, qbar_ref, **self.gains.elevator)
         self._torque = ElevatorFromTorque(af)
-        self._throttle = ThrottleFromThrust(af, self.dt)
+        # throttle_direct: the same loop object with no integral (gain 0), its feed-forward set to the throttle
+        self._throttle = ThrottleFromThrust(af, self.dt, k_i=0.0 if inner.throttle_direct else 0.05)
         self._use_tau = inner.elevator_mode == "tau"
         if inner.elevator_mode not in ("theta", "tau"):
             raise InputError("controller.elevator", f"must be theta or tau, got {inner.elevator_mode!r}")
@@ -155,6 +159,7 @@ class JSBSimPlant:
         self._steps = 0  # JSBSim steps since reset; t_s = _steps dt
         self._cmd = Command(0.0, 0.0, 0.0, 0.0)
         self._theta_d = 0.0  # the command's theta_d within the pitch limit (set by apply)
+        self._thrust_cmd = 0.0  # the thrust loop's setpoint (0 with a direct throttle: its integral gain is 0 too)
         self._run = self.fdm.run
         n = self.nodes  # bound methods fetched once: apply() runs at the guidance rate
         self._set_setpoints = tuple(node.set_double_value for node in (
@@ -211,6 +216,10 @@ class JSBSimPlant:
         self._pitch.reset()
         self._cmd = Command(thrust_n=thrust, theta_d_rad=theta, tau_n_m=0.0, omega_rad_s=0.0)
         self._theta_d = theta
+        self._thrust_cmd = 0.0 if self.inner.throttle_direct else thrust
+        if self.inner.throttle_direct:
+            self._throttle.reset(0.0)
+            self._throttle.ff = thr_now
         self.actuators = Actuators(throttle=thr_now)
         if self._in_jsbsim:
             n = self.nodes
@@ -245,7 +254,7 @@ class JSBSimPlant:
         theta(self._theta_d)
         q(cmd.q_d_rad_s)
         throttle_ff(self._throttle.ff)
-        thrust(cmd.thrust_n)
+        thrust(self._thrust_cmd)
 
     def _trim_with_twin(self, initial: InitialState, alpha0: float) -> TrimResult:
         """Trim a light rotor's airplane through its twin with a TRIM_ROTOR_IXX rotor (fwjsb/variants.py): JSBSim
@@ -320,10 +329,18 @@ class JSBSimPlant:
         lim = self.inner.pitch_limit_rad
         self._theta_d = lim if cmd.theta_d_rad > lim else (-lim if cmd.theta_d_rad < -lim else cmd.theta_d_rad)
         v = self._get_airspeed() * FT_TO_M
-        self._throttle.set_command(cmd.thrust_n, v)
-        speed = v if cmd.turn_speed_mps is None else cmd.turn_speed_mps
         act = self.actuators
-        act.phi_cmd_rad = bank_from_yaw_rate(cmd.omega_rad_s, speed, self.inner.bank_limit_rad)
+        limit = self.inner.bank_limit_rad
+        if cmd.throttle is None:
+            self._thrust_cmd = cmd.thrust_n
+            self._throttle.set_command(cmd.thrust_n, v)
+        else:  # an autopilot's throttle, straight to the motor (the thrust loop's integral gain is 0)
+            self._throttle.ff = cmd.throttle
+        if cmd.bank_rad is None:
+            speed = v if cmd.turn_speed_mps is None else cmd.turn_speed_mps
+            act.phi_cmd_rad = bank_from_yaw_rate(cmd.omega_rad_s, speed, limit)
+        else:  # an autopilot's bank, within the same limit
+            act.phi_cmd_rad = limit if cmd.bank_rad > limit else (-limit if cmd.bank_rad < -limit else cmd.bank_rad)
         if self._in_jsbsim:
             self._write_setpoints(cmd)
             throttle, elevator, aileron, rudder = self._get_commands  # what the loops in JSBSim commanded last
@@ -357,7 +374,7 @@ class JSBSimPlant:
             act.elevator = self._torque.update(cmd.tau_n_m, alpha, q, v, qbar)
         else:
             act.elevator = self._pitch.update(self._theta_d, theta, cmd.q_d_rad_s, q, qbar)
-        thr = self._throttle.update(cmd.thrust_n, thrust)
+        thr = self._throttle.update(self._thrust_cmd, thrust)
         lo, hi = self.inner.throttle_min, self.inner.throttle_max
         act.throttle = lo if thr < lo else (hi if thr > hi else thr)
         self.adapter.write_controls(act.throttle, act.elevator, act.aileron, act.rudder)

@@ -77,7 +77,7 @@ def _rows(cls: type[BaseModel], prefix: str) -> list[str]:
     rows = []
     for name, info in cls.model_fields.items():
         key = f"{prefix}{name}"
-        if name == "type" or key == "path":
+        if name == "type" or key in ("path", "controller"):
             continue
         tp = info.annotation
         if isinstance(tp, type) and issubclass(tp, BaseModel):
@@ -95,6 +95,12 @@ def reference() -> str:
     for name, cls in S.PATH_TYPES.items():
         rows.append(f"| `path.type: {name}` | | | | **required**: one of the path types |")
         rows += _rows(cls, "path.")
+    from fwjsb.control.registry import BUILT_IN
+
+    for name, law in BUILT_IN.items():
+        default = " (the default)" if name == "flores" else ""
+        rows.append(f"| `controller.law: {name}` | | | | {law.description}{default}: docs/laws.md |")
+        rows += [row for row in _rows(law.spec, "controller.") if not row.startswith("| `controller.law`")]
     return "\n".join(rows)
 
 
