@@ -47,6 +47,11 @@ class Path:
     def closest_s(self, x: float, y: float, s_hint: float | None = None) -> float:
         raise NotImplementedError
 
+    def follow_s(self, x: float, y: float, s_prev: float) -> float:
+        """The closest point to (x, y), for a point that moved a little since its closest point was s_prev: what a
+        law that follows the path's closest point (the autopilots' L1 and NPFG) asks every step."""
+        return self.closest_s(x, y, s_hint=s_prev)
+
     def tightest_turn(self) -> tuple[float, float]:
         """(radius m, arc length s m where it is) of the path's tightest turn; radius inf for a straight path."""
         raise NotImplementedError
@@ -201,6 +206,20 @@ class _TabulatedPath(Path):
         if self.closed and s_hint is not None:
             s += self.length_m * round((s_hint - s) / self.length_m)
         return s
+
+    def follow_s(self, x, y, s_prev):
+        """Newton from s_prev (a few local steps, no table search: ~30x cheaper than closest_s); the table search
+        only if Newton does not settle within 4 steps of at most 10 m each."""
+        s = s_prev
+        for _ in range(4):
+            e_s, e_d, _, curvature = self.frenet(s, x, y)
+            step = e_s / max(1.0 - curvature * e_d, 0.1)
+            if abs(step) > 10.0:
+                break
+            s += step
+            if abs(step) < 1e-6:
+                return s
+        return self.closest_s(x, y, s_hint=s_prev)
 
     def track_errors(self, x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """track_errors() on the table: the nearest table point searched within a quarter of the path around the

@@ -356,7 +356,7 @@ class Scenario(Section):
         `elevator: tau`, whose torque loop exists only in Python."""
         if self.controller.inner_loops is not None:
             return self.controller.inner_loops
-        return "python" if self.controller.elevator == "tau" else "jsbsim"
+        return "python" if self.controller.elevator_mode == "tau" else "jsbsim"
 
     def to_dict(self) -> dict:
         return self.model_dump(mode="python")

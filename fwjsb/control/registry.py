@@ -70,9 +70,10 @@ def _built_in() -> dict[str, Law]:
         Law("flores", modes.FloresSpec, modes.build, "paper", metrics=modes.METRICS, check=modes.check,
             description="the paper's full controller (Flores, Flores, Montes de Oca)"),
         Law("l1_tecs", baselines.L1TecsSpec, baselines.build_l1_tecs, "attitude", plants=("jsbsim",),
-            metrics=baselines.METRICS, description="ArduPlane's L1 guidance and TECS"),
+            metrics=baselines.METRICS, check=baselines.check, description="ArduPlane's L1 guidance and TECS"),
         Law("npfg_tecs", baselines.NpfgTecsSpec, baselines.build_npfg_tecs, "attitude", plants=("jsbsim",),
-            metrics=baselines.METRICS, description="PX4's NPFG guidance and ArduPilot's TECS"),
+            metrics=baselines.METRICS, check=baselines.check,
+            description="PX4's NPFG guidance and ArduPilot's TECS"),
     )}
 
 
