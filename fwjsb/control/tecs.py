@@ -6,11 +6,13 @@ controls the total specific energy STE = SPE + SKE, pitch controls the balance S
     SPE = g h, SKE = V^2 / 2 (J/kg); their rates g hdot and V (Vdot - lowpass(Vdot)) (W/kg)
     throttle = (E_ste + THR_DAMP Edot_ste) K + cruise + (STEdot_dem + RLL2THR (1/cos^2 phi - 1)) / K_thr2STE + I_thr
         K_thr2STE = (STEdot_max - STEdot_min) / (thr_max - thr_min), K = 1 / (TIME_CONST K_thr2STE),
-        I_thr += E_ste INTEG_GAIN K dt (clamped so that it can saturate the throttle by at most 0.1)
+        I_thr += E_ste INTEG_GAIN K dt (clamped so that it can saturate the throttle by at most 0.1);
+        Edot_ste is low-passed over 0.5 s, and THR_SLEWRATE limits the rate of the PD + feed-forward part
     pitch = (SEBdot_dem + PTCH_DAMP (SEBdot_dem - SEBdot) + I_seb + I_ke) / (V g),
         SEBdot_dem = w_p g hdot_dem + E_seb / TIME_CONST (clamped to -SINK_MAX g .. CLMB_MAX g),
         I_seb += (SEBdot_dem - SEBdot) INTEG_GAIN dt, I_ke += (SKE - SKE_dem) w_k dt / TIME_CONST
-    w_k = min(SPDWEIGHT, 1), w_p = min(2 - SPDWEIGHT, 1); underspeed sets SPDWEIGHT to 2 and the throttle to full.
+    w_k = min(SPDWEIGHT, 1), w_p = min(2 - SPDWEIGHT, 1); underspeed sets SPDWEIGHT to 2 and the throttle to full,
+and (like a 'bad descent', an unreachable airspeed demand at full throttle) the airspeed demand to its minimum.
 
 The demands are shaped first: the airspeed demand is rate-limited by the energy-rate limits (there is no
 TECS_ACC_MAX in this version), the height demand is averaged over two samples, rate-limited to CLMB_MAX / SINK_MAX
@@ -33,7 +35,7 @@ ArduPilot does after long gaps between calls (`reset()` is the only reset).
 One deliberate difference: in the inspected source, _update_pitch applies the VERT_ACC rate limit to the previous
 demand and then overwrites it with the constrained unlimited demand, so the limit has no effect. Older versions
 (and PX4's copy) constrain, rate-limit, then constrain again; we do that, since VERT_ACC is meant to act. Set
-`vert_acc_mps2=math.inf` to reproduce the current source exactly.
+`vert_acc_mps2=math.inf` to get the current source's behaviour.
 """
 
 from __future__ import annotations
@@ -372,7 +374,7 @@ class TECS:
         self.seb_rate_dem_clip = 1 if seb_rate_dem > seb_rate_max else (-1 if seb_rate_dem < seb_rate_min else 0)
         seb_rate_dem = _clamp(seb_rate_dem, seb_rate_min, seb_rate_max)
         seb_rate_error = seb_rate_dem - (spe_rate * spe_weight - ske_rate * ske_weight)
-        seb_rate_total = seb_rate_dem + seb_rate_error * 0.0
+        seb_rate_total = seb_rate_dem + seb_rate_error * p.ptch_damp
 
         # pitch = SEB rate / (V g): a climb angle gamma gives SPE rate V g gamma
         gain_inv = self.tas_mps * G_MPS2
@@ -428,7 +430,9 @@ class TECS:
             # the STE rate one unit of throttle buys, measured across the allowed range (climb at max, sink at min)
             k_thr2ste = (ste_rate_max - ste_rate_min) / (p.throttle_max - p.throttle_min)
             k_ste2thr = 1.0 / (p.time_const_s * k_thr2ste)
-            # feed-forward: trim throttle plus the demanded energy rate, plus the induced drag of a banked turn
+            # feed-forward: trim throttle plus the demanded energy rate, plus the induced drag of a banked turn.
+            # ArduPilot's cos(phi) is the horizontal length of the body y axis, sqrt(1 - sin^2 phi cos^2 theta);
+            # cos(bank) is that at zero pitch (at 45 deg bank and 15 deg pitch our bank term is 14 % larger)
             cos2 = _clamp(math.cos(bank_rad) ** 2, 0.1, 1.0)
             ff = p.throttle_cruise + (ste_rate_dem + p.rll2thr * (1.0 / cos2 - 1.0)) / k_thr2ste
             pdff = (ste_error + ste_rate_error * p.thr_damp) * k_ste2thr + ff

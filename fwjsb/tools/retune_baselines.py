@@ -31,7 +31,8 @@ MAX_BANK_LIMIT_FRACTION = 0.05
 
 
 def fly(law: str, key: str, period: float) -> dict:
-    sc = load_scenario(SCENARIO, ["controller={law: %s, tuning: retuned}" % law, f"controller.gains.{key}={period}"])
+    sc = load_scenario(SCENARIO, [f"controller.law={law}", "controller.tuning=retuned",
+                                  f"controller.gains.{key}={period}"])
     return run(sc).metrics
 
 
