@@ -1,4 +1,4 @@
-"""The `fwjsb` command: run, check, validate, list, view, report.
+"""The `fwjsb` command: run, check, compare, validate, list, view, report, aircraft, schema.
 
 Exit codes: 0 ok, 1 bounds missed (check), 2 bad input, 3 flight fault, 130/143 interrupted by
 SIGINT/SIGTERM (what was flown is still written). Bad input is one line naming the file and the key.
@@ -89,7 +89,7 @@ def _print_summary(flight, out: Path | None) -> None:
         status = f"fault {flight.fault.name} at {flight.fault.t_s:.2f} s: {flight.fault.detail}"
     elif flight.status == "path_complete":
         status = f"path complete at {m['path_complete_t_s']:.2f} s (its end reached)"
-    print(f"{sc.name} ({sc.plant}, {sc.controller.mode} mode): {status}")
+    print(f"{sc.name} ({sc.plant}, {sc.controller.label}): {status}")
     note = " (the flight ended before then: no tracking metrics)" if m["sim_time_s"] <= m["after_s"] else ""
     print(f"  metrics after {m['after_s']:g} s{note}: " + ", ".join(f"{k} {_fmt(m.get(k))}" for k in SUMMARY))
     if out is not None:
@@ -207,6 +207,27 @@ def cmd_check(args) -> int:
     return EXIT_MISSED if missed else EXIT_OK
 
 
+def cmd_compare(args) -> int:
+    from fwjsb import compare
+    from fwjsb.output import default_run_dir, normalise_out, refuse_existing
+
+    laws = compare.parse_laws(args.laws)
+    out = normalise_out(args.out) if args.out is not None else default_run_dir(Path("runs"), "compare")
+    refuse_existing(out)
+    flights = compare.fly_all(args.scenarios, laws, args.set, fly=_fly)  # validated for every law, then flown
+    if STOP() or any(f.status == "interrupted" for _, _, f in flights):
+        return STOP.exit_code
+    tmp = out.with_name(out.name + ".incomplete")
+    compare.write(tmp, flights, rrd=not args.no_rrd)
+    os.rename(tmp, out)
+    print(compare.markdown(compare.table(flights)))
+    print(f"wrote {out}")
+    faulted = [f"{f.scenario.name}/{law}: {f.fault.name}" for _, law, f in flights if f.fault]
+    if faulted:
+        print(f"fwjsb: faults: {', '.join(faulted)}", file=sys.stderr)
+    return EXIT_FAULT if faulted else EXIT_OK
+
+
 def cmd_validate(args) -> int:
     from fwjsb.scenario import load_scenario
 
@@ -229,9 +250,9 @@ def cmd_list(args) -> int:
     rows = []
     for p in scenario_files():
         sc = load_scenario(p)
-        rows.append((p.name, sc.plant, sc.controller.mode, sc.description.splitlines()[0] if sc.description else ""))
+        rows.append((p.name, sc.plant, sc.controller.label, sc.description.splitlines()[0] if sc.description else ""))
     print("scenarios:")
-    header = ("file", "plant", "mode", "description")
+    header = ("file", "plant", "law", "description")
     widths = [max(len(r[i]) for r in [header, *rows]) for i in range(3)]
     for row in [header, *rows]:
         print("  " + "  ".join(f"{cell:{w}}" for cell, w in zip(row[:3], widths, strict=True)) + "  " + row[3])
@@ -408,6 +429,17 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("--out", metavar="DIR", help="keep the flights: DIR (one scenario) or DIR/<name>/ (several)")
     c.add_argument("--no-rrd", action="store_true", help="with --out: do not write flight.rrd")
     c.set_defaults(func=cmd_check)
+
+    cp = sub.add_parser("compare", help="fly several laws on the same scenarios and tabulate them",
+                        description="Fly every law on every scenario (same airframe, wind, turbulence seed, start); "
+                        "write DIR/comparison.parquet, comparison.md, overlay PNGs and one Rerun recording.")
+    scenario_args(cp)
+    cp.add_argument("--laws", default="flores,l1_tecs,npfg_tecs", help="comma-separated laws (default "
+                    "flores,l1_tecs,npfg_tecs; docs/laws.md)")
+    cp.add_argument("--out", metavar="DIR", help="output directory (default runs/compare-<timestamp>/); never "
+                    "overwritten")
+    cp.add_argument("--no-rrd", action="store_true", help="do not write comparison.rrd")
+    cp.set_defaults(func=cmd_compare)
 
     v = sub.add_parser("validate", help="check scenario files without flying them")
     scenario_args(v)

@@ -1,0 +1,162 @@
+"""`fwjsb compare`: every law on every scenario, on the same airframe, wind, turbulence seed and start.
+
+    fwjsb compare scenarios/circle-r40-calm.yaml scenarios/line-offset-30m.yaml --laws flores,l1_tecs,npfg_tecs
+
+A law other than the scenario file's own gets its own controller block (its defaults; the paper's law in its
+practical mode, the one that flies the 6-DOF airplane), keeping the file's guidance rate and inner-loop placement;
+everything else in the scenario is shared. `--set` applies to every flight after that. Writes, in DIR:
+comparison.parquet and comparison.md (one row per scenario and law), <scenario>.png (the ground tracks and the
+cross-track error against time, overlaid), flights/<scenario>/<law>.parquet (each time series) and comparison.rrd
+(one Rerun recording, one entity tree per scenario and law, on one timeline).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Callable
+from pathlib import Path
+
+import pandas as pd
+
+from fwjsb.errors import InputError
+
+TABLE = (  # metric, column heading, digits
+    ("cross_track_rms_m", "cross-track RMS (m)", 3), ("cross_track_max_m", "cross-track max (m)", 3),
+    ("settling_time_s", "settling (s)", 3), ("airspeed_rms_mps", "airspeed RMS (m/s)", 3),
+    ("altitude_rms_m", "altitude RMS (m)", 3), ("bank_saturation_fraction", "bank limit", 2),
+    ("throttle_variation_per_s", "throttle TV (1/s)", 3), ("aileron_variation_per_s", "aileron TV (1/s)", 3),
+    ("energy_wh", "energy (Wh)", 3),
+)
+
+
+def law_block(law: str, own) -> dict:
+    """The controller block a law flies with when the scenario file names another law."""
+    block: dict = {"law": law}
+    if law == "flores":
+        block["mode"] = "practical"
+    for key in ("guidance_rate_hz", "inner_loops"):  # the scenario's choices, kept for every law
+        if getattr(own, key) is not None:
+            block[key] = getattr(own, key)
+    return block
+
+
+def scenario_for(path, law: str, overrides: list[str]):
+    from fwjsb.control.registry import LAWS
+    from fwjsb.scenario import load_scenario
+
+    if law not in LAWS:
+        raise InputError("--laws", f"unknown law {law!r:.40} (registered: {', '.join(LAWS)})")
+    own = load_scenario(path, overrides)
+    if own.controller.law == law:
+        return own
+    return load_scenario(path, [f"controller={json.dumps(law_block(law, own.controller))}", *overrides])
+
+
+def parse_laws(text: str) -> list[str]:
+    from fwjsb.control.registry import LAWS
+
+    laws = [w.strip() for w in text.split(",") if w.strip()]
+    if not laws:
+        raise InputError("--laws", "name at least one law")
+    for law in laws:
+        if law not in LAWS:
+            raise InputError("--laws", f"unknown law {law!r:.40} (registered: {', '.join(LAWS)})")
+    if len(set(laws)) < len(laws):
+        raise InputError("--laws", "a law is named twice")
+    return laws
+
+
+def fly_all(paths: list, laws: list[str], overrides: list[str],
+            fly: Callable | None = None) -> list[tuple[object, str, object]]:
+    """(scenario file, law, flight) for every pair; every scenario is validated for every law before any flies."""
+    from fwjsb.sim import run
+
+    plan = [(p, law, scenario_for(p, law, overrides)) for p in paths for law in laws]
+    names = [(sc.name, law) for _, law, sc in plan]
+    if len(set(names)) < len(names):
+        raise InputError("SCENARIO", "two scenarios have the same name (their rows would mix)")
+    fly = fly or run
+    return [(p, law, fly(sc)) for p, law, sc in plan]
+
+
+def table(flights) -> pd.DataFrame:
+    rows = []
+    for _, law, flight in flights:
+        m = flight.metrics
+        rows.append({"scenario": flight.scenario.name, "law": law, "label": flight.scenario.controller.label,
+                     **{k: m.get(k, math.nan) for k, _, _ in TABLE}, "status": flight.status,
+                     "fault": m["fault"] or "none", "sim_time_s": m["sim_time_s"]})
+    return pd.DataFrame(rows)
+
+
+def _cell(value, digits: int) -> str:
+    if isinstance(value, float) and math.isnan(value):
+        return "-"
+    return f"{value:.{digits}g}" if isinstance(value, float) else str(value)
+
+
+def markdown(df: pd.DataFrame) -> str:
+    head = "| scenario | law | " + " | ".join(h for _, h, _ in TABLE) + " | fault |"
+    rule = "|---|---|" + "---:|" * len(TABLE) + "---|"
+    lines = [head, rule]
+    for row in df.itertuples(index=False):
+        cells = [_cell(getattr(row, k), d) for k, _, d in TABLE]
+        lines.append(f"| {row.scenario} | {row.label} | " + " | ".join(cells) + f" | {row.fault} |")
+    return "\n".join(lines)
+
+
+def overlay_png(path: Path, scenario_flights) -> None:
+    """The ground tracks over the desired path, and the cross-track error against time, one line per law."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, (top, err) = plt.subplots(1, 2, figsize=(11, 4.5), gridspec_kw={"width_ratios": [1, 1.4]})
+    desired = scenario_flights[0][2].path.sample(800)
+    top.plot(desired[:, 1], desired[:, 0], "k--", lw=1, alpha=0.6, label="desired")
+    for _, law, flight in scenario_flights:
+        df = flight.frame
+        top.plot(df["y_m"], df["x_m"], lw=1, label=law)
+        err.plot(df["t_s"], df["cross_track_m"], lw=1, label=law)
+    top.set_xlabel("y east (m)")
+    top.set_ylabel("x north (m)")
+    top.set_aspect("equal", adjustable="datalim")
+    err.set_xlabel("t (s)")
+    err.set_ylabel("cross-track (m, > 0 right of the path)")
+    for ax in (top, err):
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=7)
+    fig.suptitle(scenario_flights[0][2].scenario.name)
+    fig.tight_layout()
+    try:
+        fig.savefig(path, dpi=100)
+    finally:
+        plt.close(fig)
+
+
+def write(out: Path, flights, rrd: bool = True) -> list[Path]:
+    """Write the comparison into out (a new directory); returns the files written."""
+    df = table(flights)
+    out.mkdir(parents=True)
+    written = [out / "comparison.parquet", out / "comparison.md"]
+    df.to_parquet(written[0], index=False)
+    written[1].write_text(markdown(df) + "\n")
+    by_scenario: dict[str, list] = {}
+    for item in flights:
+        by_scenario.setdefault(item[2].scenario.name, []).append(item)
+    for name, items in by_scenario.items():
+        overlay_png(out / f"{name}.png", items)
+        written.append(out / f"{name}.png")
+        (out / "flights" / name).mkdir(parents=True)
+        for _, law, flight in items:
+            flight.frame.to_parquet(out / "flights" / name / f"{law}.parquet", index=False, compression="zstd")
+    if rrd:
+        from fwjsb.rerun_sink import write_comparison_rrd
+
+        write_comparison_rrd(out / "comparison.rrd", {
+            (flight.scenario.name, law): (flight.frame, flight.path.sample(), flight.scenario.initial.altitude_m)
+            for _, law, flight in flights})
+        written.append(out / "comparison.rrd")
+    return written
