@@ -31,8 +31,7 @@ MAX_BANK_LIMIT_FRACTION = 0.05
 
 
 def fly(law: str, key: str, period: float) -> dict:
-    sc = load_scenario(SCENARIO, [f"controller.law={law}", "controller.tuning=retuned",
-                                  f"controller.gains.{key}={period}"])
+    sc = load_scenario(SCENARIO, [f"controller={{law: {law}, tuning: retuned, gains: {{{key}: {period}}}}}"])
     return run(sc).metrics
 
 
