@@ -50,7 +50,7 @@ def test_run_exits_0_and_writes_the_four_files(flown):
                 "omega_total_variation", "steps", "sim_time_s", "wall_time_s", "fault", "after_s"):
         assert key in metrics, key
     assert metrics["fault"] is None and metrics["steps"] == 240
-    assert "short-circle (jsbsim, practical mode): completed" in r.stdout
+    assert "short-circle (jsbsim, flores, practical mode): completed" in r.stdout
 
 
 def test_run_never_overwrites_a_run_directory(flown):
