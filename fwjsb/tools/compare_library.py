@@ -37,8 +37,8 @@ WORST_REASONS = {
     ("waypoints", "l1_tecs"): "L1 has no mode for a filleted corner: the tangent line at the closest point turns "
                               "late into each fillet",
     ("line", "flores"): "its cross-track integral (there for the circles' steady offset) rings after the approach; "
-                        "without it the paper's law flies the line at the autopilots' level (docs/practical-changes.md, "
-                        "the ablation table)",
+                        "without it the paper's law flies the line at the autopilots' level "
+                        "(docs/practical-changes.md, the ablation table)",
     ("paper", "flores"): "this file flies the law as printed (paper mode), which loses the airspeed and the path "
                          "(docs/practical-changes.md); the autopilots fly the same start",
 }
