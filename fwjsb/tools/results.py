@@ -37,7 +37,8 @@ def _fault(m) -> str:
 
 
 def scenario_table() -> str:
-    rows = ["| scenario | plant | mode | e_d RMS (m) | e_d max (m) | e_s RMS (m) | airspeed RMS (m/s) | "
+    rows = ["| scenario | plant | mode | cross-track RMS (m) | cross-track max (m) | particle e_s RMS (m) | "
+            "airspeed RMS (m/s) | "
             "settling (s) | time in 2 m band | bank limit hit | energy (Wh) | peak load factor | fault | expect |",
             "|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|---|"]
     for path, sets in _with_paper_inertia_twins(scenario_files()):
@@ -57,7 +58,10 @@ def scenario_table() -> str:
                               "`aircraft_variant: paper_inertia` "
                               "(I_y = 1 kg m^2, the paper's; checked against the same expect block). "
                               "Errors count after each scenario's `expect.after_s` (30 s for the JSBSim circles). "
-                              "Settling: the time after which \\|e_d\\| stays within 2 m (`expect.settle_band_m`) to "
+                              "Cross-track: the distance to the path's closest point (the paper's own e_d, at its "
+                              "virtual particle, is in metrics.json as particle_cross_track_*). "
+                              "Settling: the time after which \\|cross-track\\| stays within 2 m "
+                              "(`expect.settle_band_m`) to "
                               "the end; energy: electrical, from the motor model (JSBSim only); load factor: lift over "
                               "weight.")
 
@@ -85,16 +89,17 @@ FOUR_WAYS = [
 
 
 def four_ways_table() -> str:
-    rows = ["| plant | mode | e_d RMS after 30 s (m) | e_d max (m) | airspeed RMS (m/s) | max thrust (N) | "
-            "max \\|omega\\| (rad/s) | omega sign switches /s | fault |",
-            "|---|---|---:|---:|---:|---:|---:|---:|---|"]
+    rows = ["| plant | mode | cross-track RMS after 30 s (m) | cross-track max (m) | particle e_d RMS (m) | "
+            "airspeed RMS (m/s) | max thrust (N) | max \\|omega\\| (rad/s) | omega sign switches /s | fault |",
+            "|---|---|---:|---:|---:|---:|---:|---:|---:|---|"]
     for plant, mode, file, sets in FOUR_WAYS:
         sc = load_scenario(SCENARIO_DIR / file, sets + ["expect.after_s=30"])
         flight = run(sc)
         m = flight.metrics
         thrust = float(flight.frame.thrust_cmd_n.max())
         rows.append(f"| {plant} | {mode} | {_f(m['cross_track_rms_m'])} | {_f(m['cross_track_max_m'])} | "
-                    f"{_f(m['airspeed_rms_mps'])} | {_f(thrust)} | {_f(m['omega_max_rad_s'])} | "
+                    f"{_f(m['particle_cross_track_rms_m'])} | {_f(m['airspeed_rms_mps'])} | {_f(thrust)} | "
+                    f"{_f(m['omega_max_rad_s'])} | "
                     f"{_f(m['omega_sign_switches_per_s'])} | {_fault(m)} |")
     return ("The paper's circle (R = 20 m, gamma_d = 1 deg, the paper's start x0 = 10, y0 = -5, psi0 = 0) flown four "
             "ways. Point-mass: V0 = 1 m/s and 1 kHz as in Sec. IV (the paper's I_y = 1); JSBSim: trimmed at 13 m/s, "
@@ -119,8 +124,8 @@ ABLATION_SCENARIOS = ["paper-circle.yaml", "circle-r40-wind-3mps.yaml", "line-of
 
 
 def ablation_table() -> str:
-    head = ("| change | " + " | ".join(f"{s[:-5]}: e_d RMS / max (m), gamma RMS (deg)" for s in ABLATION_SCENARIOS)
-            + " |")
+    head = ("| change | " + " | ".join(f"{s[:-5]}: cross-track RMS / max (m), gamma RMS (deg)"
+                                       for s in ABLATION_SCENARIOS) + " |")
     rows = [head, "|---|" + "---:|" * len(ABLATION_SCENARIOS)]
     for label, sets in ABLATIONS:
         cells = []
