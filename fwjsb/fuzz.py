@@ -659,7 +659,7 @@ def _hostile_edit(draw, doc: dict) -> None:
     kind = draw(st.sampled_from(["alpha", "throttle", "waypoints", "circle", "line", "figure_eight", "duration",
                                  "rate", "guidance", "expect", "s0", "name", "wind", "memory_bomb", "initial",
                                  "gains", "faults", "references", "reduced_disturbance", "seed", "aircraft",
-                                 "description"]))
+                                 "law", "description"]))
     tiny_or_huge = st.sampled_from([5e-324, 1e-300, 1e-9, 1e-3, 1.0, 1e3, 1e4, 1e5, 1e6, 1e300])
     if kind == "alpha":
         a = draw(st.floats(-90, 90))
@@ -733,6 +733,13 @@ def _hostile_edit(draw, doc: dict) -> None:
         _set_in(doc, f"controller.gains.{key}", draw(st.sampled_from([5e-324, 1e-300, 90, 100, 1e4])))
         if draw(st.booleans()):
             _set_in(doc, "controller.sign_epsilon", draw(st.sampled_from([5e-324, 10])))
+    elif kind == "law":  # an autopilot's law with its gains at their bounds (and keys of the wrong law)
+        law = draw(st.sampled_from(["l1_tecs", "npfg_tecs", "flores", "l1tecs", ""]))
+        key = draw(st.sampled_from(["l1_period_s", "l1_damping", "l1_xtrack_i", "npfg_period_s", "npfg_damping",
+                                    "npfg_roll_time_constant_s", "tecs_time_const_s", "tecs_spd_weight",
+                                    "tecs_climb_max_mps", "tecs_sink_min_mps", "tecs_throttle_cruise", "k_v"]))
+        doc["controller"] = {"law": law, "tuning": draw(st.sampled_from(["published", "retuned", "tuned"])),
+                             "gains": {key: draw(st.sampled_from([5e-324, 0, 1e-3, 0.3, 1, 2, 30, 60, 100]))}}
     elif kind == "faults":
         key = draw(st.sampled_from(["stall_time_s", "overspeed_mps", "max_bank_deg", "max_pitch_deg",
                                     "max_body_rate_rad_s", "max_cross_track_m"]))

@@ -24,10 +24,12 @@ FIGURES = {
                ("theta_rad", "theta", 180 / math.pi)],
     "tau": [("tau_cmd_n_m", "tau", 1.0)],
     "omega": [("omega_cmd_rad_s", "omega", 1.0)],
-    "errors": [("e_s_m", "e_s", 1.0), ("e_d_m", "e_d", 1.0)],
+    "cross_track": [("cross_track_m", "cross-track (to the path's closest point)", 1.0)],
+    "errors": [("e_s_m", "e_s", 1.0), ("e_d_m", "e_d", 1.0)],  # the paper's law's, at its virtual particle
     "bank": [("phi_rad", "phi", 180 / math.pi), ("phi_cmd_rad", "phi command", 180 / math.pi)],
 }
 UNITS = {"airspeed": "m/s", "thrust": "N", "angles": "deg", "tau": "N m", "omega": "rad/s", "errors": "m",
+         "cross_track": "m",
          "bank": "deg"}
 
 

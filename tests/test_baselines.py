@@ -70,11 +70,29 @@ def test_published_tuning_is_the_autopilots_defaults():
 
 
 def test_the_airframe_figures_are_this_airplanes(airframe, design_airspeed):
-    """TRIM_THROTTLE, TECS_CLMB_MAX and TECS_SINK_MIN from the energy balance at cruise; NPFG_ROLL_TC from the bank
-    loop's slow pole (w = 7.98 rad/s, zeta = 1.26: 1 / (w (zeta - sqrt(zeta^2 - 1))) = 0.254 s)."""
+    """TRIM_THROTTLE, TECS_CLMB_MAX and TECS_SINK_MIN from the energy balance at cruise (the climb within what the
+    15 deg pitch limit flies: v sin(15 deg - alpha_level)); NPFG_ROLL_TC the bank loop's 2 zeta / w = 0.316 s."""
     fig = baselines.airframe_figures(airframe, design_airspeed)
-    assert 0.2 < fig["throttle_cruise"] < 0.7 and 1.0 < fig["climb_max_mps"] < 8.0 and 0.3 < fig["sink_min_mps"] < 2.0
-    assert baselines.roll_time_constant_s() == pytest.approx(1.0 / (7.98 * (1.26 - math.sqrt(1.26**2 - 1.0))))
+    alpha = baselines._level_alpha_rad(airframe, design_airspeed)
+    assert 0.4 < fig["throttle_cruise"] < 0.6 and 0.3 < fig["sink_min_mps"] < 2.0
+    assert fig["climb_max_mps"] == pytest.approx(design_airspeed * math.sin(math.radians(15.0) - alpha))
+    assert baselines.roll_time_constant_s() == pytest.approx(2 * 1.26 / 7.98)
+
+
+def test_the_wind_the_autopilots_estimate_is_the_true_wind_in_a_banked_turn():
+    """Ground velocity minus the air velocity rotated by the attitude: no false wind from alpha sin(phi) in a bank."""
+    flight = fly("circle-r40-wind-6mps", "npfg_tecs", "duration_s=40")
+    df = flight.frame.iloc[400:]  # after 10 s, in the turn
+    from fwjsb.recorder import STATE_COLUMNS
+    from fwjsb.states import ReducedState
+
+    wind = flight.scenario.environment.wind_vector_ned_mps
+    for row in df.iloc[::80].itertuples(index=False):
+        st = ReducedState(*(getattr(row, c) for c in STATE_COLUMNS))
+        va = baselines.air_velocity_ne(st)
+        vg = (st.ground_speed_mps * math.cos(st.course_rad), st.ground_speed_mps * math.sin(st.course_rad))
+        assert abs(st.phi_rad) > math.radians(5)
+        assert vg[0] - va[0] == pytest.approx(wind[0], abs=0.05) and vg[1] - va[1] == pytest.approx(wind[1], abs=0.05)
 
 
 def test_fwjsb_compare_flies_three_laws_on_three_scenarios(tmp_path):

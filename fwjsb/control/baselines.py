@@ -125,24 +125,28 @@ def _throttle_for_thrust(airframe: Airframe, thrust_n: float, v_mps: float) -> f
     return 0.5 * (lo + hi)
 
 
-def airframe_figures(airframe: Airframe, v_mps: float) -> dict[str, float]:
-    """Cruise throttle (TRIM_THROTTLE), full-throttle climb rate (TECS_CLMB_MAX) and idle sink rate (TECS_SINK_MIN) at
-    v from the point-mass energy balance (T - D) v / (m g), with the drag of level flight."""
-    _, drag = airframe.lift_drag_n(_level_alpha_rad(airframe, v_mps), v_mps)
+def airframe_figures(airframe: Airframe, v_mps: float, pitch_max_rad: float = TECSParams.pitch_max_rad) -> dict:
+    """Cruise throttle (TRIM_THROTTLE), climb rate (TECS_CLMB_MAX) and idle sink rate (TECS_SINK_MIN) at v from the
+    point-mass energy balance (T - D) v / (m g), with the drag of level flight. The climb is also capped by what the
+    pitch limit allows, v sin(pitch_max - alpha_level): the motor alone would climb at 6.5 m/s (30 deg), which TECS's
+    15 deg pitch limit cannot fly (it then converts the surplus energy into airspeed)."""
+    alpha = _level_alpha_rad(airframe, v_mps)
+    _, drag = airframe.lift_drag_n(alpha, v_mps)
     weight = airframe.mass_kg * G0
     climb = (float(airframe.steady_thrust_n(1.0, v_mps)) - drag) * v_mps / weight
+    climb = min(climb, v_mps * math.sin(pitch_max_rad - alpha))
     sink = (drag - float(airframe.steady_thrust_n(0.0, v_mps))) * v_mps / weight
     return {"throttle_cruise": _throttle_for_thrust(airframe, drag, v_mps), "climb_max_mps": climb,
             "sink_min_mps": sink}
 
 
 def roll_time_constant_s() -> float:
-    """The bank loop's dominant time constant (fwjsb/inner/design.py: an overdamped second order of natural frequency
-    w and damping zeta has its slow pole at w (zeta - sqrt(zeta^2 - 1))): NPFG_ROLL_TC for this airframe."""
+    """NPFG_ROLL_TC for this airframe: the bank loop's equivalent first-order time constant 2 zeta / w (the sum of
+    the second order's two time constants; fwjsb/inner/design.py: w = 7.98 rad/s, zeta = 1.26: 0.316 s). Its slow
+    pole alone (0.254 s) is optimistic: a flown small bank step fits 0.30-0.35 s."""
     from fwjsb.inner.design import ROLL_DAMPING, ROLL_FREQUENCY_RAD_S
 
-    z, w = ROLL_DAMPING, ROLL_FREQUENCY_RAD_S
-    return 1.0 / (w * (z - math.sqrt(z * z - 1.0))) if z > 1.0 else 1.0 / (z * w)
+    return 2.0 * ROLL_DAMPING / ROLL_FREQUENCY_RAD_S
 
 
 def tecs_params(sc, airframe: Airframe, v_ref: float) -> TECSParams:
@@ -150,10 +154,12 @@ def tecs_params(sc, airframe: Airframe, v_ref: float) -> TECSParams:
     p = TECSParams(throttle_min=lim.throttle_min, throttle_max=lim.throttle_max)
     if sc.controller.tuning == "retuned":
         fig = airframe_figures(airframe, v_ref)
+        # AIRSPEED_MIN 1.2 V_stall (underspeed protection then acts at 0.9 of it, still above the stall); a
+        # reference below it is flown at it, as ArduPlane clamps its airspeed demand
+        v_min = 1.2 * airframe.stall_speed_mps()
         p = replace(p, throttle_cruise=fig["throttle_cruise"], climb_max_mps=fig["climb_max_mps"],
-                    sink_min_mps=fig["sink_min_mps"], airspeed_cruise_mps=v_ref,
-                    airspeed_min_mps=min(1.2 * airframe.stall_speed_mps(), 0.9 * v_ref),
-                    airspeed_max_mps=max(22.0, 1.6 * v_ref))
+                    sink_min_mps=fig["sink_min_mps"], airspeed_min_mps=v_min,
+                    airspeed_cruise_mps=max(v_ref, v_min + 0.5), airspeed_max_mps=max(22.0, 1.6 * v_ref, v_min + 1.0))
     g = sc.controller.gains
     overrides = {name: getattr(g, f"tecs_{name}") for name in (
         "time_const_s", "thr_damp", "integ_gain", "ptch_damp", "spd_weight", "rll2thr", "climb_max_mps",
@@ -164,6 +170,23 @@ def tecs_params(sc, airframe: Airframe, v_ref: float) -> TECSParams:
 # --------------------------------------------------------------------------------------------------
 # The laws
 # --------------------------------------------------------------------------------------------------
+CLOSEST_POINT_RECHECK_STEPS = 20
+
+
+def air_velocity_ne(st: ReducedState) -> tuple[float, float]:
+    """The horizontal air velocity (north, east): the body-axis air velocity V (cos a cos b, sin b, sin a cos b)
+    rotated by the attitude (phi, theta, psi). Along the nose heading instead, a bank makes a false wind of
+    V alpha sin(phi) (0.6 m/s on the R = 40 m circle), which turned NPFG's bank command over every step when the
+    airplane pointed away from its bearing."""
+    v, a, b = st.v_mps, st.alpha_rad, st.beta_rad
+    u, vb, w = v * math.cos(a) * math.cos(b), v * math.sin(b), v * math.sin(a) * math.cos(b)
+    cph, sph, cth, sth = math.cos(st.phi_rad), math.sin(st.phi_rad), math.cos(st.theta_rad), math.sin(st.theta_rad)
+    cps, sps = math.cos(st.psi_rad), math.sin(st.psi_rad)
+    north = cth * cps * u + (sph * sth * cps - cph * sps) * vb + (cph * sth * cps + sph * sps) * w
+    east = cth * sps * u + (sph * sth * sps + cph * cps) * vb + (cph * sth * sps - sph * cps) * w
+    return north, east
+
+
 _TECS_COLUMNS = [("height_demand_m", float), ("climb_rate_demand_mps", float), ("airspeed_demand_mps", float),
                  ("ste_error_j_per_kg", float), ("seb_rate_demand_w_per_kg", float), ("throttle_demand", float),
                  ("throttle_integrator", float), ("pitch_integrator_rad", float), ("underspeed", float)]
@@ -183,6 +206,7 @@ class _AutopilotLaw:
 
     def __init__(self, setup: LawSetup, tecs: TECSParams):
         sc = setup.scenario
+        self.airframe = setup.airframe
         self.path = setup.path
         self.v_ref = setup.airspeed_ref_mps
         self.references = sc.references
@@ -190,20 +214,34 @@ class _AutopilotLaw:
         self.tecs = TECS(tecs, setup.dt_s)
         self.s = 0.0
         self.h0_m = sc.initial.altitude_m
+        self.steps = 0
 
     def reset(self, st: ReducedState) -> None:
         self.s = self.path.closest_s(st.x_m, st.y_m)
         self.h0_m = st.h_m
-        self.tecs.reset(st.h_m, st.v_mps, st.theta_rad, self.tecs.params.throttle_cruise)
+        self.steps = 0
+        # TECS starts from the throttle the airplane flies with now (the one whose steady thrust is the measured one)
+        p = self.tecs.params
+        throttle = min(max(_throttle_for_thrust(self.airframe, st.thrust_n, st.v_mps), p.throttle_min), p.throttle_max)
+        self.tecs.reset(st.h_m, st.v_mps, st.theta_rad, throttle)
+
+    def _closest_s(self, st: ReducedState) -> float:
+        """Follow the closest point from the last one (cheap); twice a second at 40 Hz also search the path around
+        it, in case the followed point is a local minimum that is no longer the closest (a hairpin)."""
+        s = self.path.follow_s(st.x_m, st.y_m, self.s)
+        if self.steps % CLOSEST_POINT_RECHECK_STEPS == 0:
+            searched = self.path.closest_s(st.x_m, st.y_m, s_hint=s)
+            if abs(self.path.frenet(searched, st.x_m, st.y_m)[1]) < abs(self.path.frenet(s, st.x_m, st.y_m)[1]) - 0.5:
+                s = searched
+        return s
 
     def step(self, st: ReducedState) -> LawOutput:
-        self.s = s = self.path.follow_s(st.x_m, st.y_m, self.s)
+        self.s = s = self._closest_s(st)
+        self.steps += 1
         pos = (st.x_m, st.y_m)
         vg = (st.ground_speed_mps * math.cos(st.course_rad), st.ground_speed_mps * math.sin(st.course_rad))
-        # the horizontal wind, as an autopilot's EKF estimates it: ground velocity minus air velocity (heading,
-        # airspeed; sideslip neglected)
-        va_h = st.v_mps * math.cos(st.gamma_rad)
-        wind = (vg[0] - va_h * math.cos(st.psi_rad), vg[1] - va_h * math.sin(st.psi_rad))
+        # the horizontal wind, as an autopilot's EKF estimates it: ground velocity minus air velocity
+        wind = (vg[0] - (va := air_velocity_ne(st))[0], vg[1] - va[1])
         bank, track_error, lateral, airspeed_demand = self._lateral(st, s, pos, vg, wind)
         h_dem = altitude_demand_m(self.references, self.h0_m, self.v_ref, st.t_s)
         climb_rate = st.ground_speed_mps * math.tan(st.gamma_rad)  # gamma is the inertial flight-path angle
@@ -316,4 +354,5 @@ def check(sc) -> None:
         tecs_params(sc, airframe, v_ref)
         l1_params(sc) if sc.controller.law == "l1_tecs" else npfg_params(sc, airframe, v_ref)
     except ValueError as e:
-        raise InputError("controller.gains", str(e)) from None
+        key = "limits.throttle_max" if str(e).startswith("throttle") else "controller.gains"
+        raise InputError(key, str(e)) from None
