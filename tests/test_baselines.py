@@ -70,12 +70,10 @@ def test_published_tuning_is_the_autopilots_defaults():
 
 
 def test_the_airframe_figures_are_this_airplanes(airframe, design_airspeed):
-    """TRIM_THROTTLE, TECS_CLMB_MAX and TECS_SINK_MIN from the energy balance at cruise (the climb within what the
-    15 deg pitch limit flies: v sin(15 deg - alpha_level)); NPFG_ROLL_TC the bank loop's 2 zeta / w = 0.316 s."""
+    """TRIM_THROTTLE, TECS_CLMB_MAX and TECS_SINK_MIN from the energy balance at cruise; NPFG_ROLL_TC the bank loop's
+    2 zeta / w = 0.316 s."""
     fig = baselines.airframe_figures(airframe, design_airspeed)
-    alpha = baselines._level_alpha_rad(airframe, design_airspeed)
-    assert 0.4 < fig["throttle_cruise"] < 0.6 and 0.3 < fig["sink_min_mps"] < 2.0
-    assert fig["climb_max_mps"] == pytest.approx(design_airspeed * math.sin(math.radians(15.0) - alpha))
+    assert 0.4 < fig["throttle_cruise"] < 0.6 and 0.3 < fig["sink_min_mps"] < 2.0 and 4.0 < fig["climb_max_mps"] < 8.0
     assert baselines.roll_time_constant_s() == pytest.approx(2 * 1.26 / 7.98)
 
 

@@ -125,16 +125,20 @@ def _throttle_for_thrust(airframe: Airframe, thrust_n: float, v_mps: float) -> f
     return 0.5 * (lo + hi)
 
 
-def airframe_figures(airframe: Airframe, v_mps: float, pitch_max_rad: float = TECSParams.pitch_max_rad) -> dict:
-    """Cruise throttle (TRIM_THROTTLE), climb rate (TECS_CLMB_MAX) and idle sink rate (TECS_SINK_MIN) at v from the
-    point-mass energy balance (T - D) v / (m g), with the drag of level flight. The climb is also capped by what the
-    pitch limit allows, v sin(pitch_max - alpha_level): the motor alone would climb at 6.5 m/s (30 deg), which TECS's
-    15 deg pitch limit cannot fly (it then converts the surplus energy into airspeed)."""
+def airframe_figures(airframe: Airframe, v_mps: float) -> dict[str, float]:
+    """Cruise throttle (TRIM_THROTTLE), full-throttle climb rate (TECS_CLMB_MAX) and idle sink rate (TECS_SINK_MIN) at
+    v from the point-mass energy balance (T - D) v / (m g), with the drag of level flight.
+
+    TECS_CLMB_MAX is what ArduPilot's docs define, the climb at full throttle (6.5 m/s here, a 30 deg climb: the
+    motor gives 0.6 of the weight). It also scales TECS's throttle gain (the throttle range per energy rate), so
+    capping it at what TECS's 15 deg pitch limit flies (2 m/s) was tried: the throttle loop gain then rose 2.3x and
+    oscillated on the R = 20 m circle (airspeed RMS 0.06 -> 0.55 m/s, bank limit 0 -> 24 % of the time). With the
+    full figure a large altitude step overshoots the airspeed instead (100 -> 130 m: +2.7 m/s), as ArduPlane would
+    on this airframe unless its pitch limit is raised (docs/laws.md)."""
     alpha = _level_alpha_rad(airframe, v_mps)
     _, drag = airframe.lift_drag_n(alpha, v_mps)
     weight = airframe.mass_kg * G0
     climb = (float(airframe.steady_thrust_n(1.0, v_mps)) - drag) * v_mps / weight
-    climb = min(climb, v_mps * math.sin(pitch_max_rad - alpha))
     sink = (drag - float(airframe.steady_thrust_n(0.0, v_mps))) * v_mps / weight
     return {"throttle_cruise": _throttle_for_thrust(airframe, drag, v_mps), "climb_max_mps": climb,
             "sink_min_mps": sink}
