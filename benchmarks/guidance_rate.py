@@ -21,7 +21,7 @@ RATES_HZ = (10.0, 20.0, 40.0, 120.0)
 
 def main() -> None:
     scenarios = [sc for sc in (load_scenario(p) for p in sorted(SCENARIO_DIR.glob("*.yaml")))
-                 if sc.plant == "jsbsim" and sc.controller.mode == "practical"]
+                 if sc.plant == "jsbsim" and getattr(sc.controller, "mode", None) == "practical"]
     rates = " / ".join(f"{hz:g}" for hz in RATES_HZ)
     lines = [f"| scenario | e_d RMS (m) at {rates} Hz | e_d max (m) | airspeed RMS (m/s) | faults |",
              "|---|---|---|---|---|"]

@@ -78,7 +78,8 @@ def verdict(rows, path_type: str, paper_mode: bool) -> str:
 
 
 def library():
-    files = [p for p in scenario_files() if load_scenario(p).plant == "jsbsim"]
+    files = [p for p in scenario_files()  # the paper's law's 6-DOF files (the others are its twins with a baseline)
+             if load_scenario(p).plant == "jsbsim" and load_scenario(p).controller.law == "flores"]
     flights = fly_all(files, LAWS, [])
     return files, flights
 

@@ -37,7 +37,7 @@ def _fault(m) -> str:
 
 
 def scenario_table() -> str:
-    rows = ["| scenario | plant | mode | cross-track RMS (m) | cross-track max (m) | particle e_s RMS (m) | "
+    rows = ["| scenario | plant | law | cross-track RMS (m) | cross-track max (m) | particle e_s RMS (m) | "
             "airspeed RMS (m/s) | "
             "settling (s) | time in 2 m band | bank limit hit | energy (Wh) | peak load factor | fault | expect |",
             "|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|---|"]
@@ -48,8 +48,8 @@ def scenario_table() -> str:
         missed = [c[0] for c in checks if not c[3]]
         verdict = "met" if not missed else "MISSED: " + ", ".join(missed)
         label = sc.name + (" (paper I_y)" if sets else "")
-        rows.append(f"| {label} | {sc.plant} | {sc.controller.mode} | {_f(m['cross_track_rms_m'])} | "
-                    f"{_f(m['cross_track_max_m'])} | {_f(m['along_track_rms_m'])} | {_f(m['airspeed_rms_mps'])} | "
+        rows.append(f"| {label} | {sc.plant} | {sc.controller.label} | {_f(m['cross_track_rms_m'])} | "
+                    f"{_f(m['cross_track_max_m'])} | {_f(m.get('along_track_rms_m'))} | {_f(m['airspeed_rms_mps'])} | "
                     f"{_f(m['settling_time_s'])} | {_f(m['time_in_band_fraction'], 3)} | "
                     f"{_f(m['bank_saturation_fraction'], 2)} | {_f(m['energy_wh'], 3)} | "
                     f"{_f(m['load_factor_max'], 3)} | "

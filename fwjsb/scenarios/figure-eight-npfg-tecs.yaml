@@ -1,0 +1,15 @@
+name: figure-eight-npfg-tecs
+description: |
+  PX4's NPFG + TECS (retuned, docs/laws.md) on the figure-eight, which NPFG follows natively (curvature
+  feed-forward). Bounds from what it flies (0.14 m RMS, 0.34 m max) with the library's margin; the paper's law
+  flies 0.217 m, ArduPlane's L1 1.57 m.
+plant: jsbsim
+duration_s: 120
+initial: {x_m: -10, y_m: 0, altitude_m: 100, airspeed_mps: 13, heading_deg: 0, s0_m: null}
+references: {gamma_deg: 0, altitude_hold_m: 100}
+path: {type: figure_eight, centre_m: [0, 0], half_length_m: 200, heading_deg: 0}
+controller: {law: npfg_tecs, tuning: retuned}
+expect:
+  after_s: 30
+  max: {cross_track_rms_m: 0.25, cross_track_max_m: 0.6, bank_saturation_fraction: 0.05, altitude_rms_m: 0.5}
+  min: {stall_margin_min: 1.2, altitude_min_m: 50}
