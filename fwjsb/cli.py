@@ -176,35 +176,92 @@ def _warn_about(sc, where: str = ""):
     return found
 
 
+def _check_one(sc, out: Path | None, rrd: bool) -> tuple[dict, str, str | None, bool]:
+    """Fly one scenario of `check` (in this process or a worker): (metrics, status, run dir, a Rerun writer stuck)."""
+    flight, out = _fly_and_keep(sc, out, rrd)
+    return flight.metrics, flight.status, (os.fsdecode(out) if out is not None else None), STOP.abandon
+
+
+def _fly_in_order(scenarios, outs, rrd: bool, jobs: int):
+    """Yield each scenario's _check_one result in the given order; with jobs > 1 flights run in worker processes
+    (forked: they inherit the signal flag, so Ctrl-C interrupts them too), still reported in order."""
+    if jobs <= 1:
+        for sc, out in zip(scenarios, outs, strict=True):
+            yield _check_one(sc, out, rrd)
+        return
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+
+    with ProcessPoolExecutor(max_workers=jobs, mp_context=multiprocessing.get_context("fork")) as pool:
+        futures = [pool.submit(_check_one, sc, out, rrd) for sc, out in zip(scenarios, outs, strict=True)]
+        try:
+            for future in futures:
+                yield future.result()
+        finally:
+            for future in futures:
+                future.cancel()
+
+
 def cmd_check(args) -> int:
-    from fwjsb.metrics import check_expectations
+    from fwjsb import regression
     from fwjsb.scenario import load_scenario
 
     scenarios = [load_scenario(p, args.set) for p in args.scenarios]
     _check_stop()
     outs = _run_dirs(scenarios, args.out) if args.out is not None else [None] * len(scenarios)
-    missed = infeasible = 0
+    names = [sc.name for sc in scenarios]
+    if (args.baseline or args.save_baseline) and len(set(names)) < len(names):
+        raise InputError("--baseline", "two scenarios have the same name (their baselines would be one file)")
+    baseline_dir = regression.check_baseline_dir(args.baseline, must_exist=True) if args.baseline else None
+    save_dir = regression.check_baseline_dir(args.save_baseline, must_exist=False) if args.save_baseline else None
+    baselines = {sc.name: regression.load_baseline(baseline_dir, sc.name) for sc in scenarios} if baseline_dir else {}
+    if args.jobs is not None and not 1 <= args.jobs <= 256:
+        raise InputError("--jobs", f"must be within 1-256, got {args.jobs}")
+    jobs = args.jobs or min(len(scenarios), os.cpu_count() or 1)
+    verdicts = []
+    infeasible = 0
     print(f"{'scenario':32} {'metric':28} {'bound':>12} {'value':>12}  result")
-    for sc, out in zip(scenarios, outs, strict=True):
-        turn = _warn_about(sc).turn
+    turns = [_warn_about(sc).turn for sc in scenarios]
+    for sc, path, turn, (metrics, status, out, abandon) in zip(
+            scenarios, args.scenarios, turns, _fly_in_order(scenarios, outs, not args.no_rrd, jobs), strict=True):
+        STOP.abandon = STOP.abandon or abandon
+        if status == "interrupted" or STOP():
+            return STOP.exit_code
         if turn:
             infeasible += 1
             print(f"{sc.name:32} INFEASIBLE: {turn}")
-        flight, out = _fly_and_keep(sc, out, rrd=not args.no_rrd)
-        if flight.status == "interrupted" or STOP():
-            return STOP.exit_code
-        for metric, bound, value, passed in check_expectations(flight.metrics, flight.metrics["fault"], sc.expect):
-            missed += not passed
+        baseline = baselines.get(sc.name)
+        verdict = regression.evaluate(sc, metrics, os.fsdecode(path), baseline if baseline_dir else None, out)
+        verdicts.append(verdict)
+        for metric, bound, value, passed in verdict.bounds:
             print(f"{sc.name:32} {metric:28} {bound:>12} {_fmt(value):>12}  {'pass' if passed else 'MISS'}")
+        if baseline_dir and baseline is None:
+            print(f"{sc.name:32} (no baseline in {baseline_dir}: drift not checked)")
+        for d in verdict.drift:
+            if d.worse or d.better:
+                word = "WORSE" if d.worse else "better"
+                print(f"{sc.name:32} {'drift ' + d.metric:28} {_fmt(d.baseline):>12} {_fmt(d.value):>12}  {word} "
+                      f"(baseline -> now, allowed {d.allowed})")
         if not sc.expect.has_bounds:
             print(f"{sc.name:32} (no expect block: checked only that the flight ends without a fault)")
         if out is not None:
             print(f"{sc.name:32} wrote {out}")
+        if save_dir is not None:
+            print(f"{sc.name:32} baseline saved: {regression.save_baseline(save_dir, sc, metrics)}")
+    if args.junit:
+        regression.write_report(args.junit, regression.junit_xml(verdicts), "--junit")
+    if args.json:
+        regression.write_report(args.json, regression.json_report(verdicts), "--json")
+    missed = sum(not ok for v in verdicts for *_, ok in v.bounds)
+    worse = sum(d.worse for v in verdicts for d in v.drift)
+    better = sum(d.better for v in verdicts for d in v.drift)
     summary = f"{missed} bound(s) missed" if missed else "all bounds met"
+    if baseline_dir:
+        summary += f"; against the baseline: {worse} metric(s) worse, {better} better"
     if infeasible:
         summary += f"; {infeasible} scenario(s) ask for a turn tighter than the airplane can hold (INFEASIBLE above)"
     print(summary)
-    return EXIT_MISSED if missed else EXIT_OK
+    return EXIT_MISSED if missed or worse else EXIT_OK
 
 
 def cmd_compare(args) -> int:
@@ -428,6 +485,14 @@ def build_parser() -> argparse.ArgumentParser:
     scenario_args(c)
     c.add_argument("--out", metavar="DIR", help="keep the flights: DIR (one scenario) or DIR/<name>/ (several)")
     c.add_argument("--no-rrd", action="store_true", help="with --out: do not write flight.rrd")
+    c.add_argument("--junit", metavar="FILE", help="write a JUnit XML report (a testcase per scenario, per bound and "
+                   "per drift row)")
+    c.add_argument("--json", metavar="FILE", help="write the results as JSON")
+    c.add_argument("--save-baseline", metavar="DIR", help="store every scenario's metrics in DIR/<name>.json")
+    c.add_argument("--baseline", metavar="DIR", help="compare with a stored baseline: exit 1 where a metric got worse "
+                   "than its tolerance (expect.drift; defaults: docs/testing.md)")
+    c.add_argument("--jobs", type=int, metavar="N", help="flights at once (default: one per core, at most one per "
+                   "scenario); the output keeps the scenarios' order")
     c.set_defaults(func=cmd_check)
 
     cp = sub.add_parser("compare", help="fly several laws on the same scenarios and tabulate them",

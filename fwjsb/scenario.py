@@ -253,6 +253,32 @@ class ExpectSpec(Section):
     max: dict[str, Number] | None = num(None, doc="upper bounds, metric name -> value")
     min: dict[str, Number] | None = num(None, doc="lower bounds, metric name -> value")
     fault: str | None = num(None, doc="the fault the flight is expected to end with (null: none)")
+    drift: dict[str, Any] | None = num(
+        None, doc="tolerances against a stored baseline (fwjsb check --baseline, pytest --fwjsb-baseline), metric -> "
+        "'10%' (relative) or a number (absolute); unnamed metrics keep fwjsb.regression.DRIFT_DEFAULTS")
+    known_miss: Text | None = num(None, doc="a bound known not to hold, with the numbers and the reason: the pytest "
+                                  "plugin reports the scenario as xfail (and an unexpected pass as xpass)")
+
+    @field_validator("drift")
+    @classmethod
+    def _drift(cls, table):
+        from fwjsb.regression import DIRECTIONS, parse_tolerance
+
+        for key, value in (table or {}).items():
+            if key not in DIRECTIONS:
+                close = difflib.get_close_matches(key, list(DIRECTIONS), n=1)
+                raise InputError(key, "no drift direction known for this metric" + (
+                    f" (did you mean {close[0]}?)" if close else f" (known: {', '.join(DIRECTIONS)})"))
+            try:
+                if isinstance(value, bool) or not isinstance(value, int | float | str) or (
+                        isinstance(value, float) and not math.isfinite(value)):
+                    raise ValueError(f"must be a percentage like '10%' or a number, got {_show(value)}")
+                rel, absolute = parse_tolerance(value)
+            except ValueError as e:
+                raise InputError(key, str(e)) from None
+            if rel < 0 or absolute < 0 or rel > 100:
+                raise InputError(key, f"must be a tolerance >= 0 (at most 10000%), got {value!r:.40}")
+        return table
 
     @field_validator("max", "min")
     @classmethod

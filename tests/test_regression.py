@@ -1,0 +1,127 @@
+"""Regression tests where users keep them: fwjsb's pytest plugin on a user's scenario directory, `fwjsb check`'s
+JUnit and JSON reports, and drift from a stored baseline."""
+
+import json
+import subprocess
+import sys
+import xml.etree.ElementTree as ET
+
+import pytest
+
+SCENARIO = """
+name: {name}
+duration_s: 20
+initial: {{x_m: 0, y_m: -45, heading_deg: 90, s0_m: null}}
+references: {{gamma_deg: 0, altitude_hold_m: 100}}
+path: {{type: circle, radius_m: 40}}
+controller: {{mode: practical}}
+expect:
+  after_s: 10
+  max: {{cross_track_rms_m: {bound}}}
+"""
+
+
+def write(folder, name, bound, extra=""):
+    f = folder / f"{name}.yaml"
+    f.write_text(SCENARIO.format(name=name, bound=bound) + extra)
+    return f
+
+
+def pytest_in(folder, *args):
+    return subprocess.run([sys.executable, "-m", "pytest", "-p", "no:cacheprovider", "-q", str(folder), *args],
+                          capture_output=True, text=True, cwd=folder)
+
+
+def fwjsb(*args, cwd=None):
+    return subprocess.run([sys.executable, "-m", "fwjsb.cli", *args], capture_output=True, text=True, cwd=cwd)
+
+
+@pytest.fixture(scope="module")
+def user_repo(tmp_path_factory):
+    """A user's scenario folder: one flight within its bound, one outside it, and a CI file that is not a scenario."""
+    d = tmp_path_factory.mktemp("user")
+    write(d, "within", 5.0)
+    write(d, "outside", 0.001)
+    (d / "ci.yml").write_text("jobs: {test: {runs-on: ubuntu-latest}}\npath: not-a-scenario\n")
+    return d
+
+
+def test_pytest_collects_the_scenarios_and_fails_the_one_that_misses_with_the_bound_named(user_repo, tmp_path):
+    r = pytest_in(user_repo, "--basetemp", str(tmp_path / "bt"))
+    assert r.returncode == 1, r.stdout + r.stderr
+    assert "1 failed, 1 passed" in r.stdout
+    assert "outside (outside.yaml, flores, practical mode): missed its bounds" in r.stdout
+    assert "cross_track_rms_m" in r.stdout and "<= 0.001" in r.stdout and "MISS" in r.stdout
+    kept = [line.split("flight kept in ", 1)[1].strip() for line in r.stdout.splitlines() if "flight kept in" in line]
+    assert kept and str(tmp_path / "bt") in kept[0]
+    from pathlib import Path
+
+    files = {p.name for p in Path(kept[0]).iterdir()}
+    assert {"metrics.json", "timeseries.parquet", "scenario.yaml", "flight.rrd"} <= files
+
+
+def test_k_and_m_select_scenarios_as_usual(user_repo):
+    r = pytest_in(user_repo, "-k", "within")
+    assert r.returncode == 0 and "1 passed, 1 deselected" in r.stdout, r.stdout
+    r = pytest_in(user_repo, "-m", "reduced")
+    assert r.returncode == 5 and "2 deselected" in r.stdout, r.stdout  # both fly on jsbsim
+
+
+def test_an_invalid_scenario_is_a_failing_test_with_its_located_line_and_known_misses_xfail(tmp_path):
+    write(tmp_path, "typo", 1.0, "limits: {bank_dgr: 30}\n")
+    write(tmp_path, "known", 0.001, "  known_miss: the approach is still in the window (0.6 m RMS measured)\n")
+    r = pytest_in(tmp_path)
+    assert "1 failed, 1 xfailed" in r.stdout, r.stdout
+    assert "typo.yaml: line 11: limits.bank_dgr: unknown key (did you mean bank_deg?)" in r.stdout
+
+
+def test_check_writes_junit_one_testcase_per_scenario_with_failures_where_bounds_were_missed(user_repo, tmp_path):
+    junit, report = tmp_path / "check.xml", tmp_path / "check.json"
+    r = fwjsb("check", str(user_repo / "within.yaml"), str(user_repo / "outside.yaml"), "--junit", str(junit),
+              "--json", str(report))
+    assert r.returncode == 1
+    root = ET.parse(junit).getroot()
+    flights = {c.get("name"): c for c in root.iter("testcase") if c.get("name") in ("within", "outside")}
+    assert set(flights) == {"within", "outside"}
+    assert flights["within"].find("failure") is None and flights["outside"].find("failure") is not None
+    bound = next(c for c in root.iter("testcase") if c.get("name") == "outside: cross_track_rms_m <= 0.001")
+    assert "cross_track_rms_m = " in bound.find("failure").get("message")
+    data = json.loads(report.read_text())
+    assert [s["name"] for s in data["scenarios"]] == ["within", "outside"] and data["passed"] is False
+    assert data["scenarios"][1]["bounds"][0]["passed"] is False
+
+
+def test_a_baseline_then_a_gain_change_reports_the_drift_with_both_values(user_repo, tmp_path):
+    base = tmp_path / "baseline"
+    f = str(user_repo / "within.yaml")
+    saved = fwjsb("check", f, "--save-baseline", str(base))
+    assert saved.returncode == 0 and (base / "within.json").is_file()
+    stored = json.loads((base / "within.json").read_text())["metrics"]["cross_track_rms_m"]
+    r = fwjsb("check", f, "--baseline", str(base), "--set", "controller.gains.k_delta_per_m=0.01")
+    assert r.returncode == 1, r.stdout  # within its bound (5 m), but worse than the baseline
+    line = next(ln for ln in r.stdout.splitlines() if "drift cross_track_rms_m" in ln)
+    assert f"{stored:.4g}" in line and "WORSE" in line
+    assert "metric(s) worse" in r.stdout.splitlines()[-1]
+    # the same tolerance loosened in the scenario: the drift passes
+    loose = fwjsb("check", f, "--baseline", str(base), "--set", "controller.gains.k_delta_per_m=0.01",
+                  "--set", "expect.drift={cross_track_rms_m: 1000%, cross_track_max_m: 1000%, settling_time_s: 100}")
+    assert loose.returncode == 0, loose.stdout
+    # the plugin reads the same baseline
+    p = pytest_in(user_repo, "-k", "within", "--fwjsb-baseline", str(base))
+    assert p.returncode == 0, p.stdout
+
+
+def test_check_flies_on_two_cores_and_keeps_the_order(user_repo):
+    files = [str(user_repo / n) for n in ("outside.yaml", "within.yaml")]
+    one, two = fwjsb("check", *files, "--jobs", "1"), fwjsb("check", *files, "--jobs", "2")
+    assert one.returncode == two.returncode == 1
+    assert one.stdout == two.stdout  # same rows, same order, same numbers
+
+
+@pytest.mark.parametrize(("args", "message"), [
+    (["--baseline", "nowhere"], "--baseline: nowhere: no such baseline directory"),
+    (["--jobs", "0"], "--jobs: must be within 1-256, got 0"),
+])
+def test_check_refuses_bad_report_options_in_one_line(user_repo, args, message):
+    r = fwjsb("check", str(user_repo / "within.yaml"), *args, cwd=user_repo)
+    assert r.returncode == 2 and r.stderr.strip().endswith(message) and r.stderr.count("\n") == 1
