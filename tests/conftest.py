@@ -2,12 +2,13 @@ import math
 
 import pytest
 
-# Scenario files the tests read on purpose (invalid ones, and flights that must fault), not tests of their own for
-# fwjsb's pytest plugin (fwjsb/pytest_plugin.py), which collects the shipped fwjsb/scenarios/ (pyproject testpaths).
-collect_ignore_glob = ["bad_scenarios/*", "fault_scenarios/*", "golden/*"]
 
 from fwjsb.airframe import load_airframe
 from fwjsb.plants.jsbsim_plant import InitialState, JSBSimPlant
+
+# Scenario files the tests read on purpose (invalid ones, and flights that must fault), not tests of their own for
+# fwjsb's pytest plugin (fwjsb/pytest_plugin.py), which collects the shipped fwjsb/scenarios/ (pyproject testpaths).
+collect_ignore_glob = ["bad_scenarios/*", "fault_scenarios/*", "golden/*"]
 
 
 @pytest.fixture(scope="session")
