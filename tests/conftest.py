@@ -2,7 +2,6 @@ import math
 
 import pytest
 
-
 from fwjsb.airframe import load_airframe
 from fwjsb.plants.jsbsim_plant import InitialState, JSBSimPlant
 
