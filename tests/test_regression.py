@@ -125,3 +125,9 @@ def test_check_flies_on_two_cores_and_keeps_the_order(user_repo):
 def test_check_refuses_bad_report_options_in_one_line(user_repo, args, message):
     r = fwjsb("check", str(user_repo / "within.yaml"), *args, cwd=user_repo)
     assert r.returncode == 2 and r.stderr.strip().endswith(message) and r.stderr.count("\n") == 1
+
+
+def test_the_plugin_flies_scenarios_in_parallel_with_xdist(user_repo):
+    pytest.importorskip("xdist")
+    r = pytest_in(user_repo, "-n", "2")
+    assert r.returncode == 1 and "1 failed, 1 passed" in r.stdout, r.stdout
