@@ -285,6 +285,40 @@ def cmd_compare(args) -> int:
     return EXIT_FAULT if faulted else EXIT_OK
 
 
+def cmd_sweep(args) -> int:
+    from fwjsb import sweep, sweep_report
+    from fwjsb.output import default_run_dir, normalise_out
+
+    plan = sweep.plan_from_args(args.scenario, args.vary, args.laws, args.runs, args.seed, args.set)
+    keep = tuple(k.strip() for k in args.keep.split(",") if k.strip()) if args.keep else ()
+    bad = [k for k in keep if k not in sweep.KEEP_CHOICES]
+    if bad:
+        raise InputError("--keep", f"{bad[0]!r:.20} is not one of {', '.join(sweep.KEEP_CHOICES)}")
+    if args.workers is not None and not 1 <= args.workers <= 1024:
+        raise InputError("--workers", f"must be within 1-1024, got {args.workers}")
+    if args.workers is not None and args.scheduler:
+        raise InputError("--workers", "give --workers (a local cluster) or --scheduler (an existing one), not both")
+    out = normalise_out(args.out) if args.out else default_run_dir(Path("runs"), "sweep")
+    if out.exists() and not args.resume:
+        raise InputError("--out", f"{out} exists; fwjsb never overwrites a sweep (--resume completes it)")
+    if args.resume and not (out / "sweep.yaml").is_file():
+        raise InputError("--resume", f"{out} holds no sweep to resume (no sweep.yaml)")
+    sweep.flights(plan)  # every flight validated before the cluster starts
+    print(f"sweep: {plan.size} flights ({', '.join(plan.laws)}) into {out}", file=sys.stderr)
+    progress = sweep.progress_printer() if sys.stderr.isatty() else None
+    df = sweep.run_sweep(plan, out, args.workers, args.scheduler, keep, args.resume, should_stop=STOP,
+                         progress=progress)
+    text = sweep_report.summary(df, plan)
+    (out / "summary.md").write_text(text)
+    figures = sweep_report.figures(df, plan, out)
+    print(text)
+    print(f"wrote {out / 'sweep.parquet'}, summary.md and {len(figures)} figure(s)")
+    if STOP() or len(df) < plan.size:
+        print(f"fwjsb: {len(df)} of {plan.size} flights done; `--resume` completes it", file=sys.stderr)
+        return STOP.exit_code if STOP() else EXIT_FAULT
+    return EXIT_OK
+
+
 def cmd_validate(args) -> int:
     from fwjsb.scenario import load_scenario
 
@@ -505,6 +539,25 @@ def build_parser() -> argparse.ArgumentParser:
                     "overwritten")
     cp.add_argument("--no-rrd", action="store_true", help="do not write comparison.rrd")
     cp.set_defaults(func=cmd_compare)
+
+    sw = sub.add_parser("sweep", help="many flights over varied keys, on Dask (a local cluster or a scheduler)",
+                        description="Fly a scenario over grids and distributions of any keys (and several laws); "
+                        "write DIR/sweep.parquet (one row per flight), summary.md and figures. SCENARIO may be a "
+                        "sweep file (a YAML with scenario: and vary:).")
+    sw.add_argument("scenario", metavar="SCENARIO", help="a scenario file, or a sweep file")
+    sw.add_argument("--vary", action="append", default=[], metavar="KEY=SPEC", help="a list 0,2,4, a range "
+                    "start:stop:count, or uniform(a,b) / normal(m,s); list elements by index: "
+                    "environment.wind_ned_mps.1=0:8:5")
+    sw.add_argument("--laws", help="comma-separated laws (default: the scenario's)")
+    sw.add_argument("--runs", type=int, default=1, help="draws of the distributions per grid point (default 1)")
+    sw.add_argument("--seed", type=int, default=0, help="the sweep's seed (default 0)")
+    sw.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="a fixed override")
+    sw.add_argument("--workers", type=int, help="local Dask workers (default: one per core)")
+    sw.add_argument("--scheduler", metavar="ADDRESS", help="an existing Dask scheduler, e.g. tcp://10.0.0.5:8786")
+    sw.add_argument("--out", metavar="DIR", help="output directory (default runs/sweep-<timestamp>/)")
+    sw.add_argument("--resume", action="store_true", help="fly only what DIR/sweep.parquet is missing")
+    sw.add_argument("--keep", metavar="rrd,parquet", help="keep each flight's run directory in DIR/flights/")
+    sw.set_defaults(func=cmd_sweep)
 
     v = sub.add_parser("validate", help="check scenario files without flying them")
     scenario_args(v)

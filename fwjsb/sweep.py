@@ -1,0 +1,462 @@
+"""`fwjsb sweep`: many flights of one scenario over varied keys, on Dask (a LocalCluster, or a cluster's scheduler).
+
+    fwjsb sweep scenarios/circle-r40-calm.yaml --vary environment.wind_ned_mps.1=0:8:5 --vary environment.seed=1:10:10
+    fwjsb sweep scenarios/circle-r40-calm.yaml --vary uncertainty.drag_scale='uniform(0.8,1.2)' --runs 200
+    fwjsb sweep my-sweep.yaml --scheduler tcp://10.0.0.5:8786 --out runs/study --resume
+
+The plan: every law x every point of the grid axes (lists `0,2,4` and ranges `start:stop:count`, inclusive) x
+`runs` draws of the distribution axes (`uniform(a,b)`, `normal(mean,sd)`). Flight i's random numbers come from
+SeedSequence(seed).spawn(n)[i] (its distribution draws, then the turbulence seed environment.seed unless that key is
+varied): a flight's values depend on the sweep seed and its index only, never on the workers or the order flights
+finish. Every flight's scenario is validated before any flies: a bad spec or a drawn value out of bounds is one
+located line, exit 2.
+
+A key is any key `run --set` accepts, and a list element by its index (`environment.wind_ned_mps.1`, east).
+
+Output in DIR: sweep.parquet (one row per flight: index, law, the varied values, the seed, every metric, the fault,
+pass/fail against the expect block, wall time, worker), rewritten atomically as results arrive, so a killed sweep
+keeps what finished and `--resume` flies only what is missing (and what was lost); sweep.yaml (the resolved plan);
+summary.md (percentiles, pass rate, faults by name); and the figures (fwjsb/sweep_figures.py). A flight that faults
+is a row with its fault. A worker that dies has its flight retried once (Dask's allowed-failures = 1), then the row
+is recorded as lost.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import os
+import re
+import sys
+import time
+from dataclasses import dataclass
+from itertools import product
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+from pydantic import Field, ValidationError, field_validator
+
+from fwjsb import yamlio
+from fwjsb.errors import InputError
+from fwjsb.spec import Integer, Section, Text, num
+
+SEED_MAX = 2**31 - 1
+MAX_FLIGHTS = 100_000
+WRITE_EVERY_S = 2.0  # rewrite sweep.parquet at most this often while results arrive (and at the end)
+DISTRIBUTION = re.compile(r"^\s*(uniform|normal)\s*\(\s*([^,()]+)\s*,\s*([^,()]+)\s*\)\s*$")
+RANGE = re.compile(r"^\s*([^:]+):([^:]+):([^:]+)\s*$")
+KEEP_CHOICES = ("rrd", "parquet")
+
+
+# --------------------------------------------------------------------------------------------------
+# The plan
+# --------------------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class Axis:
+    key: str
+    kind: str  # "grid" or "uniform" / "normal"
+    values: tuple = ()  # grid values
+    a: float = 0.0  # uniform: low, high; normal: mean, standard deviation
+    b: float = 0.0
+
+    @property
+    def is_grid(self) -> bool:
+        return self.kind == "grid"
+
+    def draw(self, rng: np.random.Generator) -> float:
+        return float(rng.uniform(self.a, self.b) if self.kind == "uniform" else rng.normal(self.a, self.b))
+
+    def describe(self) -> str:
+        return ", ".join(map(str, self.values)) if self.is_grid else f"{self.kind}({self.a:g}, {self.b:g})"
+
+
+def _number(text: str, where: str) -> float:
+    value = yamlio.parse_value(text.strip(), where)
+    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
+        raise InputError(where, f"expected a number, got {text.strip()!r:.40}")
+    return float(value)
+
+
+def parse_axis(key: str, spec) -> Axis:
+    """A list (`0,2,4` or a YAML list), a range `start:stop:count` (inclusive), or `uniform(a,b)` / `normal(m,s)`."""
+    where = f"--vary {key}"
+    if not re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*(\.([A-Za-z_][A-Za-z0-9_]*|\d+))*", key or ""):
+        raise InputError(where, "not a dotted key (list elements by index: environment.wind_ned_mps.1)")
+    if isinstance(spec, list):
+        if not spec:
+            raise InputError(where, "an empty list")
+        return Axis(key, "grid", tuple(spec))
+    if not isinstance(spec, str) or not spec.strip():
+        raise InputError(where, f"expected a list, start:stop:count or uniform(a,b) / normal(m,s), got {spec!r:.40}")
+    found = DISTRIBUTION.match(spec)
+    if found:
+        a, b = _number(found.group(2), where), _number(found.group(3), where)
+        if found.group(1) == "uniform" and not a < b:
+            raise InputError(where, f"uniform(a, b) needs a < b, got {a:g}, {b:g}")
+        if found.group(1) == "normal" and not b > 0:
+            raise InputError(where, f"normal(mean, sd) needs sd > 0, got {b:g}")
+        return Axis(key, found.group(1), a=a, b=b)
+    found = RANGE.match(spec)
+    if found:
+        start, stop, count = (_number(g, where) for g in found.groups())
+        if count != int(count) or not 1 <= count <= MAX_FLIGHTS:
+            raise InputError(where, f"start:stop:count needs a whole count of 1-{MAX_FLIGHTS}, got {count:g}")
+        values = np.linspace(start, stop, int(count))
+        ints = start == int(start) and stop == int(stop) and all(v == int(v) for v in values)
+        return Axis(key, "grid", tuple(int(v) if ints else float(v) for v in values))
+    items = [yamlio.parse_value(part.strip(), where) for part in spec.split(",")]
+    if any(part.strip() == "" for part in spec.split(",")):
+        raise InputError(where, f"an empty item in {spec!r:.60}")
+    return Axis(key, "grid", tuple(items))
+
+
+class SweepFile(Section):
+    """A sweep as a YAML file (`fwjsb sweep my-sweep.yaml`): the same as the command's options."""
+
+    scenario: Text = Field(description="the scenario file, relative to this file")
+    vary: dict[str, Any] = num(None, doc="key -> a list, 'start:stop:count' or 'uniform(a,b)' / 'normal(m,s)'")
+    laws: list[Text] | None = num(None, doc="null: the scenario's own law")
+    runs: Integer = num(1, ge=1, le=MAX_FLIGHTS, doc="draws of the distribution axes per grid point")
+    seed: Integer = num(0, ge=0, le=SEED_MAX)
+    set: list[Text] = num([], doc="fixed overrides, as run --set")
+
+    @field_validator("vary")
+    @classmethod
+    def _axes(cls, table):
+        if not isinstance(table, dict) or not table:
+            raise InputError("", "must be a mapping of keys to specs, with at least one key")
+        for key, spec in table.items():
+            parse_axis(key, spec)
+        return table
+
+
+@dataclass(frozen=True)
+class Plan:
+    scenario_file: str
+    axes: tuple[Axis, ...]
+    laws: tuple[str, ...]
+    runs: int
+    seed: int
+    overrides: tuple[str, ...]
+
+    @property
+    def grid(self) -> list[tuple]:
+        return list(product(*(a.values for a in self.axes if a.is_grid)))
+
+    @property
+    def size(self) -> int:
+        return len(self.laws) * len(self.grid) * self.runs
+
+    def describe(self) -> dict:
+        """sweep.yaml: what was asked, resolved (and what --resume compares)."""
+        return {"scenario": self.scenario_file, "laws": list(self.laws), "runs": self.runs, "seed": self.seed,
+                "set": list(self.overrides), "vary": {a.key: a.describe() for a in self.axes}, "flights": self.size}
+
+    def fingerprint(self) -> str:
+        return hashlib.sha256(json.dumps(self.describe(), sort_keys=True).encode()).hexdigest()[:16]
+
+
+def plan_from_args(scenario: str, vary: list[str], laws: str | None, runs: int, seed: int,
+                   overrides: list[str]) -> Plan:
+    """The plan from the command line; a sweep file (`.yaml` with a `scenario:` key) is read instead."""
+    if not vary and _is_sweep_file(scenario):
+        return plan_from_file(Path(scenario), laws, overrides)
+    axes = []
+    for item in vary:
+        if "=" not in item:
+            raise InputError("--vary", f"expected KEY=SPEC, got {item!r:.60}")
+        key, spec = item.split("=", 1)
+        axes.append(parse_axis(key.strip(), spec))
+    return _plan(scenario, axes, laws.split(",") if laws else None, runs, seed, overrides)
+
+
+def _is_sweep_file(path: str) -> bool:
+    from fwjsb.scenario import read_input_file
+
+    try:
+        data = yamlio.parse_document(read_input_file(Path(path))).data
+    except InputError:
+        return False
+    return isinstance(data, dict) and "scenario" in data and "vary" in data
+
+
+def plan_from_file(path: Path, laws: str | None, overrides: list[str]) -> Plan:
+    from fwjsb.scenario import _located, read_input_file
+
+    doc = yamlio.parse_document(read_input_file(path, "sweep file"))
+    try:
+        spec = SweepFile.model_validate(doc.data)
+    except ValidationError as e:
+        located = _located(e, doc)
+        raise InputError(f"{path}: {located.where}", located.what) from None
+    scenario = (path.parent / spec.scenario) if not os.path.isabs(spec.scenario) else Path(spec.scenario)
+    axes = [parse_axis(k, v) for k, v in spec.vary.items()]
+    chosen = laws.split(",") if laws else spec.laws
+    return _plan(str(scenario), axes, chosen, spec.runs, spec.seed, [*spec.set, *overrides])
+
+
+def _plan(scenario: str, axes: list[Axis], laws: list[str] | None, runs: int, seed: int,
+          overrides: list[str]) -> Plan:
+    from fwjsb.compare import parse_laws
+    from fwjsb.scenario import load_scenario
+
+    if not axes:
+        raise InputError("--vary", "name at least one key to vary (KEY=SPEC)")
+    keys = [a.key for a in axes]
+    if len(set(keys)) < len(keys):
+        raise InputError("--vary", f"a key is varied twice: {sorted(k for k in keys if keys.count(k) > 1)[0]}")
+    if not 1 <= runs <= MAX_FLIGHTS:
+        raise InputError("--runs", f"must be within 1-{MAX_FLIGHTS}, got {runs}")
+    if not 0 <= seed <= SEED_MAX:
+        raise InputError("--seed", f"must be within 0-{SEED_MAX}, got {seed}")
+    base = load_scenario(scenario, list(overrides))
+    chosen = tuple(parse_laws(",".join(laws))) if laws else (base.controller.law,)
+    plan = Plan(os.fsdecode(scenario), tuple(axes), chosen, runs, seed, tuple(overrides))
+    if plan.size > MAX_FLIGHTS:
+        raise InputError("--vary", f"{plan.size:,} flights; at most {MAX_FLIGHTS:,} in one sweep")
+    return plan
+
+
+# --------------------------------------------------------------------------------------------------
+# Flights: their values and their scenarios
+# --------------------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class FlightSpec:
+    index: int
+    law: str
+    values: tuple[tuple[str, Any], ...]  # (key, value) of every varied key
+    seed: int  # the turbulence seed (environment.seed), from the flight's SeedSequence unless varied
+    scenario: Any  # the validated Scenario
+
+
+def flights(plan: Plan) -> list[FlightSpec]:
+    """Every flight of the plan, validated. Index order: law, then grid point, then run."""
+    from fwjsb.compare import law_block
+    from fwjsb.scenario import load_scenario, scenario_from_data
+
+    base = load_scenario(plan.scenario_file, list(plan.overrides))
+    grid, draws = plan.grid, [a for a in plan.axes if not a.is_grid]
+    grid_keys = [a.key for a in plan.axes if a.is_grid]
+    n = plan.size
+    streams = np.random.SeedSequence(plan.seed).spawn(n)
+    out, index = [], 0
+    seed_varied = "environment.seed" in [a.key for a in plan.axes]
+    for law in plan.laws:
+        data = base.to_dict()
+        if law != base.controller.law:
+            data["controller"] = law_block(law, base.controller)
+        for point in grid:
+            for _ in range(plan.runs):
+                rng = np.random.default_rng(streams[index])
+                values = list(zip(grid_keys, point, strict=True)) + [(a.key, a.draw(rng)) for a in draws]
+                seed = int(rng.integers(0, SEED_MAX)) if not seed_varied else int(dict(values)["environment.seed"])
+                flight_data = json.loads(json.dumps(data, default=list))  # a deep copy with tuples as lists
+                if not seed_varied:
+                    _set_key(flight_data, "environment.seed", seed, "environment.seed")
+                for key, value in values:
+                    _set_key(flight_data, key, value, f"--vary {key}")
+                try:
+                    sc = scenario_from_data(flight_data)
+                except InputError as e:
+                    shown = ", ".join(f"{k}={_show(v)}" for k, v in values)
+                    raise InputError(f"--vary ({shown})", f"flight {index}: {e}") from None
+                out.append(FlightSpec(index, law, tuple(values), seed, sc))
+                index += 1
+    return out
+
+
+def _show(value) -> str:
+    return f"{value:.6g}" if isinstance(value, float) else str(value)
+
+
+def _set_key(data: dict, key: str, value, where: str) -> None:
+    """Set a dotted key in the scenario's data; a numeric part indexes a list (environment.wind_ned_mps.1)."""
+    parts = key.split(".")
+    node: Any = data
+    for i, part in enumerate(parts):
+        last = i == len(parts) - 1
+        if isinstance(node, list):
+            if not part.isdigit() or int(part) >= len(node):
+                raise InputError(where, f"{'.'.join(parts[:i]) or 'document'} is a list of {len(node)}: "
+                                 f"no element {part}")
+            if last:
+                node[int(part)] = value
+                return
+            node = node[int(part)]
+            continue
+        if not isinstance(node, dict):
+            raise InputError(where, f"{'.'.join(parts[:i])} is not a mapping")
+        if part.isdigit():
+            raise InputError(where, f"{'.'.join(parts[:i])} is not a list")
+        if last:
+            node[part] = value
+            return
+        if node.get(part) is None:
+            node[part] = {}
+        node = node[part]
+
+
+# --------------------------------------------------------------------------------------------------
+# One flight (runs in a worker)
+# --------------------------------------------------------------------------------------------------
+_WORKER_FLIGHTS = {"count": 0}  # flights this process has flown (what a worker's caches have seen)
+
+
+def fly_one(spec: FlightSpec, keep: tuple[str, ...] = (), keep_dir: str | None = None) -> dict:
+    """Fly one flight; its row. A fault is a row with its fault; an exception is a row with internal_error."""
+    from fwjsb.metrics import check_expectations
+    from fwjsb.sim import run
+
+    started = time.perf_counter()
+    before = _WORKER_FLIGHTS["count"]
+    _WORKER_FLIGHTS["count"] += 1
+    flight = run(spec.scenario)
+    m = flight.metrics
+    checks = check_expectations(m, m["fault"], spec.scenario.expect)
+    row = {"index": spec.index, "law": spec.law, **{k: v for k, v in spec.values}, "seed": spec.seed,
+           "status": m["status"], "fault": m["fault"] or "none", "passed": all(c[3] for c in checks),
+           "missed": ", ".join(c[0] for c in checks if not c[3]), "lost": False,
+           "worker": _worker_name(), "worker_flights_before": before,
+           "setup_wall_s": m["wall_time_s"] - m["loop_wall_time_s"], "flight_wall_s": time.perf_counter() - started}
+    for name, value in m.items():
+        if name not in row and isinstance(value, int | float | type(None)) and not isinstance(value, bool):
+            row[name] = math.nan if value is None else float(value)
+    if keep and keep_dir:
+        from fwjsb.output import finish_run, start_run
+
+        out = Path(keep_dir) / f"{spec.index:06d}"
+        finish_run(flight, start_run(out, spec.scenario), out, rrd="rrd" in keep)
+    return row
+
+
+def _worker_name() -> str:
+    try:
+        from distributed import get_worker
+
+        return get_worker().name if isinstance(get_worker().name, str) else str(get_worker().address)
+    except (ImportError, ValueError):
+        return f"local-{os.getpid()}"
+
+
+def lost_row(spec: FlightSpec, why: str) -> dict:
+    return {"index": spec.index, "law": spec.law, **{k: v for k, v in spec.values}, "seed": spec.seed,
+            "status": "lost", "fault": "lost", "passed": False, "missed": why[:200], "lost": True,
+            "worker": "", "worker_flights_before": -1}
+
+
+# --------------------------------------------------------------------------------------------------
+# The sweep
+# --------------------------------------------------------------------------------------------------
+class Results:
+    """sweep.parquet, rewritten atomically (write to a temporary file, rename) so that it is always valid."""
+
+    def __init__(self, folder: Path, rows: list[dict]):
+        self.path = folder / "sweep.parquet"
+        self.rows = {r["index"]: r for r in rows}
+        self.written_at = 0.0
+
+    def add(self, row: dict) -> None:
+        self.rows[row["index"]] = row
+        if time.monotonic() - self.written_at > WRITE_EVERY_S:
+            self.write()
+
+    def frame(self) -> pd.DataFrame:
+        return pd.DataFrame([self.rows[i] for i in sorted(self.rows)])
+
+    def write(self) -> None:
+        tmp = self.path.with_name(self.path.name + ".tmp")
+        self.frame().to_parquet(tmp, index=False)
+        os.replace(tmp, self.path)
+        self.written_at = time.monotonic()
+
+
+def start_client(workers: int | None, scheduler: str | None):
+    """A Dask client: on an existing scheduler (the multi-machine path), or on a LocalCluster of `workers`
+    single-threaded processes (JSBSim and the Python law are CPU-bound: one flight per process at a time)."""
+    import dask
+    from distributed import Client, LocalCluster
+
+    dask.config.set({"distributed.scheduler.allowed-failures": 1,  # a dead worker's flight is retried once
+                     "distributed.worker.daemon": False})
+    if scheduler:
+        try:
+            return Client(scheduler, timeout="10s")
+        except (OSError, TimeoutError) as e:
+            raise InputError("--scheduler", f"no Dask scheduler answers at {scheduler} ({type(e).__name__})") from None
+    n = workers or os.cpu_count() or 1
+    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
+                           silence_logs=40)
+    return Client(cluster)
+
+
+def run_sweep(plan: Plan, folder: Path, workers: int | None = None, scheduler: str | None = None,
+              keep: tuple[str, ...] = (), resume: bool = False, should_stop=None, progress=None) -> pd.DataFrame:
+    """Fly what is missing from folder/sweep.parquet; returns all the rows (interrupted: those that finished)."""
+    specs = flights(plan)
+    folder.mkdir(parents=True, exist_ok=True)
+    plan_file = folder / "sweep.yaml"
+    described = {**plan.describe(), "fingerprint": plan.fingerprint()}
+    if resume and plan_file.exists():
+        old = yamlio.parse_document(plan_file.read_bytes()).data
+        if not isinstance(old, dict) or old.get("fingerprint") != plan.fingerprint():
+            raise InputError("--resume", f"{folder} holds a different sweep (its sweep.yaml differs from this plan)")
+    plan_file.write_text(yamlio.dump(described))
+    done_rows = []
+    if resume and (folder / "sweep.parquet").exists():
+        done_rows = [r for r in pd.read_parquet(folder / "sweep.parquet").to_dict("records") if not r.get("lost")]
+    results = Results(folder, done_rows)
+    todo = [s for s in specs if s.index not in results.rows]
+    if not todo:
+        results.write()
+        return results.frame()
+    from distributed import as_completed
+    from distributed.client import FutureCancelledError
+    from distributed.scheduler import KilledWorker
+
+    client = start_client(workers, scheduler)
+    keep_dir = str(folder / "flights") if keep else None
+    try:
+        futures = {client.submit(fly_one, s, keep, keep_dir, key=f"fwjsb-flight-{plan.fingerprint()}-{s.index}",
+                                 pure=False): s for s in todo}
+        failed, t0, done = 0, time.monotonic(), 0
+        pending = as_completed(futures, with_results=False)
+        for future in pending:
+            spec = futures[future]
+            try:
+                row = future.result()
+            except KilledWorker as e:
+                row = lost_row(spec, f"lost: its worker died twice ({e})")
+            except FutureCancelledError:
+                continue
+            except Exception as e:  # noqa: BLE001 - one flight's unexpected error is its row, not the sweep's end
+                row = lost_row(spec, f"{type(e).__name__}: {e}")
+            results.add(row)
+            done += 1
+            failed += row["fault"] != "none"
+            if progress is not None:
+                progress(done, len(todo), failed, time.monotonic() - t0)
+            if should_stop is not None and should_stop():
+                for f in futures:
+                    f.cancel()
+                break
+    finally:
+        results.write()
+        client.close()
+        cluster = getattr(client, "cluster", None)
+        if cluster is not None:
+            cluster.close()
+    return results.frame()
+
+
+def progress_printer(stream=sys.stderr):
+    def show(done: int, total: int, failed: int, elapsed: float) -> None:
+        left = elapsed / done * (total - done) if done else math.nan
+        stream.write(f"\rflights {done}/{total}, {failed} with a fault, {elapsed:.0f} s, ~{left:.0f} s left   ")
+        if done == total:
+            stream.write("\n")
+        stream.flush()
+
+    return show

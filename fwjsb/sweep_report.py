@@ -1,0 +1,115 @@
+"""A sweep's summary (summary.md) and figures: a metric against each varied key, and the failure envelope.
+
+- summary: per law, the 5th, 50th and 95th percentiles of each headline metric, the pass rate against the
+  scenario's expect block, and the faults by name.
+- <metric>_vs_<key>.png: the metric's median and 5-95 % band per law against each varied key (grid values as they
+  are; a drawn key in quantile bins).
+- envelope_<key1>_<key2>.png: over the first two varied grid keys, the fraction of flights that met the expect block,
+  per law (the failure envelope).
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+HEADLINE = ("cross_track_rms_m", "cross_track_max_m", "airspeed_rms_mps", "altitude_rms_m",
+            "bank_saturation_fraction", "energy_wh")
+BINS = 8
+
+
+def _q(x: pd.Series, q: float) -> float:
+    x = x.dropna()
+    return float(np.quantile(x, q)) if len(x) else math.nan
+
+
+def _fmt(x: float) -> str:
+    return "-" if x is None or (isinstance(x, float) and math.isnan(x)) else f"{x:.3g}"
+
+
+def summary(df: pd.DataFrame, plan) -> str:
+    lines = [f"# Sweep of {Path(plan.scenario_file).name}: {len(df)} of {plan.size} flights", "",
+             "Varied: " + "; ".join(f"`{a.key}` = {a.describe()}" for a in plan.axes)
+             + f". Runs per grid point: {plan.runs}; seed {plan.seed}.", ""]
+    lines += ["| law | flights | met expect | lost | " + " | ".join(f"{m} p5 / p50 / p95" for m in HEADLINE) + " |",
+              "|---|---:|---:|---:|" + "---|" * len(HEADLINE)]
+    for law, g in df.groupby("law", sort=False):
+        cells = [" / ".join(_fmt(_q(g[m], q)) for q in (0.05, 0.5, 0.95)) if m in g else "-" for m in HEADLINE]
+        lines.append(f"| {law} | {len(g)} | {g['passed'].mean():.0%} | {int(g['lost'].sum())} | "
+                     + " | ".join(cells) + " |")
+    faults = df[df["fault"] != "none"].groupby(["law", "fault"]).size()
+    lines += ["", "Faults by name: " + (", ".join(f"{law} {name} {n}" for (law, name), n in faults.items())
+                                        if len(faults) else "none") + "."]
+    missed = df[~df["passed"] & (df["fault"] == "none")]["missed"].str.split(", ").explode().value_counts()
+    if len(missed):
+        lines.append("Bounds missed (flights without a fault): " + ", ".join(f"{k} {v}" for k, v in missed.items())
+                     + ".")
+    return "\n".join(lines) + "\n"
+
+
+def _by_key(g: pd.DataFrame, axis) -> pd.DataFrame:
+    """(x, p5, p50, p95) of each metric against one varied key."""
+    x = pd.to_numeric(g[axis.key], errors="coerce")
+    if axis.is_grid:
+        groups = g.groupby(x)
+    else:
+        edges = np.unique(np.quantile(x.dropna(), np.linspace(0, 1, BINS + 1)))
+        groups = g.groupby(pd.cut(x, edges, include_lowest=True), observed=True)
+    return groups
+
+
+def figures(df: pd.DataFrame, plan, folder: Path, metrics=("cross_track_rms_m", "cross_track_max_m")) -> list[Path]:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    written = []
+    numeric = [a for a in plan.axes if pd.to_numeric(df[a.key], errors="coerce").notna().all()] if len(df) else []
+    for metric in metrics:
+        for axis in numeric:
+            fig, ax = plt.subplots(figsize=(6, 3.6))
+            for law, g in df.groupby("law", sort=False):
+                rows = []
+                for key, part in _by_key(g, axis):
+                    xs = key.mid if hasattr(key, "mid") else key
+                    rows.append((float(xs), _q(part[metric], 0.05), _q(part[metric], 0.5), _q(part[metric], 0.95)))
+                if not rows:
+                    continue
+                xs, p5, p50, p95 = map(np.array, zip(*sorted(rows), strict=True))
+                line, = ax.plot(xs, p50, "o-", ms=3, label=f"{law} (median)")
+                ax.fill_between(xs, p5, p95, color=line.get_color(), alpha=0.2, label=f"{law} 5-95 %")
+            ax.set_xlabel(axis.key)
+            ax.set_ylabel(metric)
+            ax.grid(True, alpha=0.3)
+            ax.legend(fontsize=7)
+            fig.tight_layout()
+            path = folder / f"{metric}_vs_{axis.key}.png"
+            fig.savefig(path, dpi=100)
+            plt.close(fig)
+            written.append(path)
+    grid_axes = [a for a in numeric if a.is_grid]
+    if len(grid_axes) >= 2:
+        kx, ky = grid_axes[0], grid_axes[1]
+        laws = list(dict.fromkeys(df["law"]))
+        fig, axes = plt.subplots(1, len(laws), figsize=(4.2 * len(laws), 3.6), squeeze=False)
+        for ax, law in zip(axes[0], laws, strict=True):
+            g = df[df["law"] == law]
+            table = g.groupby([pd.to_numeric(g[ky.key]).round(6), pd.to_numeric(g[kx.key]).round(6)])["passed"].mean()
+            grid = table.unstack()
+            im = ax.imshow(grid.to_numpy(dtype=float), origin="lower", vmin=0, vmax=1, cmap="RdYlGn", aspect="auto",
+                           extent=(-0.5, grid.shape[1] - 0.5, -0.5, grid.shape[0] - 0.5))
+            ax.set_xticks(range(grid.shape[1]), [f"{v:.3g}" for v in grid.columns], fontsize=7)
+            ax.set_yticks(range(grid.shape[0]), [f"{v:.3g}" for v in grid.index], fontsize=7)
+            ax.set_xlabel(kx.key)
+            ax.set_ylabel(ky.key)
+            ax.set_title(f"{law}: fraction meeting expect", fontsize=9)
+        fig.colorbar(im, ax=axes[0].tolist(), shrink=0.8)
+        path = folder / f"envelope_{kx.key}_{ky.key}.png"
+        fig.savefig(path, dpi=100)
+        plt.close(fig)
+        written.append(path)
+    return written
