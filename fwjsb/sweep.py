@@ -89,6 +89,8 @@ def parse_axis(key: str, spec) -> Axis:
         if not spec:
             raise InputError(where, "an empty list")
         return Axis(key, "grid", tuple(spec))
+    if isinstance(spec, int | float) and not isinstance(spec, bool):  # one value (a sweep file's `key: 40`)
+        return Axis(key, "grid", (spec,))
     if not isinstance(spec, str) or not spec.strip():
         raise InputError(where, f"expected a list, start:stop:count or uniform(a,b) / normal(m,s), got {spec!r:.40}")
     found = DISTRIBUTION.match(spec)
@@ -129,7 +131,10 @@ class SweepFile(Section):
         if not isinstance(table, dict) or not table:
             raise InputError("", "must be a mapping of keys to specs, with at least one key")
         for key, spec in table.items():
-            parse_axis(key, spec)
+            try:
+                parse_axis(key, spec)
+            except InputError as e:
+                raise InputError("", f"{key}: {e.what}") from None
         return table
 
 
