@@ -325,7 +325,8 @@ def fly_one(spec: FlightSpec, keep: tuple[str, ...] = (), keep_dir: str | None =
            "status": m["status"], "fault": m["fault"] or "none", "passed": all(c[3] for c in checks),
            "missed": ", ".join(c[0] for c in checks if not c[3]), "lost": False,
            "worker": _worker_name(), "worker_flights_before": before,
-           "setup_wall_s": m["wall_time_s"] - m["loop_wall_time_s"], "flight_wall_s": time.perf_counter() - started}
+           "setup_wall_s": m["wall_time_s"] - m["loop_wall_time_s"], "flight_wall_s": time.perf_counter() - started,
+           "worker_peak_rss_mb": _peak_rss_mb()}
     for name, value in m.items():
         if name not in row and isinstance(value, int | float | type(None)) and not isinstance(value, bool):
             row[name] = math.nan if value is None else float(value)
@@ -335,6 +336,15 @@ def fly_one(spec: FlightSpec, keep: tuple[str, ...] = (), keep_dir: str | None =
         out = Path(keep_dir) / f"{spec.index:06d}"
         finish_run(flight, start_run(out, spec.scenario), out, rrd="rrd" in keep)
     return row
+
+
+def _peak_rss_mb() -> float:
+    try:
+        import resource
+
+        return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0  # kB on Linux
+    except (ImportError, OSError):
+        return math.nan
 
 
 def _worker_name() -> str:

@@ -18,7 +18,8 @@ from fwjsb.resources import SCENARIO_DIR
 CIRCLE = str(SCENARIO_DIR / "circle-r40-calm.yaml")
 SHORT = ["duration_s=8", "expect.after_s=4"]
 # columns that say where and how fast a flight ran, not what it flew
-RUNTIME = ["worker", "worker_flights_before", "setup_wall_s", "flight_wall_s", "wall_time_s", "loop_wall_time_s"]
+RUNTIME = ["worker", "worker_flights_before", "setup_wall_s", "flight_wall_s", "wall_time_s", "loop_wall_time_s",
+           "worker_peak_rss_mb"]
 
 
 def plan(*vary, laws=None, runs=1, seed=3, sets=SHORT):
