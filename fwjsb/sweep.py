@@ -408,8 +408,10 @@ def start_client(workers: int | None, scheduler: str | None):
 
 
 def run_sweep(plan: Plan, folder: Path, workers: int | None = None, scheduler: str | None = None,
-              keep: tuple[str, ...] = (), resume: bool = False, should_stop=None, progress=None) -> pd.DataFrame:
-    """Fly what is missing from folder/sweep.parquet; returns all the rows (interrupted: those that finished)."""
+              keep: tuple[str, ...] = (), resume: bool = False, should_stop=None, progress=None,
+              fly=None) -> pd.DataFrame:
+    """Fly what is missing from folder/sweep.parquet; returns all the rows (interrupted: those that finished).
+    fly: the function a worker runs per flight (default fly_one; it must be importable by the workers)."""
     specs = flights(plan)
     folder.mkdir(parents=True, exist_ok=True)
     plan_file = folder / "sweep.yaml"
@@ -434,7 +436,7 @@ def run_sweep(plan: Plan, folder: Path, workers: int | None = None, scheduler: s
     client = start_client(workers, scheduler)
     keep_dir = str(folder / "flights") if keep else None
     try:
-        futures = {client.submit(fly_one, s, keep, keep_dir, key=f"fwjsb-flight-{plan.fingerprint()}-{s.index}",
+        futures = {client.submit(fly or fly_one, s, keep, keep_dir, key=f"fwjsb-flight-{plan.fingerprint()}-{s.index}",
                                  pure=False): s for s in todo}
         failed, t0, done = 0, time.monotonic(), 0
         pending = as_completed(futures, with_results=False)

@@ -95,6 +95,20 @@ def test_a_faulting_flight_is_a_row_not_a_failed_sweep(tmp_path):
     assert not df["passed"][0] and "fault" in df["missed"][0]
 
 
+def die_on_flight_1(spec, keep, keep_dir):
+    """A worker that dies whenever it flies flight 1 (the process exits mid-task)."""
+    if spec.index == 1:
+        os._exit(1)
+    return sweep.fly_one(spec, keep, keep_dir)
+
+
+def test_a_flight_whose_worker_dies_is_retried_once_then_recorded_as_lost(tmp_path):
+    p = plan("environment.wind_ned_mps.1=0,2,4")
+    df = sweep.run_sweep(p, tmp_path / "d", workers=2, fly=die_on_flight_1)
+    assert len(df) == 3 and df["lost"].tolist() == [False, True, False]
+    assert "worker died" in df.loc[1, "missed"] and df.loc[1, "fault"] == "lost"
+
+
 def test_a_real_scheduler_and_two_workers_on_loopback_give_the_local_rows(tmp_path):
     """The multi-machine path: `dask scheduler` and two `dask worker` processes, talking TCP on 127.0.0.1."""
     dask = shutil.which("dask") or str(Path(sys.executable).parent / "dask")
