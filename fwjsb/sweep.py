@@ -429,7 +429,7 @@ def run_sweep(plan: Plan, folder: Path, workers: int | None = None, scheduler: s
     if not todo:
         results.write()
         return results.frame()
-    from distributed import as_completed
+    from distributed import wait
     from distributed.client import FutureCancelledError
     from distributed.scheduler import KilledWorker
 
@@ -439,26 +439,32 @@ def run_sweep(plan: Plan, folder: Path, workers: int | None = None, scheduler: s
         futures = {client.submit(fly or fly_one, s, keep, keep_dir, key=f"fwjsb-flight-{plan.fingerprint()}-{s.index}",
                                  pure=False): s for s in todo}
         failed, t0, done = 0, time.monotonic(), 0
-        pending = as_completed(futures, with_results=False)
-        for future in pending:
-            spec = futures[future]
-            try:
-                row = future.result()
-            except KilledWorker as e:
-                row = lost_row(spec, f"lost: its worker died twice ({e})")
-            except FutureCancelledError:
-                continue
-            except Exception as e:  # noqa: BLE001 - one flight's unexpected error is its row, not the sweep's end
-                row = lost_row(spec, f"{type(e).__name__}: {e}")
-            results.add(row)
-            done += 1
-            failed += row["fault"] != "none"
-            if progress is not None:
-                progress(done, len(todo), failed, time.monotonic() - t0)
-            if should_stop is not None and should_stop():
-                for f in futures:
+        remaining = set(futures)
+        while remaining:
+            if should_stop is not None and should_stop():  # polled, not only between results: a Ctrl-C while
+                for f in remaining:                         # no flight finishes (workers gone) still ends it
                     f.cancel()
                 break
+            try:
+                finished, _ = wait(list(remaining), timeout=0.5, return_when="FIRST_COMPLETED")
+            except TimeoutError:
+                continue
+            for future in finished:
+                remaining.discard(future)
+                spec = futures[future]
+                try:
+                    row = future.result()
+                except KilledWorker as e:
+                    row = lost_row(spec, f"lost: its worker died twice ({e})")
+                except FutureCancelledError:
+                    continue
+                except Exception as e:  # noqa: BLE001 - one flight's unexpected error is its row, not the sweep's
+                    row = lost_row(spec, f"{type(e).__name__}: {e}")
+                results.add(row)
+                done += 1
+                failed += row["fault"] != "none"
+                if progress is not None:
+                    progress(done, len(todo), failed, time.monotonic() - t0)
     finally:
         results.write()
         client.close()
