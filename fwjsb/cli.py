@@ -6,14 +6,17 @@ SIGINT/SIGTERM (what was flown is still written). Bad input is one line naming t
 
 from __future__ import annotations
 
-import argparse
-import math
-import os
-import signal
-import sys
-from pathlib import Path
+if __name__ == "__main__":  # `python -m fwjsb.cli`: signals are caught from here on, as the console script does
+    from fwjsb.entry import main as _entry_main
 
-from fwjsb.errors import InputError
+import argparse  # noqa: E402 - after the early signal handlers
+import math
+import os  # noqa: E402
+import signal  # noqa: E402
+import sys  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+from fwjsb.errors import InputError  # noqa: E402
 
 EXIT_OK, EXIT_MISSED, EXIT_INPUT, EXIT_FAULT = 0, 1, 2, 3
 EXIT_SIGNAL = {signal.SIGINT: 130, signal.SIGTERM: 143}
@@ -183,23 +186,37 @@ def _check_one(sc, out: Path | None, rrd: bool) -> tuple[dict, str, str | None, 
 
 
 def _fly_in_order(scenarios, outs, rrd: bool, jobs: int):
-    """Yield each scenario's _check_one result in the given order; with jobs > 1 flights run in worker processes
-    (forked: they inherit the signal flag, so Ctrl-C interrupts them too), still reported in order."""
+    """Yield each scenario's _check_one result in the given order; with jobs > 1 flights run in worker processes,
+    still reported in order. On SIGINT/SIGTERM (the parent's flag) the workers are stopped and the flights not yet
+    finished are not reported: the caller reports what finished."""
     if jobs <= 1:
         for sc, out in zip(scenarios, outs, strict=True):
             yield _check_one(sc, out, rrd)
+            if STOP():
+                return
         return
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor
+    from concurrent.futures import TimeoutError as FutureTimeout
 
-    with ProcessPoolExecutor(max_workers=jobs, mp_context=multiprocessing.get_context("fork")) as pool:
+    pool = ProcessPoolExecutor(max_workers=jobs, mp_context=multiprocessing.get_context("fork"))
+    try:
         futures = [pool.submit(_check_one, sc, out, rrd) for sc, out in zip(scenarios, outs, strict=True)]
-        try:
-            for future in futures:
-                yield future.result()
-        finally:
-            for future in futures:
-                future.cancel()
+        for future in futures:
+            while True:
+                if STOP():
+                    return
+                try:
+                    result = future.result(timeout=0.2)  # polled: a signal to this process alone still stops it
+                    break
+                except FutureTimeout:
+                    continue
+            yield result
+    finally:
+        if STOP():  # a signal to the parent only (kill, a CI timeout): the workers must stop too
+            for proc in list(getattr(pool, "_processes", {}).values()):
+                proc.terminate()
+        pool.shutdown(wait=True, cancel_futures=True)
 
 
 def cmd_check(args) -> int:
@@ -215,6 +232,10 @@ def cmd_check(args) -> int:
     baseline_dir = regression.check_baseline_dir(args.baseline, must_exist=True) if args.baseline else None
     save_dir = regression.check_baseline_dir(args.save_baseline, must_exist=False) if args.save_baseline else None
     baselines = {sc.name: regression.load_baseline(baseline_dir, sc.name) for sc in scenarios} if baseline_dir else {}
+    regression.check_report_paths({"--junit": args.junit, "--json": args.json}, args.scenarios,
+                                  [args.baseline, args.save_baseline])
+    if save_dir is not None:
+        regression.check_baseline_writable(save_dir)
     if args.jobs is not None and not 1 <= args.jobs <= 256:
         raise InputError("--jobs", f"must be within 1-256, got {args.jobs}")
     jobs = args.jobs or min(len(scenarios), os.cpu_count() or 1)
@@ -222,11 +243,12 @@ def cmd_check(args) -> int:
     infeasible = 0
     print(f"{'scenario':32} {'metric':28} {'bound':>12} {'value':>12}  result")
     turns = [_warn_about(sc).turn for sc in scenarios]
+    # strict=False: the flights stop early on a signal, and what finished is reported
     for sc, path, turn, (metrics, status, out, abandon) in zip(
-            scenarios, args.scenarios, turns, _fly_in_order(scenarios, outs, not args.no_rrd, jobs), strict=True):
+            scenarios, args.scenarios, turns, _fly_in_order(scenarios, outs, not args.no_rrd, jobs), strict=False):
         STOP.abandon = STOP.abandon or abandon
-        if status == "interrupted" or STOP():
-            return STOP.exit_code
+        if status == "interrupted":
+            break
         if turn:
             infeasible += 1
             print(f"{sc.name:32} INFEASIBLE: {turn}")
@@ -248,10 +270,19 @@ def cmd_check(args) -> int:
             print(f"{sc.name:32} wrote {out}")
         if save_dir is not None:
             print(f"{sc.name:32} baseline saved: {regression.save_baseline(save_dir, sc, metrics)}")
-    if args.junit:
-        regression.write_report(args.junit, regression.junit_xml(verdicts), "--junit")
-    if args.json:
-        regression.write_report(args.json, regression.json_report(verdicts), "--json")
+    failed_write = None
+    for option, path, text in (("--junit", args.junit, regression.junit_xml), ("--json", args.json,
+                                                                               regression.json_report)):
+        if path:
+            try:  # every report that can be written is, whatever happened to the other
+                regression.write_report(path, text(verdicts), option)
+            except InputError as e:
+                failed_write = failed_write or e
+                print(f"fwjsb: {e}", file=sys.stderr)
+    if STOP():
+        print(f"fwjsb: interrupted after {len(verdicts)} of {len(scenarios)} scenario(s) (reported above)",
+              file=sys.stderr)
+        return STOP.exit_code
     missed = sum(not ok for v in verdicts for *_, ok in v.bounds)
     worse = sum(d.worse for v in verdicts for d in v.drift)
     better = sum(d.better for v in verdicts for d in v.drift)
@@ -261,23 +292,31 @@ def cmd_check(args) -> int:
     if infeasible:
         summary += f"; {infeasible} scenario(s) ask for a turn tighter than the airplane can hold (INFEASIBLE above)"
     print(summary)
+    if failed_write is not None:
+        return EXIT_INPUT
     return EXIT_MISSED if missed or worse else EXIT_OK
 
 
 def cmd_compare(args) -> int:
     from fwjsb import compare
-    from fwjsb.output import default_run_dir, normalise_out, refuse_existing
+    from fwjsb.output import OutputError, claim_run_dir, default_run_dir, move_into_place, normalise_out
 
     laws = compare.parse_laws(args.laws)
+    compare.plan_flights(args.scenarios, laws, args.set)  # every flight validated before DIR is claimed
     out = normalise_out(args.out) if args.out is not None else default_run_dir(Path("runs"), "compare")
-    refuse_existing(out)
-    flights = compare.fly_all(args.scenarios, laws, args.set, fly=_fly)  # validated for every law, then flown
-    if STOP() or any(f.status == "interrupted" for _, _, f in flights):
-        return STOP.exit_code
-    tmp = out.with_name(out.name + ".incomplete")
-    compare.write(tmp, flights, rrd=not args.no_rrd)
-    os.rename(tmp, out)
+    tmp = claim_run_dir(out)  # DIR.incomplete first: a run killed mid-way leaves it, plainly marked
+    flights = compare.fly_all(args.scenarios, laws, args.set, fly=_fly, should_stop=STOP)
+    interrupted = STOP() or any(f.status == "interrupted" for _, _, f in flights)
     print(compare.markdown(compare.table(flights)))
+    try:
+        compare.write(tmp, flights, rrd=not args.no_rrd)
+    except OSError as e:
+        raise OutputError(str(tmp), f"could not write the comparison ({e.strerror or e}); the flights' table is "
+                          "printed above") from None
+    if interrupted:
+        print(f"fwjsb: interrupted: the {len(flights)} flight(s) flown are in {tmp}", file=sys.stderr)
+        return STOP.exit_code
+    out = move_into_place(tmp, out)
     print(f"wrote {out}")
     faulted = [f"{f.scenario.name}/{law}: {f.fault.name}" for _, law, f in flights if f.fault]
     if faulted:
@@ -627,4 +666,4 @@ def main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(_entry_main())  # fwjsb.entry hands a signal caught during the imports to fwjsb.cli.main

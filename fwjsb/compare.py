@@ -41,43 +41,90 @@ def law_block(law: str, own) -> dict:
     return block
 
 
-def scenario_for(path, law: str, overrides: list[str]):
-    from fwjsb.control.registry import LAWS
+def _load_for(path, law: str, overrides: list[str]):
     from fwjsb.scenario import load_scenario
+
+    own = load_scenario(path, [o for o in overrides if not o.startswith("controller.")])
+    if own.controller.law == law:
+        return load_scenario(path, overrides)
+    block = f"controller={json.dumps(law_block(law, own.controller))}"
+    try:
+        return load_scenario(path, [block, *overrides])
+    except InputError as e:
+        where = e.where.replace("--set controller", "controller")  # the block compare set, not the user's --set
+        raise InputError(f"--laws {law}", f"{where}: {e.what}") from None
+
+
+def scenario_for(path, law: str, overrides: list[str]):
+    """The scenario flown by `law`: its own controller block when the file names another law. A `--set` under
+    controller. goes to the laws whose block has that key (controller.gains.l1_period_s to l1_tecs only)."""
+    from fwjsb.control.registry import LAWS
 
     if law not in LAWS:
         raise InputError("--laws", f"unknown law {law!r:.40} (registered: {', '.join(LAWS)})")
-    own = load_scenario(path, overrides)
-    if own.controller.law == law:
-        return own
-    return load_scenario(path, [f"controller={json.dumps(law_block(law, own.controller))}", *overrides])
+    for o in overrides:
+        key = o.split("=", 1)[0].strip()
+        if key in ("controller", "controller.law"):
+            raise InputError(f"--set {key}", "compare chooses each flight's law (--laws); set a law's own keys "
+                             "instead, e.g. controller.gains.l1_period_s=5")
+    plain = [o for o in overrides if not o.startswith("controller.")]
+    mine = []
+    for o in (o for o in overrides if o.startswith("controller.")):
+        try:
+            _load_for(path, law, [*plain, o])
+            mine.append(o)
+        except InputError as e:
+            if "unknown key" not in e.what:
+                raise
+    return _load_for(path, law, [*plain, *mine]), mine
 
 
 def parse_laws(text: str) -> list[str]:
     from fwjsb.control.registry import LAWS
 
-    laws = [w.strip() for w in text.split(",") if w.strip()]
-    if not laws:
+    laws = [w.strip() for w in text.split(",")]
+    if not any(laws):
         raise InputError("--laws", "name at least one law")
+    if not all(laws):
+        raise InputError("--laws", f"an empty name in {text!r:.60}")
     for law in laws:
         if law not in LAWS:
             raise InputError("--laws", f"unknown law {law!r:.40} (registered: {', '.join(LAWS)})")
     if len(set(laws)) < len(laws):
-        raise InputError("--laws", "a law is named twice")
+        raise InputError("--laws", f"{next(w for w in laws if laws.count(w) > 1)} is named twice")
     return laws
 
 
-def fly_all(paths: list, laws: list[str], overrides: list[str],
-            fly: Callable | None = None) -> list[tuple[object, str, object]]:
-    """(scenario file, law, flight) for every pair; every scenario is validated for every law before any flies."""
-    from fwjsb.sim import run
-
-    plan = [(p, law, scenario_for(p, law, overrides)) for p in paths for law in laws]
+def plan_flights(paths: list, laws: list[str], overrides: list[str]) -> list[tuple[object, str, object]]:
+    """(scenario file, law, scenario) for every pair, all validated before any flies."""
+    plan, used = [], set()
+    for p in paths:
+        for law in laws:
+            sc, mine = scenario_for(p, law, overrides)
+            used.update(mine)
+            plan.append((p, law, sc))
+    unused = [o for o in overrides if o.startswith("controller.") and o not in used]
+    if unused:
+        raise InputError(f"--set {unused[0].split('=', 1)[0]}", f"no law of {', '.join(laws)} has this key")
     names = [(sc.name, law) for _, law, sc in plan]
     if len(set(names)) < len(names):
-        raise InputError("SCENARIO", "two scenarios have the same name (their rows would mix)")
+        dup = next(n for n in names if names.count(n) > 1)[0]
+        raise InputError("SCENARIO", f"two scenarios are named {dup} (their rows would mix)")
+    return plan
+
+
+def fly_all(paths: list, laws: list[str], overrides: list[str], fly: Callable | None = None,
+            should_stop: Callable | None = None) -> list[tuple[object, str, object]]:
+    """(scenario file, law, flight) for every pair, in order; stops early (what was flown kept) on should_stop."""
+    from fwjsb.sim import run
+
     fly = fly or run
-    return [(p, law, fly(sc)) for p, law, sc in plan]
+    flown = []
+    for p, law, sc in plan_flights(paths, laws, overrides):
+        if should_stop is not None and should_stop():
+            break
+        flown.append((p, law, fly(sc)))
+    return flown
 
 
 def table(flights) -> pd.DataFrame:
@@ -137,9 +184,9 @@ def overlay_png(path: Path, scenario_flights) -> None:
 
 
 def write(out: Path, flights, rrd: bool = True) -> list[Path]:
-    """Write the comparison into out (a new directory); returns the files written."""
+    """Write the comparison into out (a directory: made if missing); returns the files written."""
     df = table(flights)
-    out.mkdir(parents=True)
+    out.mkdir(parents=True, exist_ok=True)
     written = [out / "comparison.parquet", out / "comparison.md"]
     df.to_parquet(written[0], index=False)
     written[1].write_text(markdown(df) + "\n")
@@ -149,7 +196,7 @@ def write(out: Path, flights, rrd: bool = True) -> list[Path]:
     for name, items in by_scenario.items():
         overlay_png(out / f"{name}.png", items)
         written.append(out / f"{name}.png")
-        (out / "flights" / name).mkdir(parents=True)
+        (out / "flights" / name).mkdir(parents=True, exist_ok=True)
         for _, law, flight in items:
             flight.frame.to_parquet(out / "flights" / name / f"{law}.parquet", index=False, compression="zstd")
     if rrd:

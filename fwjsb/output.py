@@ -138,10 +138,10 @@ def finish_run(flight, tmp: Path, out: Path, rrd: bool = True) -> Path:
         reason = _reason(e)
         raise OutputError(str(tmp), f"could not write {step} ({reason}); kept there: "
                           f"{', '.join(kept) or 'nothing'}") from None
-    return _move_into_place(tmp, out)
+    return move_into_place(tmp, out)
 
 
-def _move_into_place(tmp: Path, out: Path) -> Path:
+def move_into_place(tmp: Path, out: Path) -> Path:
     """Rename DIR.incomplete to DIR; if DIR appeared meanwhile, to DIR-2, DIR-3, ... and say so."""
     target = out
     for k in range(2, 1000):

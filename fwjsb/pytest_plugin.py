@@ -16,6 +16,7 @@ scenario an expected failure (xfail) with that reason. Bounds and drift are fwjs
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import pytest
@@ -23,6 +24,8 @@ import pytest
 from fwjsb.errors import InputError
 
 SUFFIXES = (".yaml", ".yml")
+SNIFF_BYTES = 65_536  # how much of a file that fails to load is read to tell whether it meant to be a scenario
+TOP_LEVEL_KEY = re.compile(rb"^(path|expect)\s*:", re.MULTILINE)
 
 
 def pytest_addoption(parser):
@@ -34,6 +37,20 @@ def pytest_addoption(parser):
 
 
 def pytest_configure(config):
+    from fwjsb import regression
+
+    for option, must_exist in (("fwjsb_baseline", True), ("fwjsb_save_baseline", False)):
+        folder = config.getoption(option)
+        if folder:
+            flag = "--" + option.replace("_", "-")
+            try:
+                path = regression.check_baseline_dir(folder, must_exist)
+                if not must_exist:
+                    regression.check_baseline_writable(path)
+            except InputError as e:
+                raise pytest.UsageError(f"{flag}: {e.what}") from None
+    config.stash[_NAMES] = {}
+    config.stash[_NO_BASELINE] = []
     config.addinivalue_line("markers", "fwjsb: a flight of an fwjsb scenario file")
     for name in ("jsbsim", "reduced"):
         config.addinivalue_line("markers", f"{name}: an fwjsb scenario on the {name} plant")
@@ -43,14 +60,25 @@ def pytest_configure(config):
         config.addinivalue_line("markers", f"{name}: an fwjsb scenario flown by the {name} law")
 
 
+_NAMES = pytest.StashKey[dict]()  # scenario name -> the file that has it (one baseline per name)
+_NO_BASELINE = pytest.StashKey[list]()
+
+
 def _looks_like_scenario(path: Path) -> bool:
+    """A mapping with path: and expect: at the top; a file that does not load counts when its text has both keys at
+    the start of a line (a scenario with a YAML mistake is a failing test, not a file silently left out)."""
     from fwjsb import yamlio
     from fwjsb.scenario import read_input_file
 
     try:
         data = yamlio.parse_document(read_input_file(path)).data
     except InputError:
-        return False
+        try:
+            with open(path, "rb") as f:
+                head = f.read(SNIFF_BYTES) if path.is_file() else b""
+        except OSError:
+            return False
+        return {m.group(1) for m in TOP_LEVEL_KEY.finditer(head)} == {b"path", b"expect"}
     return isinstance(data, dict) and "path" in data and "expect" in data
 
 
@@ -67,8 +95,18 @@ class ScenarioFile(pytest.File):
         try:
             sc = load_scenario(self.path)
         except InputError as e:
-            yield InvalidScenario.from_parent(self, name=self.path.stem, error=str(e))
+            item = InvalidScenario.from_parent(self, name=self.path.stem, error=str(e))
+            item.add_marker("fwjsb")
+            yield item
             return
+        names = self.config.stash[_NAMES]
+        if sc.name in names and names[sc.name] != self.path:
+            item = InvalidScenario.from_parent(self, name=sc.name, error=f"{self.path}: name: {sc.name} is also the "
+                                               f"name of {names[sc.name]} (a baseline is kept per name)")
+            item.add_marker("fwjsb")
+            yield item
+            return
+        names[sc.name] = self.path
         item = ScenarioItem.from_parent(self, name=sc.name, scenario=sc)
         for mark in ("fwjsb", sc.plant, sc.controller.law):
             item.add_marker(mark)
@@ -111,7 +149,12 @@ class ScenarioItem(pytest.Item):
         baseline_dir = config.getoption("fwjsb_baseline")
         baseline = None
         if baseline_dir:
-            baseline = regression.load_baseline(regression.check_baseline_dir(baseline_dir, True), sc.name)
+            try:
+                baseline = regression.load_baseline(Path(baseline_dir), sc.name)
+            except InputError as e:
+                raise ScenarioFailed(f"--fwjsb-baseline: {e}") from None
+            if baseline is None:
+                config.stash[_NO_BASELINE].append(sc.name)
         verdict = regression.evaluate(sc, flight.metrics, str(self.path), baseline)
         save = config.getoption("fwjsb_save_baseline")
         if save:
@@ -146,3 +189,10 @@ class ScenarioItem(pytest.Item):
 
     def reportinfo(self):
         return self.path, None, f"fwjsb scenario {self.name}"
+
+
+def pytest_terminal_summary(terminalreporter, config):
+    missing = config.stash.get(_NO_BASELINE, [])
+    if missing:
+        terminalreporter.write_line(f"fwjsb: no baseline in {config.getoption('fwjsb_baseline')} for "
+                                    f"{', '.join(sorted(missing))}: drift not checked for them")

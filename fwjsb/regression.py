@@ -129,6 +129,8 @@ def drift_rows(sc, metrics: dict, baseline: dict) -> list[Drift]:
         watched[name] = (DIRECTIONS[name], rel, absolute)
     old_metrics = baseline.get("metrics", {})
     rows = []
+    if baseline.get("law") and baseline["law"] != sc.controller.law:
+        rows.append(Drift("law", baseline["law"], sc.controller.law, "the same law", worse=True, better=False))
     old_fault, new_fault = old_metrics.get("fault"), metrics.get("fault")
     if old_fault != new_fault:
         rows.append(Drift("fault", old_fault or "none", new_fault or "none", "same fault",
@@ -151,7 +153,12 @@ def drift_rows(sc, metrics: dict, baseline: dict) -> list[Drift]:
 
 
 def _number(value) -> float:
-    return float(value) if isinstance(value, int | float) and value is not None else math.nan
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        return math.nan
+    try:
+        return float(value)
+    except OverflowError:
+        return math.nan
 
 
 # --- baselines -----------------------------------------------------------------------------------------
@@ -184,8 +191,22 @@ def load_baseline(folder: Path, name: str) -> dict | None:
         raise InputError(str(path), f"not a readable baseline ({type(e).__name__})") from None
     if not isinstance(data, dict) or not isinstance(data.get("metrics"), dict):
         raise InputError(str(path), "not an fwjsb baseline (no metrics mapping)")
-    return {"metrics": {k: (math.nan if v is None else v) if k != "fault" else v
-                        for k, v in data["metrics"].items()}, "law": data.get("law")}
+    metrics = {}
+    for key, value in data["metrics"].items():
+        if key == "fault":
+            if value is not None and not isinstance(value, str):
+                raise InputError(str(path), f"metrics.fault: must be a fault name or null, got {str(value)[:40]}")
+            metrics[key] = value
+        elif key in DRIFT_DEFAULTS or key in DIRECTIONS:
+            ok = value is None or (isinstance(value, int | float) and not isinstance(value, bool)
+                                   and abs(value) < 1e300 and value == value)
+            if not ok:
+                raise InputError(str(path), f"metrics.{key}: must be a number or null, got {str(value)[:40]}")
+            metrics[key] = math.nan if value is None else float(value)
+    missing = ([] if "fault" in metrics else ["fault"]) + [k for k in DRIFT_DEFAULTS if k not in metrics]
+    if missing:
+        raise InputError(str(path), "not a complete fwjsb baseline: no " + ", ".join(missing)[:200])
+    return {"metrics": metrics, "law": data.get("law") if isinstance(data.get("law"), str) else None}
 
 
 def check_baseline_dir(folder: str | Path, must_exist: bool) -> Path:
@@ -198,6 +219,15 @@ def check_baseline_dir(folder: str | Path, must_exist: bool) -> Path:
 
 
 # --- reports ---------------------------------------------------------------------------------------------
+_XML_BAD = re.compile("[\x00-\x08\x0b\x0c\x0e-\x1f\ud800-\udfff\ufffe\uffff]")
+
+
+def _xml_text(text: str) -> str:
+    """Text XML can hold: undecodable bytes of a file name escaped, control characters shown as \\xNN."""
+    text = text.encode("utf-8", "surrogateescape").decode("utf-8", "backslashreplace") if isinstance(text, str) else ""
+    return _XML_BAD.sub(lambda m: f"\\x{ord(m.group()):02x}", text)
+
+
 def junit_xml(verdicts: list[Verdict]) -> str:
     """JUnit XML: a testsuite per scenario; in it a testcase for the flight (named after the scenario: fails on a
     miss, a drift or an unexpected fault), one per bound and one per drift row, so CI shows which bound moved."""
@@ -209,14 +239,14 @@ def junit_xml(verdicts: list[Verdict]) -> str:
         cases += [(f"{v.name}: drift {d.metric}", d.passed, f"{d.metric}: baseline {_fmt(d.baseline)}, now "
                    f"{_fmt(d.value)} (allowed {d.allowed})", "") for d in v.drift]
         suite = ET.SubElement(root, "testsuite", name=v.name, tests=str(len(cases)),
-                              failures=str(sum(not ok for _, ok, _, _ in cases)), file=v.file)
+                              failures=str(sum(not ok for _, ok, _, _ in cases)), file=_xml_text(v.file))
         for name, ok, message, text in cases:
-            case = ET.SubElement(suite, "testcase", classname=f"fwjsb.{v.name}", name=name)
+            case = ET.SubElement(suite, "testcase", classname=f"fwjsb.{v.name}", name=_xml_text(name))
             if not ok:
-                failure = ET.SubElement(case, "failure", message=message)
-                failure.text = text or message
+                failure = ET.SubElement(case, "failure", message=_xml_text(message))
+                failure.text = _xml_text(text or message)
             else:
-                ET.SubElement(case, "system-out").text = message
+                ET.SubElement(case, "system-out").text = _xml_text(message)
     ET.indent(root)
     return ET.tostring(root, encoding="unicode", xml_declaration=True) + "\n"
 
@@ -233,7 +263,8 @@ def json_report(verdicts: list[Verdict]) -> str:
         return None if isinstance(x, float) and not math.isfinite(x) else x
 
     out = {"passed": all(v.passed for v in verdicts), "scenarios": [{
-        "name": v.name, "file": v.file, "law": v.law, "status": v.status, "fault": v.fault, "passed": v.passed,
+        "name": v.name, "file": _xml_text(v.file), "law": v.law, "status": v.status, "fault": v.fault,
+        "passed": v.passed,
         "run_dir": v.run_dir,
         "bounds": [{"metric": m, "bound": b, "value": value(x), "passed": ok} for m, b, x, ok in v.bounds],
         "drift": [{"metric": d.metric, "baseline": value(d.baseline), "value": value(d.value), "allowed": d.allowed,
@@ -242,9 +273,46 @@ def json_report(verdicts: list[Verdict]) -> str:
     return json.dumps(out, indent=2) + "\n"
 
 
+def check_report_paths(reports: dict[str, str | None], scenarios: list, baseline_dirs: list) -> None:
+    """Before anything flies: each report can be written where asked, and overwrites no input (a scenario file,
+    the other report, a file in a baseline folder)."""
+    inputs = {os.path.realpath(os.fsdecode(p)) for p in scenarios}
+    folders = [os.path.realpath(os.fsdecode(d)) for d in baseline_dirs if d]
+    seen: dict[str, str] = {}
+    for option, path in reports.items():
+        if not path:
+            continue
+        real = os.path.realpath(os.fsdecode(path))
+        if real in inputs:
+            raise InputError(option, f"{path} is one of the scenario files: it would be overwritten")
+        if real in seen:
+            raise InputError(option, f"{path} is also {seen[real]}'s file")
+        if any(real.startswith(f + os.sep) for f in folders):
+            raise InputError(option, f"{path} is inside a baseline folder")
+        if os.path.isdir(real):
+            raise InputError(option, f"{path} is a directory")
+        parent = os.path.dirname(real) or "."
+        if not os.path.isdir(parent):
+            raise InputError(option, f"{parent}: no such directory")
+        if not os.access(parent, os.W_OK) or (os.path.exists(real) and not os.access(real, os.W_OK)):
+            raise InputError(option, f"{path}: permission denied")
+        seen[real] = option
+
+
+def check_baseline_writable(folder: Path) -> None:
+    """--save-baseline: the folder can be made and written, checked before anything flies."""
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        probe = folder / ".fwjsb-write-test"
+        probe.write_text("")
+        probe.unlink()
+    except OSError as e:
+        raise InputError("--save-baseline", f"cannot write in {folder}: {e.strerror or e}") from None
+
+
 def write_report(path: str, text: str, option: str) -> None:
     p = Path(os.fsdecode(path))
     try:
-        p.write_text(text)
+        p.write_text(text, errors="backslashreplace")
     except OSError as e:
         raise InputError(option, f"cannot write {p}: {e.strerror or e}") from None

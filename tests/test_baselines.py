@@ -116,3 +116,19 @@ def test_compare_refuses_an_unknown_law_before_flying(tmp_path):
                         "--laws", "flores,px4", "--out", str(tmp_path / "c")], capture_output=True, text=True)
     assert r.returncode == 2 and r.stderr.count("\n") == 1 and "--laws: unknown law 'px4'" in r.stderr
     assert not (tmp_path / "c").exists()
+
+
+def test_compare_sends_a_controller_key_to_the_laws_that_have_it_and_refuses_to_change_the_law(tmp_path):
+    from fwjsb import compare
+    from fwjsb.errors import InputError
+
+    f = SCENARIO_DIR / "circle-r40-calm.yaml"
+    plan = compare.plan_flights([f], ["flores", "l1_tecs"], ["controller.gains.l1_period_s=5"])
+    assert [sc.controller.law for _, _, sc in plan] == ["flores", "l1_tecs"]
+    assert plan[1][2].controller.gains.l1_period_s == 5.0
+    with pytest.raises(InputError, match="compare chooses each flight's law"):
+        compare.plan_flights([f], ["flores"], ["controller={law: npfg_tecs}"])
+    with pytest.raises(InputError, match="no law of flores has this key"):
+        compare.plan_flights([f], ["flores"], ["controller.gains.l1_period_s=5"])
+    with pytest.raises(InputError, match="--laws l1_tecs: .*flies on plant: jsbsim only"):
+        compare.plan_flights([SCENARIO_DIR / "paper-sec4-reduced.yaml"], ["l1_tecs"], [])

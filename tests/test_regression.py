@@ -131,3 +131,58 @@ def test_the_plugin_flies_scenarios_in_parallel_with_xdist(user_repo):
     pytest.importorskip("xdist")
     r = pytest_in(user_repo, "-n", "2")
     assert r.returncode == 1 and "1 failed, 1 passed" in r.stdout, r.stdout
+
+
+def test_a_baseline_that_is_not_numbers_is_refused_not_trusted(user_repo, tmp_path):
+    base = tmp_path / "b"
+    f = str(user_repo / "within.yaml")
+    assert fwjsb("check", f, "--save-baseline", str(base)).returncode == 0
+    stored = json.loads((base / "within.json").read_text())
+    for bad in ("0.03", True, 10**400):
+        stored["metrics"]["cross_track_rms_m"] = bad
+        (base / "within.json").write_text(json.dumps(stored))
+        r = fwjsb("check", f, "--baseline", str(base))
+        assert r.returncode == 2 and "metrics.cross_track_rms_m: must be a number" in r.stderr, r.stderr
+    (base / "within.json").write_text(json.dumps({"metrics": {}}))
+    r = fwjsb("check", f, "--baseline", str(base))
+    assert r.returncode == 2 and "not a complete fwjsb baseline" in r.stderr
+
+
+def test_reports_are_checked_before_flying_and_never_overwrite_an_input(user_repo, tmp_path):
+    f = str(user_repo / "within.yaml")
+    for args, message in ((["--junit", f], "is one of the scenario files"),
+                          (["--junit", str(tmp_path / "r"), "--json", str(tmp_path / "r")], "is also --junit's file"),
+                          (["--junit", str(tmp_path)], "is a directory"),
+                          (["--json", str(tmp_path / "no" / "r.json")], "no such directory")):
+        r = fwjsb("check", f, *args)
+        assert r.returncode == 2 and message in r.stderr and "scenario" not in r.stdout, (args, r.stderr)
+
+
+def test_a_signal_to_check_alone_stops_its_workers_and_reports_what_finished(tmp_path):
+    files = []
+    for name in ("long1", "long2", "long3"):
+        files.append(write(tmp_path, name, 5.0).with_name(f"{name}.yaml"))
+        files[-1].write_text(files[-1].read_text().replace("duration_s: 20", "duration_s: 1800"))
+    junit = tmp_path / "j.xml"
+    proc = subprocess.Popen([sys.executable, "-m", "fwjsb.cli", "check", *map(str, files), "--jobs", "2", "--junit",
+                             str(junit)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    import signal
+    import time
+
+    time.sleep(3.0)
+    t0 = time.monotonic()
+    proc.send_signal(signal.SIGTERM)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 143 and time.monotonic() - t0 < 10 and "interrupted after" in err
+    assert ET.parse(junit).getroot().tag == "testsuites"
+
+
+def test_the_plugin_fails_broken_and_duplicate_scenarios_instead_of_leaving_them_out(tmp_path):
+    (tmp_path / "broken.yaml").write_text("name: broken\npath: {type: circle\nexpect: {max: {cross_track_rms_m: 1}}\n")
+    write(tmp_path, "a", 5.0)
+    (tmp_path / "b.yaml").write_text((tmp_path / "a.yaml").read_text())  # the same name: one baseline for two
+    r = pytest_in(tmp_path, "-m", "fwjsb")
+    assert "2 failed, 1 passed" in r.stdout, r.stdout
+    assert "YAML syntax error" in r.stdout and "is also the name of" in r.stdout
+    r = pytest_in(tmp_path, "--fwjsb-baseline", str(tmp_path / "nowhere"))
+    assert r.returncode == 4 and "--fwjsb-baseline:" in r.stderr and "no such baseline directory" in r.stderr
