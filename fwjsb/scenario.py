@@ -562,7 +562,7 @@ def _translate(err: dict) -> tuple[tuple, str]:
         if not isinstance(value, dict):
             return loc, f"must be a mapping (with law: {', '.join(LAWS)}), got {_show(value)}"
         name = value.get("law")
-        close = difflib.get_close_matches(str(name), list(LAWS), n=1)
+        close = difflib.get_close_matches(str(name).lower(), list(LAWS), n=1)
         return loc + ("law",), (f"must be one of {', '.join(LAWS)}, got {_show(name)}"
                                 + (f" (did you mean {close[0]}?)" if close else ""))
     if kind in ("greater_than", "greater_than_equal", "less_than", "less_than_equal"):
