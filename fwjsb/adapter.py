@@ -94,7 +94,8 @@ class JSBSimAdapter:
         """(electrical power [W], motor current [A], propeller speed [rpm], load factor [-]).
 
         JSBSim's brushless DC motor drives the coil with V = throttle position x max volts (its Calculate()),
-        so the battery delivers V I: the electrical power, not the shaft power JSBSim calls power-hp."""
+        so the battery delivers V I: the electrical power, not the shaft power JSBSim calls power-hp. The position,
+        not the command: what the motor sees (the aircraft XML makes it motor_efficiency x the command)."""
         throttle, current, rpm, load_factor = self._get_power
         i = current()
         return throttle() * max_volts * i, i, rpm(), load_factor()

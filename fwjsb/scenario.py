@@ -205,6 +205,26 @@ class WindSpec(Section):
                              "north (270: a west wind, blowing east)")
 
 
+class GustSpec(Section):
+    """A discrete 1 - cos gust of the air mass, horizontal, on top of the steady wind and the turbulence (JSBSim's
+    cosine gust): its speed is amplitude/2 (1 - cos(2 pi (t - start_s) / length_s)) from start_s to start_s +
+    length_s, at its peak halfway, blowing from from_deg."""
+
+    amplitude_mps: Number = Field(gt=0.0, le=30.0, description="required: the peak speed")
+    from_deg: Number = Field(ge=-360.0, le=360.0, description="required: where it blows FROM, clockwise from north "
+                             "(meteorological, as wind.from_deg)")
+    start_s: Number = Field(ge=0.0, le=7200.0, description="required: when it starts, within the flight (on the "
+                            "first plant step at or after it)")
+    length_s: Number = Field(gt=0.0, le=60.0, description="required: the whole gust, rise and fall (no steady part)")
+
+    @property
+    def to_ned(self) -> tuple[float, float, float]:
+        """The unit direction (north, east, down) it blows TO; horizontal."""
+        frm = math.radians(self.from_deg)
+        # rounded as wind_vector_ned_mps: from 270 deg is exactly (0, 1, 0)
+        return (round(-math.cos(frm), 12) + 0.0, round(-math.sin(frm), 12) + 0.0, 0.0)
+
+
 class EnvironmentSpec(Section):
     wind: WindSpec | None = num(None, doc="steady wind, meteorological: {speed_mps, from_deg}; or give "
                                 "wind_ned_mps, not both")
@@ -213,6 +233,8 @@ class EnvironmentSpec(Section):
         "weather's convention; see wind)")
     turbulence: Literal["none", "light", "moderate", "severe"] = "none"
     seed: Integer = num(1, ge=0, le=2**31 - 1)
+    gust: GustSpec | None = num(None, doc="a discrete 1 - cos gust (jsbsim): {amplitude_mps, from_deg, start_s, "
+                                "length_s}")
     psi_disturbance_amplitude: Number = num(0.0, ge=0.0, le=1000.0,
                                             doc="reduced plant: the paper's heading-rate disturbance (rad/s)")
     psi_disturbance_frequency_rad_s: Number = num(0.5, gt=0.0, le=1000.0)
@@ -233,6 +255,23 @@ class EnvironmentSpec(Section):
         # rounded to 1e-12 m/s so that a wind from 270 deg is exactly (0, speed, 0), not (5.5e-16, speed, 0)
         return (round(-self.wind.speed_mps * math.cos(frm), 12) + 0.0,
                 round(-self.wind.speed_mps * math.sin(frm), 12) + 0.0, 0.0)
+
+
+class UncertaintySpec(Section):
+    """How the flown airplane differs from the nominal one that the law and the inner loops are built on (the
+    aircraft XML as fwjsb.airframe reads it), for Monte Carlo sweeps. Realised inside JSBSim by entries of the
+    aircraft XML; the defaults are the nominal airplane, bit for bit (docs/aircraft.md, "Uncertainty for sweeps").
+    The point-mass plant flies mass_scale, lift_scale and drag_scale only."""
+
+    mass_scale: Number = num(1.0, ge=0.5, le=2.0, doc="true mass / nominal: a point mass at the CG (the inertias "
+                             "stay nominal)")
+    lift_scale: Number = num(1.0, ge=0.5, le=1.5, doc="true lift / nominal, at every state")
+    drag_scale: Number = num(1.0, ge=0.5, le=2.0, doc="true drag / nominal, at every state")
+    cm_offset: Number = num(0.0, ge=-0.1, le=0.1, doc="pitching-moment coefficient added, + nose up (jsbsim)")
+    propeller_efficiency: Number = num(1.0, ge=0.5, le=1.2, doc="thrust / nominal at the same rotor state; its torque "
+                                       "and current unchanged (jsbsim)")
+    motor_efficiency: Number = num(1.0, ge=0.5, le=1.2, doc="the fraction of the commanded voltage the motor sees: "
+                                   "throttle position = this x the command (jsbsim)")
 
 
 class FaultSpec(Section):
@@ -328,6 +367,7 @@ class Scenario(Section):
     controller: _controller_union() = Field(default_factory=_default_controller)
     limits: LimitsSpec = Field(default_factory=LimitsSpec)
     environment: EnvironmentSpec = Field(default_factory=EnvironmentSpec)
+    uncertainty: UncertaintySpec = Field(default_factory=UncertaintySpec)
     faults: FaultSpec = Field(default_factory=FaultSpec)
     expect: ExpectSpec = Field(default_factory=ExpectSpec)
 
@@ -412,6 +452,20 @@ def _check_consistency(sc: Scenario) -> None:
         key = ("environment.turbulence" if not any(env.wind_vector_ned_mps) else
                "environment.wind" if env.wind is not None else "environment.wind_ned_mps")
         raise InputError(key, "the point-mass plant (eq. model_lateral) has no air mass; use plant: jsbsim")
+    if sc.plant == "reduced" and env.gust is not None:
+        raise InputError("environment.gust", "the point-mass plant (eq. model_lateral) has no air mass; use plant: "
+                         "jsbsim")
+    if env.gust is not None and env.gust.start_s >= sc.duration_s:
+        raise InputError("environment.gust.start_s", f"{env.gust.start_s:g} s is at or after the end of the flight "
+                         f"(duration_s {sc.duration_s:g} s): the gust would never blow")
+    if sc.plant == "reduced":  # it flies mass_scale, lift_scale and drag_scale; the rest it does not have
+        nominal = UncertaintySpec()
+        for key, what in (("cm_offset", "takes the paper's torque tau directly: it has no aerodynamic pitching moment "
+                           "to offset"), ("propeller_efficiency", "takes the thrust directly: it has no propeller"),
+                          ("motor_efficiency", "takes the thrust directly: it has no motor")):
+            if getattr(sc.uncertainty, key) != getattr(nominal, key):
+                raise InputError(f"uncertainty.{key}", f"the point-mass plant {what}; use plant: jsbsim (it flies "
+                                 "mass_scale, lift_scale and drag_scale)")
     if sc.plant == "jsbsim" and env.psi_disturbance_amplitude:
         raise InputError("environment.psi_disturbance_amplitude", "the paper's heading-rate disturbance acts on the "
                          "point-mass plant only; on jsbsim use wind or turbulence")

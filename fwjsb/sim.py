@@ -23,6 +23,7 @@ from fwjsb.errors import FlightFault, TrimError
 from fwjsb.faults import FaultMonitor
 from fwjsb.metrics import compute_metrics
 from fwjsb.paths import Path, track_errors
+from fwjsb.plants.uncertainty import AirframeUncertainty
 from fwjsb.recorder import COLUMNS, Recorder, common_row
 from fwjsb.scenario import Scenario
 from fwjsb.states import Command
@@ -65,6 +66,9 @@ def design_airspeed_mps(scenario: Scenario, airframe: Airframe) -> float:
 
 def _make_plant(sc: Scenario, airframe: Airframe, throttle_direct: bool = False):
     ini = sc.initial
+    unc = sc.uncertainty  # the truth; the law and the inner loops keep `airframe`, the nominal model
+    uncertainty = AirframeUncertainty(unc.mass_scale, unc.lift_scale, unc.drag_scale, unc.cm_offset,
+                                      unc.propeller_efficiency, unc.motor_efficiency)
     # untrimmed starts: the scenario's pitch, or alpha 6 deg (the best L/D) above the flight path
     pitch = math.radians(ini.pitch_deg if ini.pitch_deg is not None else 6.0 + ini.gamma_deg)
     if sc.plant == "reduced":
@@ -72,11 +76,12 @@ def _make_plant(sc: Scenario, airframe: Airframe, throttle_direct: bool = False)
 
         env = sc.environment
         plant = ReducedPlant(airframe, sc.rate_hz,
-                             HeadingDisturbance(env.psi_disturbance_amplitude, env.psi_disturbance_frequency_rad_s))
+                             HeadingDisturbance(env.psi_disturbance_amplitude, env.psi_disturbance_frequency_rad_s),
+                             uncertainty=uncertainty)
         plant.reset(ReducedInitial(ini.x_m, ini.y_m, ini.altitude_m, ini.airspeed_mps, math.radians(ini.gamma_deg),
                                    pitch, 0.0, math.radians(ini.heading_deg)))
         return plant, None
-    from fwjsb.plants.jsbsim_plant import Environment6DOF, InitialState, InnerLoopSettings, JSBSimPlant
+    from fwjsb.plants.jsbsim_plant import CosineGust, Environment6DOF, InitialState, InnerLoopSettings, JSBSimPlant
 
     lim = sc.limits
     inner = InnerLoopSettings(bank_limit_rad=math.radians(lim.bank_deg), elevator_mode=sc.controller.elevator_mode,
@@ -86,8 +91,11 @@ def _make_plant(sc: Scenario, airframe: Airframe, throttle_direct: bool = False)
     env = sc.environment
     severity = {"none": 0, "light": 3, "moderate": 4, "severe": 6}[env.turbulence]
     wind20 = {"none": 0.0, "light": 7.7, "moderate": 15.4, "severe": 23.1}[env.turbulence]  # 15/30/45 kt
+    gust = None if env.gust is None else CosineGust(env.gust.amplitude_mps, env.gust.to_ned, env.gust.start_s,
+                                                    env.gust.length_s)
     plant = JSBSimPlant(str(sc.airframe_xml()), sc.rate_hz, inner,
-                        environment=Environment6DOF(env.wind_vector_ned_mps, severity, wind20, env.seed))
+                        environment=Environment6DOF(env.wind_vector_ned_mps, severity, wind20, env.seed, gust),
+                        uncertainty=uncertainty)
     trim = plant.reset(InitialState(ini.x_m, ini.y_m, ini.altitude_m, ini.airspeed_mps, math.radians(ini.heading_deg),
                                     math.radians(ini.gamma_deg), pitch, ini.trimmed, ini.throttle))
     return plant, trim

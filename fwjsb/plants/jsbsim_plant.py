@@ -25,6 +25,7 @@ from fwjsb.inner.elevator_from_pitch import ElevatorFromPitch, ElevatorFromTorqu
 from fwjsb.inner.rudder_from_sideslip import RudderFromSideslip
 from fwjsb.inner.throttle_from_thrust import ThrottleFromThrust
 from fwjsb.plants.properties import PropertyNodes
+from fwjsb.plants.uncertainty import NOMINAL, AirframeUncertainty
 from fwjsb.states import Command, ReducedState
 from fwjsb.variants import TRIM_ROTOR_IXX, variant_xml
 
@@ -95,21 +96,39 @@ class Actuators:
 
 
 @dataclass(frozen=True)
+class CosineGust:
+    """A discrete 1 - cos gust of the air mass, JSBSim's own (FGWinds' cosine gust, in the local NED frame): its speed
+    is amplitude/2 (1 - cos(2 pi (t - start) / length)) from start to start + length, blowing TO the direction
+    to_ned (north, east, down; any length, JSBSim normalises it). The airplane meets it from the first plant step at or
+    after start_s (JSBSimPlant.reset and advance). A vertical gust is a to_ned with a down part: the same
+    mechanism."""
+
+    amplitude_mps: float
+    to_ned: tuple[float, float, float]
+    start_s: float
+    length_s: float
+
+
+@dataclass(frozen=True)
 class Environment6DOF:
     wind_ned_mps: tuple[float, float, float] = (0.0, 0.0, 0.0)
     turbulence_severity: int = 0  # 0 off; Milspec 3 light, 4 moderate, 6 severe
     turbulence_wind_20ft_mps: float = 7.7  # Milspec reference (15 kt is the spec's light case)
     seed: int = 1
+    gust: CosineGust | None = None
 
 
 _TRIM_CONTROLS = ("pitch_trim", "roll_trim", "yaw_trim", "throttle_cmd", "elevator_cmd", "aileron_cmd", "rudder_cmd")
-_TWIN_TRIMS: dict[tuple, tuple] = {}  # (aircraft, dt, origin, initial) -> the twin's trim: plain numbers, per process
+_TWIN_TRIMS: dict[tuple, tuple] = {}  # (aircraft, dt, origin, initial, uncertainty) -> the twin's trim: plain numbers,
+# per process
 
 
 class JSBSimPlant:
     def __init__(self, aircraft: str = "uav3kg", rate_hz: float = 120.0,
                  inner: InnerLoopSettings | None = None, origin: GeoOrigin | None = None,
-                 environment: Environment6DOF | None = None):
+                 environment: Environment6DOF | None = None, uncertainty: AirframeUncertainty = NOMINAL):
+        """`uncertainty`: how the flown airplane differs from the nominal one (fwjsb/plants/uncertainty.py); the inner
+        loops keep the nominal airframe's gains and models, as the law does."""
         inner = inner or InnerLoopSettings()
         origin = origin or GeoOrigin()
         environment = environment or Environment6DOF()
@@ -133,6 +152,8 @@ class JSBSimPlant:
         self.adapter = JSBSimAdapter(self.nodes, origin)
         self.inner = inner
         self.environment = environment
+        self.uncertainty = uncertainty
+        self._gust_step: int | None = None  # the step before which JSBSim's gust is started (None: none, or started)
         af = self.airframe
         # the inner loops' gains are tuned at the cruise (best-L/D) dynamic pressure and scheduled from it
         cruise_cl = float(af.cl_static(af.best_lift_to_drag_alpha_rad()))
@@ -174,6 +195,7 @@ class JSBSimPlant:
         env = self.environment
         ad = self.adapter
         self.nodes.ap_enabled.set_double_value(0.0)  # the loops inside JSBSim must not fight the trim
+        self._set_uncertainty()  # before the trim: it trims the true airplane
         alpha0 = math.radians(6.0) if initial.theta_rad is None else initial.theta_rad - initial.gamma_rad
         ad.set_initial_conditions(initial.x_m, initial.y_m, initial.h_m, initial.airspeed_mps,
                                   initial.psi_rad, initial.gamma_rad, alpha0)
@@ -207,6 +229,12 @@ class JSBSimPlant:
             ad.set_milspec_turbulence(env.turbulence_wind_20ft_mps, env.turbulence_severity, env.seed)
         self.t_s = 0.0
         self._steps = 0
+        self._gust_step = None
+        if env.gust is not None:
+            # JSBSim's winds are those of the state at the end of a run(), and a gust started before a run() is 0 in
+            # it: started one step before the first step at or after start_s, the gust the airplane meets at t is the
+            # profile at t - that step's time (a start_s within the first step: from one step on).
+            self._gust_step = max(0, math.ceil(env.gust.start_s / self.dt - 1e-9) - 1)
         phi, p, theta, q, beta, r, alpha, v, qbar, thrust = ad.read_inner()
         self._throttle.set_command(thrust, v)
         thr_now = self.nodes.throttle_cmd.get_double_value()
@@ -232,6 +260,27 @@ class JSBSimPlant:
             self._write_setpoints(self._cmd)
             n.ap_enabled.set_double_value(1.0)
         return trim
+
+    def _set_uncertainty(self) -> None:
+        """The aircraft XML's uncertainty entries (nominal there) set to this airplane's factors. The mass is a point
+        mass at the CG of (mass_scale - 1) x the empty weight: it moves neither the CG nor the inertias."""
+        n, u = self.nodes, self.uncertainty
+        n.unc_mass.set_double_value((u.mass_scale - 1.0) * n.empty_weight.get_double_value())
+        for node, value in ((n.unc_lift_scale, u.lift_scale), (n.unc_drag_scale, u.drag_scale),
+                            (n.unc_cm_offset, u.cm_offset), (n.unc_propeller_efficiency, u.propeller_efficiency),
+                            (n.unc_motor_efficiency, u.motor_efficiency)):
+            node.set_double_value(value)
+
+    def _start_gust(self) -> None:
+        """JSBSim's 1 - cos gust, started now: rise over half the length, no steady part, fall over the other half."""
+        g, n = self.environment.gust, self.nodes
+        half = 0.5 * g.length_s
+        for node, value in ((n.gust_startup, half), (n.gust_steady, 0.0), (n.gust_end, half),
+                            (n.gust_magnitude, g.amplitude_mps / FT_TO_M), (n.gust_frame, 3.0),
+                            (n.gust_x, g.to_ned[0]), (n.gust_y, g.to_ned[1]), (n.gust_z, g.to_ned[2]),
+                            (n.gust_start, 1.0)):
+            node.set_double_value(value)
+        self._gust_step = None
 
     def _load_gains_into_jsbsim(self, qbar_ref_pa: float) -> None:
         """The Python loop objects are the one source of the gains; JSBSim's copy is set from them."""
@@ -261,10 +310,11 @@ class JSBSimPlant:
         trims the twin; its solution is this airplane's steady state too (the rotor's inertia does not enter a
         steady state), so it is copied here (surfaces, trims, throttle, alpha, bank) and the rotor is spun up to
         its trimmed speed at the trimmed throttle before the initial state is set again."""
-        key = (str(self._xml), self.dt, self.adapter.origin, initial)
+        key = (str(self._xml), self.dt, self.adapter.origin, initial, self.uncertainty)
         if key not in _TWIN_TRIMS:  # numbers only: the same condition in the same process (a sweep) trims once
             heavy = variant_xml(self._xml, rotor_ixx_kg_m2=TRIM_ROTOR_IXX)
-            twin = JSBSimPlant(heavy, 1.0 / self.dt, InnerLoopSettings(), self.adapter.origin)
+            twin = JSBSimPlant(heavy, 1.0 / self.dt, InnerLoopSettings(), self.adapter.origin,
+                               uncertainty=self.uncertainty)  # the same true airplane, in still air
             twin_trim = twin.reset(replace(initial, trimmed=True))
             controls = {node: getattr(twin.nodes, node).get_double_value() for node in _TRIM_CONTROLS}
             _TWIN_TRIMS[key] = (twin_trim, controls, twin.nodes.phi.get_double_value())
@@ -299,8 +349,8 @@ class JSBSimPlant:
                                     (n.elevator_cmd, n.pitch_trim)):
             trim_node.set_double_value(trim_node.get_double_value() + cmd_node.get_double_value())
             cmd_node.set_double_value(0.0)
-        lift = n.lift_force.get_double_value()
-        drag = n.drag_force.get_double_value()
+        lift = n.lift_force.get_double_value() + n.unc_lift.get_double_value()  # the true lift: + 0 when nominal
+        drag = n.drag_force.get_double_value()  # the wind-axis force: with the uncertainty's share
         return TrimResult(
             airspeed_mps=n.airspeed.get_double_value() * FT_TO_M,
             gamma_rad=n.gamma.get_double_value(),
@@ -352,7 +402,18 @@ class JSBSimPlant:
 
     def advance(self, steps: int) -> bool:
         """Hold the current command for `steps` dt, the inner loops closed at every one (inside JSBSim's run()
-        or in Python before it). False as soon as JSBSim's run() fails."""
+        or in Python before it). False as soon as JSBSim's run() fails. A gust due within these steps is started
+        at its step (see reset): the advance is cut there, in two."""
+        due = self._gust_step
+        if due is not None and due < self._steps + steps:
+            before = max(0, due - self._steps)
+            if before and not self._advance(before):
+                return False
+            self._start_gust()
+            return self._advance(steps - before)
+        return self._advance(steps)
+
+    def _advance(self, steps: int) -> bool:
         one_step = self._run if self._in_jsbsim else self._python_loops_and_run
         done = steps
         for i in range(steps):

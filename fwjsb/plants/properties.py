@@ -79,6 +79,38 @@ TURB_WIND_20FT = Property("atmosphere/turbulence/milspec/windspeed_at_20ft_AGL-f
 TURB_SEVERITY = Property("atmosphere/turbulence/milspec/severity", "-",
                          "Milspec severity (3 light, 4 moderate, 6 severe)", True)
 RANDOM_SEED = Property("simulation/randomseed", "-", "seed of JSBSim's random numbers", True)
+TOTAL_WIND_NORTH = Property("atmosphere/total-wind-north-fps", "ft/s", "wind + gusts + turbulence, north (blows to)")
+TOTAL_WIND_EAST = Property("atmosphere/total-wind-east-fps", "ft/s", "wind + gusts + turbulence, east (blows to)")
+TOTAL_WIND_DOWN = Property("atmosphere/total-wind-down-fps", "ft/s", "wind + gusts + turbulence, down")
+# JSBSim's 1 - cos gust (FGWinds): the direction vector (normalised by JSBSim) is where the gust blows TO, in the frame
+# of GUST_FRAME; setting GUST_START to 1 starts it at the current time. Write-only in JSBSim.
+GUST_STARTUP = Property("atmosphere/cosine-gust/startup-duration-sec", "s", "1 - cos gust: rise time", True)
+GUST_STEADY = Property("atmosphere/cosine-gust/steady-duration-sec", "s", "1 - cos gust: time at its peak", True)
+GUST_END = Property("atmosphere/cosine-gust/end-duration-sec", "s", "1 - cos gust: fall time", True)
+GUST_MAGNITUDE = Property("atmosphere/cosine-gust/magnitude-ft_sec", "ft/s", "1 - cos gust: peak speed", True)
+GUST_FRAME = Property("atmosphere/cosine-gust/frame", "-", "1 - cos gust: frame of the direction (3 = local NED)", True)
+GUST_X = Property("atmosphere/cosine-gust/X-velocity-ft_sec", "-", "1 - cos gust: direction, x (north in NED)", True)
+GUST_Y = Property("atmosphere/cosine-gust/Y-velocity-ft_sec", "-", "1 - cos gust: direction, y (east in NED)", True)
+GUST_Z = Property("atmosphere/cosine-gust/Z-velocity-ft_sec", "-", "1 - cos gust: direction, z (down in NED)", True)
+GUST_START = Property("atmosphere/cosine-gust/start", "0/1", "1 starts the 1 - cos gust now", True)
+
+# --- airframe uncertainty (docs/aircraft.md, "Uncertainty for sweeps"): entries of the aircraft XML, nominal there ---
+EMPTY_WEIGHT = Property("inertia/empty-weight-lbs", "lbf", "empty weight (the XML's emptywt)")
+WEIGHT = Property("inertia/weight-lbs", "lbf", "total weight")
+UNC_MASS = Property("inertia/pointmass-weight-lbs", "lbf", "the point mass at the CG: (mass_scale - 1) x empty weight",
+                    True)
+UNC_LIFT_SCALE = Property("fwjsb/uncertainty/lift-scale", "-", "true lift / nominal", True)
+UNC_DRAG_SCALE = Property("fwjsb/uncertainty/drag-scale", "-", "true drag / nominal", True)
+UNC_CM_OFFSET = Property("fwjsb/uncertainty/cm-offset", "-", "pitching-moment coefficient added (+ nose up)", True)
+UNC_PROPELLER_EFFICIENCY = Property("fwjsb/uncertainty/propeller-efficiency", "-",
+                                    "thrust / the propeller model's, at the same rotor state", True)
+UNC_MOTOR_EFFICIENCY = Property("fwjsb/uncertainty/motor-efficiency", "-",
+                                "throttle position (the motor's voltage fraction) / throttle command", True)
+UNC_LIFT = Property("aero/force/lift_uncertainty", "lbf", "(lift-scale - 1) x the lift")
+UNC_DRAG = Property("aero/force/drag_uncertainty", "lbf", "(drag-scale - 1) x the drag functions' sum")
+UNC_PITCH = Property("aero/moment/pitch_uncertainty", "lbf ft", "cm-offset x qbar S cbar")
+EXTERNAL_FORCE_X = Property("forces/fbx-external-lbs", "lbf", "external force along body x: (propeller-efficiency - 1) "
+                            "x thrust")
 
 # --- initial conditions --------------------------------------------------------------------------------
 IC_LATITUDE = Property("ic/lat-geod-rad", "rad", "initial latitude", True)

@@ -12,6 +12,8 @@ The disturbance of Sec. IV ("on the psi state, a sinusoid of amplitude 20 and fr
 read as an additive heading-rate disturbance d(t) = A sin(w t): that is why the paper's k_omega = 20.25
 is just above 20, so that k_omega sign(.) dominates it.
 It takes the same Command as the JSBSim plant: thrust_n, tau_n_m and omega_rad_s are applied directly.
+Of the scenario's airframe uncertainty it flies the three factors it has: mass, lift and drag (m, L and D above are
+the nominal ones times mass_scale, lift_scale and drag_scale); the law keeps the nominal airframe.
 """
 
 from __future__ import annotations
@@ -20,6 +22,8 @@ import math
 from dataclasses import dataclass
 
 from fwjsb.airframe import G0, RHO_SL, Airframe
+from fwjsb.errors import InputError
+from fwjsb.plants.uncertainty import NOMINAL, AirframeUncertainty
 from fwjsb.states import Command, ReducedState
 
 
@@ -57,12 +61,18 @@ class ReducedPlant:
     """
 
     def __init__(self, airframe: Airframe, rate_hz: float, disturbance: HeadingDisturbance = HeadingDisturbance(),
-                 g: float = G0, rho: float = RHO_SL, iyy_kg_m2: float | None = None):
+                 g: float = G0, rho: float = RHO_SL, iyy_kg_m2: float | None = None,
+                 uncertainty: AirframeUncertainty = NOMINAL):
+        u = uncertainty
+        if (u.cm_offset, u.propeller_efficiency, u.motor_efficiency) != (0.0, 1.0, 1.0):
+            raise InputError("uncertainty", "the point-mass plant has no pitching moment, propeller or motor to make "
+                             "uncertain (cm_offset, propeller_efficiency, motor_efficiency)")
         self.airframe = airframe
         self.dt = 1.0 / rate_hz
         self.g = g
         self.rho = rho
-        self.m = airframe.mass_kg
+        self.m = airframe.mass_kg * u.mass_scale  # x 1.0 (nominal) is the same number
+        self.lift_scale, self.drag_scale = u.lift_scale, u.drag_scale
         self.iyy = airframe.iyy_kg_m2 if iyy_kg_m2 is None else iyy_kg_m2
         self.disturbance = disturbance
         self.x = (0.0,) * 8
@@ -79,6 +89,7 @@ class ReducedPlant:
         v, gamma, theta, q, _, _, psi, _ = x
         alpha = theta - gamma
         lift, drag = self.airframe.lift_drag_n(alpha, v, self.rho)
+        lift, drag = lift * self.lift_scale, drag * self.drag_scale
         m, g, thrust = self.m, self.g, cmd.thrust_n
         v_dot = (thrust * math.cos(alpha) - drag - m * g * math.sin(gamma)) / m  # eq. model_longitudinal
         gamma_dot = (thrust * math.sin(alpha) + lift - m * g * math.cos(gamma)) / (m * max(v, 1e-3))
@@ -100,7 +111,7 @@ class ReducedPlant:
         L / (m g), as JSBSim's forces/load-factor on the 6-DOF plant (the thrust's normal part is not in it)."""
         v, gamma, theta = self.x[0], self.x[1], self.x[2]
         lift, _ = self.airframe.lift_drag_n(theta - gamma, v, self.rho)
-        return (math.nan, math.nan, math.nan, lift / (self.m * self.g))
+        return (math.nan, math.nan, math.nan, lift * self.lift_scale / (self.m * self.g))
 
     def on_ground(self) -> bool:
         return self.x[7] <= 0.0

@@ -86,6 +86,9 @@ def _rows(cls: type[BaseModel], prefix: str) -> list[str]:
         kind = type_name(tp).replace("|", "/")
         meaning = info.description or ""
         rows.append(f"| `{key}` | {kind} | {_default(info)} | {_bounds(tp, info.metadata)} | {meaning} |")
+        optional = [a for a in typing.get_args(tp) if isinstance(a, type) and issubclass(a, BaseModel)]
+        if typing.get_origin(tp) in (types.UnionType, typing.Union) and len(optional) == 1:
+            rows += _rows(optional[0], key + ".")  # an optional section (environment.wind, .gust): its keys too
     return rows
 
 
