@@ -448,11 +448,14 @@ def _check_consistency(sc: Scenario) -> None:
                          f"{MAX_RECORDED_ROWS:,} (~360 MB): shorten the flight or lower "
                          "controller.guidance_rate_hz")
     env = sc.environment
-    if sc.plant == "reduced" and (any(env.wind_vector_ned_mps) or env.turbulence != "none"):
+    from fwjsb.plants.factory import PLANTS
+
+    kind = PLANTS[sc.plant]
+    if not kind.has_air_mass and (any(env.wind_vector_ned_mps) or env.turbulence != "none"):
         key = ("environment.turbulence" if not any(env.wind_vector_ned_mps) else
                "environment.wind" if env.wind is not None else "environment.wind_ned_mps")
         raise InputError(key, "the point-mass plant (eq. model_lateral) has no air mass; use plant: jsbsim")
-    if sc.plant == "reduced" and env.gust is not None:
+    if not kind.has_air_mass and env.gust is not None:
         raise InputError("environment.gust", "the point-mass plant (eq. model_lateral) has no air mass; use plant: "
                          "jsbsim")
     if env.gust is not None and env.gust.start_s >= sc.duration_s:

@@ -23,7 +23,7 @@ from fwjsb.errors import FlightFault, TrimError
 from fwjsb.faults import FaultMonitor
 from fwjsb.metrics import compute_metrics
 from fwjsb.paths import Path, track_errors
-from fwjsb.plants.uncertainty import AirframeUncertainty
+from fwjsb.plants.factory import PLANTS, make_plant
 from fwjsb.recorder import COLUMNS, Recorder, common_row
 from fwjsb.scenario import Scenario
 from fwjsb.states import Command
@@ -64,43 +64,6 @@ def design_airspeed_mps(scenario: Scenario, airframe: Airframe) -> float:
     return airframe.level_flight_airspeed_mps(cl)
 
 
-def _make_plant(sc: Scenario, airframe: Airframe, throttle_direct: bool = False):
-    ini = sc.initial
-    unc = sc.uncertainty  # the truth; the law and the inner loops keep `airframe`, the nominal model
-    uncertainty = AirframeUncertainty(unc.mass_scale, unc.lift_scale, unc.drag_scale, unc.cm_offset,
-                                      unc.propeller_efficiency, unc.motor_efficiency)
-    # untrimmed starts: the scenario's pitch, or alpha 6 deg (the best L/D) above the flight path
-    pitch = math.radians(ini.pitch_deg if ini.pitch_deg is not None else 6.0 + ini.gamma_deg)
-    if sc.plant == "reduced":
-        from fwjsb.plants.reduced import HeadingDisturbance, ReducedInitial, ReducedPlant
-
-        env = sc.environment
-        plant = ReducedPlant(airframe, sc.rate_hz,
-                             HeadingDisturbance(env.psi_disturbance_amplitude, env.psi_disturbance_frequency_rad_s),
-                             uncertainty=uncertainty)
-        plant.reset(ReducedInitial(ini.x_m, ini.y_m, ini.altitude_m, ini.airspeed_mps, math.radians(ini.gamma_deg),
-                                   pitch, 0.0, math.radians(ini.heading_deg)))
-        return plant, None
-    from fwjsb.plants.jsbsim_plant import CosineGust, Environment6DOF, InitialState, InnerLoopSettings, JSBSimPlant
-
-    lim = sc.limits
-    inner = InnerLoopSettings(bank_limit_rad=math.radians(lim.bank_deg), elevator_mode=sc.controller.elevator_mode,
-                              throttle_min=lim.throttle_min, throttle_max=lim.throttle_max,
-                              pitch_limit_rad=math.radians(lim.pitch_deg), where=sc.inner_loops,
-                              throttle_direct=throttle_direct)
-    env = sc.environment
-    severity = {"none": 0, "light": 3, "moderate": 4, "severe": 6}[env.turbulence]
-    wind20 = {"none": 0.0, "light": 7.7, "moderate": 15.4, "severe": 23.1}[env.turbulence]  # 15/30/45 kt
-    gust = None if env.gust is None else CosineGust(env.gust.amplitude_mps, env.gust.to_ned, env.gust.start_s,
-                                                    env.gust.length_s)
-    plant = JSBSimPlant(str(sc.airframe_xml()), sc.rate_hz, inner,
-                        environment=Environment6DOF(env.wind_vector_ned_mps, severity, wind20, env.seed, gust),
-                        uncertainty=uncertainty)
-    trim = plant.reset(InitialState(ini.x_m, ini.y_m, ini.altitude_m, ini.airspeed_mps, math.radians(ini.heading_deg),
-                                    math.radians(ini.gamma_deg), pitch, ini.trimmed, ini.throttle))
-    return plant, trim
-
-
 def _one_line_summary(e: BaseException) -> str:
     text = " ".join(str(e).split())
     return f"{type(e).__name__}: {text[:300]}" if text else type(e).__name__
@@ -128,10 +91,10 @@ def run(scenario: Scenario, on_progress: Callable[[float], None] | None = None,
         checked = itemgetter(*(Command._fields.index(f) for f in registry.COMMAND_FIELDS[law.command]))
         monitor = FaultMonitor(sc.faults, airframe.stall_alpha_rad, dt)
         try:
-            plant, trim = _make_plant(sc, airframe, throttle_direct=law.command == "attitude")
+            plant, trim = make_plant(sc, airframe, throttle_direct=law.command == "attitude")
         except TrimError as e:
             raise FlightFault("trim_failure", e.what, 0.0) from None
-        step_fault = "jsbsim_run_failed" if sc.plant == "jsbsim" else "non_finite"
+        step_fault = PLANTS[sc.plant].step_fault
         path_end = None if path.closed else path.length_m  # an open path ends; a closed one loops
         progress_every = max(1, n_guidance // 100)
         ctl.reset(plant.observe())
@@ -170,7 +133,7 @@ def run(scenario: Scenario, on_progress: Callable[[float], None] | None = None,
         if fault is None:
             status, fault = "fault", FaultRecord("internal_error", _one_line_summary(e), recorder.last_t_s())
     wall = time.perf_counter() - wall0
-    limits = (sc.limits.throttle_min, sc.limits.throttle_max) if sc.plant == "jsbsim" else None
+    limits = (sc.limits.throttle_min, sc.limits.throttle_max) if PLANTS[sc.plant].has_motor else None
     h0 = float(frame["h_m"].iloc[0]) if len(frame) else sc.initial.altitude_m
     metrics = compute_metrics(frame, sc.expect.after_s, math.radians(sc.limits.bank_deg),
                               airframe.stall_speed_mps(), limits, wall, sc.expect.settle_band_m,

@@ -10,12 +10,13 @@ import pytest
 
 from fwjsb.airframe import load_airframe
 from fwjsb.errors import InputError
+from fwjsb.plants.factory import make_plant
 from fwjsb.plants.jsbsim_plant import InitialState, JSBSimPlant
 from fwjsb.plants.reduced import ReducedPlant
 from fwjsb.plants.uncertainty import AirframeUncertainty
 from fwjsb.resources import AIRCRAFT_DIR, SCENARIO_DIR
 from fwjsb.scenario import load_scenario, scenario_from_data
-from fwjsb.sim import _make_plant, run
+from fwjsb.sim import run
 from fwjsb.states import Command
 
 FT = 0.3048
@@ -206,7 +207,7 @@ def test_a_4mps_gust_from_270_blows_east_as_1_minus_cos_from_its_start():
     sc = scenario_from_data({**CIRCLE, "duration_s": 10.0, "environment": {
         "wind": {"speed_mps": 2.0, "from_deg": 0.0},  # a north wind under it: the gust adds to the steady wind
         "gust": {"amplitude_mps": 4.0, "from_deg": 270.0, "start_s": 2.0, "length_s": 3.0}}})
-    plant, _ = _make_plant(sc, load_airframe("uav3kg"))
+    plant, _ = make_plant(sc, load_airframe("uav3kg"))
     t, wind = [], []
     for _ in range(6 * 120):
         assert plant.advance(1)

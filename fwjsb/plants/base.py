@@ -1,0 +1,36 @@
+"""What a plant is to the loop (fwjsb/sim.py): the explicit interface both plants implement.
+
+    reset(...)            put the airplane at its initial state (each plant has its own initial record; the factory,
+                          fwjsb/plants/factory.py, builds both from a scenario)
+    observe()             the true state now, a ReducedState in SI (fwjsb/states.py)
+    apply(command)        a law's Command, held until the next one (the guidance rate)
+    advance(steps)        `steps` plant steps with the command held (and, on JSBSim, the inner loops closed); False if
+                          the plant refused to step
+    on_ground()           touched the ground
+    power_state()         (electrical power W, motor current A, propeller rpm, load factor): NaN where the plant has
+                          no motor
+    actuators             the last normalised commands of the inner loops (an Actuators record), or None when the
+                          plant takes the law's command directly (the point-mass model)
+    t_s                   the plant's time
+"""
+
+from __future__ import annotations
+
+from typing import Protocol
+
+from fwjsb.states import Command, ReducedState
+
+
+class Plant(Protocol):
+    t_s: float
+    actuators: object | None
+
+    def observe(self) -> ReducedState: ...
+
+    def apply(self, cmd: Command) -> None: ...
+
+    def advance(self, steps: int) -> bool: ...
+
+    def on_ground(self) -> bool: ...
+
+    def power_state(self) -> tuple[float, float, float, float]: ...
