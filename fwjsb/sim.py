@@ -125,7 +125,6 @@ def run(scenario: Scenario, on_progress: Callable[[float], None] | None = None,
     frame = recorder.frame()
     # The common tracking errors, from the recorded position and the path's geometry (the same for every law)
     frame["path_s_m"], frame["cross_track_m"] = track_errors(path, frame["x_m"].to_numpy(), frame["y_m"].to_numpy())
-    own_metrics = {}
     try:
         for name, column in (ctl.flight_columns(frame) if ctl is not None else {}).items():
             frame[name] = column  # in place: the recorded columns are not copied
@@ -139,6 +138,7 @@ def run(scenario: Scenario, on_progress: Callable[[float], None] | None = None,
                               airframe.stall_speed_mps(), limits, wall, sc.expect.settle_band_m,
                               last_row_flown=status != "path_complete",
                               altitude_ref_m=altitude_demand_m(sc.references, h0, v_ref, frame["t_s"].to_numpy()))
+    own_metrics = {}
     try:
         own_metrics = ctl.flight_metrics(frame, metrics) if ctl is not None and len(frame) else {}
     except Exception as e:  # noqa: BLE001 - the flight is kept; the law's own metrics are missing
@@ -154,7 +154,7 @@ def run(scenario: Scenario, on_progress: Callable[[float], None] | None = None,
     metrics["status"] = status
     metrics["loop_wall_time_s"] = loop_wall  # of wall_time_s, the part spent in the loop (no load, trim, metrics)
     metrics["airspeed_ref_mps"] = v_ref
-    metrics["path_complete_t_s"] = path_complete_t  # when the particle reached an open path's end (null: never)
+    metrics["path_complete_t_s"] = path_complete_t  # when the law reached an open path's end (null: never)
     wind = sc.environment.wind_vector_ned_mps
     metrics["wind_to_ned_mps"] = list(wind)  # where the air goes TO (JSBSim's and wind_ned_mps's convention)
     metrics["wind_speed_mps"] = math.hypot(wind[0], wind[1])
