@@ -2,7 +2,7 @@
 
 Every shipped practical-mode JSBSim scenario, flown with the guidance law (and the recorder) at 10, 20, 40 and
 120 Hz; JSBSim and the inner loops stay at 120 Hz. Metrics are the scenario's own (after its expect.after_s),
-from rows recorded at the guidance rate (so a lower rate may also miss a peak of e_d between two rows).
+from rows recorded at the guidance rate (so a lower rate may also miss a peak of the cross-track error between two rows).
 
     python benchmarks/guidance_rate.py [--readme]
 """
@@ -23,7 +23,7 @@ def main() -> None:
     scenarios = [sc for sc in (load_scenario(p) for p in sorted(SCENARIO_DIR.glob("*.yaml")))
                  if sc.plant == "jsbsim" and getattr(sc.controller, "mode", None) == "practical"]
     rates = " / ".join(f"{hz:g}" for hz in RATES_HZ)
-    lines = [f"| scenario | e_d RMS (m) at {rates} Hz | e_d max (m) | airspeed RMS (m/s) | faults |",
+    lines = [f"| scenario | cross-track RMS (m) at {rates} Hz | cross-track max (m) | airspeed RMS (m/s) | faults |",
              "|---|---|---|---|---|"]
     rms: dict[tuple[str, float], float] = {}
     for sc in scenarios:
@@ -41,7 +41,7 @@ def main() -> None:
     lines.append("")
     for hz in RATES_HZ[:-1]:
         change = max(abs(rms[sc.name, hz] / rms[sc.name, RATES_HZ[-1]] - 1.0) for sc in scenarios)
-        lines.append(f"largest change of e_d RMS, {hz:g} Hz against {RATES_HZ[-1]:g} Hz guidance: {100 * change:.1f} %")
+        lines.append(f"largest change of cross-track RMS, {hz:g} Hz against {RATES_HZ[-1]:g} Hz guidance: {100 * change:.1f} %")
     print("\n".join(lines))
     if "--readme" in sys.argv:
         from fwjsb.tools.markdown import replace_block
