@@ -402,7 +402,8 @@ def start_client(workers: int | None, scheduler: str | None):
         except (OSError, TimeoutError) as e:
             raise InputError("--scheduler", f"no Dask scheduler answers at {scheduler} ({type(e).__name__})") from None
     n = workers or os.cpu_count() or 1
-    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
+    # the scheduler's HTTP server on a free loopback port (a fixed :8787 collides with another cluster's)
+    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address="127.0.0.1:0",
                            silence_logs=40)
     return Client(cluster)
 
