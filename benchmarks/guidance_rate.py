@@ -2,7 +2,8 @@
 
 Every shipped practical-mode JSBSim scenario, flown with the guidance law (and the recorder) at 10, 20, 40 and
 120 Hz; JSBSim and the inner loops stay at 120 Hz. Metrics are the scenario's own (after its expect.after_s),
-from rows recorded at the guidance rate (so a lower rate may also miss a peak of the cross-track error between two rows).
+from rows recorded at the guidance rate (so a lower rate may also miss a peak of the cross-track error between two
+rows).
 
     python benchmarks/guidance_rate.py [--readme]
 """
@@ -41,7 +42,8 @@ def main() -> None:
     lines.append("")
     for hz in RATES_HZ[:-1]:
         change = max(abs(rms[sc.name, hz] / rms[sc.name, RATES_HZ[-1]] - 1.0) for sc in scenarios)
-        lines.append(f"largest change of cross-track RMS, {hz:g} Hz against {RATES_HZ[-1]:g} Hz guidance: {100 * change:.1f} %")
+        lines.append(f"largest change of cross-track RMS, {hz:g} Hz against {RATES_HZ[-1]:g} Hz guidance: "
+                     f"{100 * change:.1f} %")
     print("\n".join(lines))
     if "--readme" in sys.argv:
         from fwjsb.tools.markdown import replace_block

@@ -287,8 +287,8 @@ class FaultSpec(Section):
 
 class ExpectSpec(Section):
     after_s: Number = num(30.0, ge=0.0, le=1e6, doc="tracking metrics count from this time")
-    settle_band_m: Number = num(2.0, gt=0.0, le=1e4, doc="band of |cross-track| (the distance to the path) for settling_time_s, band_entry_time_s, "
-                                "time_in_band_fraction and band_excursions")
+    settle_band_m: Number = num(2.0, gt=0.0, le=1e4, doc="band of |cross-track| (the distance to the path) for "
+                                "settling_time_s, band_entry_time_s, time_in_band_fraction and band_excursions")
     max: dict[str, Number] | None = num(None, doc="upper bounds, metric name -> value")
     min: dict[str, Number] | None = num(None, doc="lower bounds, metric name -> value")
     fault: str | None = num(None, doc="the fault the flight is expected to end with (null: none)")
