@@ -100,6 +100,12 @@ class JSBSimAdapter:
         i = current()
         return throttle() * max_volts * i, i, rpm(), load_factor()
 
+    def read_total_wind_ned_mps(self) -> tuple[float, float, float]:
+        """The air mass's velocity here and now (steady wind + gust + turbulence; where it blows TO), m/s."""
+        n = self.nodes
+        return (n.total_wind_north.get_double_value() * FT_TO_M, n.total_wind_east.get_double_value() * FT_TO_M,
+                n.total_wind_down.get_double_value() * FT_TO_M)
+
     def air_density_kg_m3(self) -> float:
         return self.nodes.rho.get_double_value() * SLUG_FT3_TO_KG_M3
 

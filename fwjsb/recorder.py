@@ -29,9 +29,13 @@ COLUMNS = (
     "phi_cmd_rad", "throttle", "elevator", "aileron", "rudder",  # what the inner loops sent (NaN: point mass)
     "airspeed_ref_mps", "gamma_ref_rad",
     "power_w", "current_a", "propeller_rpm", "load_factor",
-)  # every law's; then the law's diagnostics; after the flight sim.run adds the path's geometry (path_s_m,
-# cross_track_m: fwjsb.paths.track_errors) and the law's own post-flight columns (Controller.flight_columns)
+)  # every law's; then the law's diagnostics; with sensors on (scenario sensors:), MEASURED_COLUMNS; after the
+# flight sim.run adds the path's geometry (path_s_m, cross_track_m: fwjsb.paths.track_errors) and the law's own
+# post-flight columns (Controller.flight_columns)
 
+# With sensors on, what the law read: `<state column>_meas` for every ReducedState field but the clock and the thrust
+# (the unsuffixed state columns are always the truth). In ReducedState order, fields 1 to 15.
+MEASURED_COLUMNS = tuple(f"{name}_meas" for name in STATE_COLUMNS[1:16])
 NO_ACTUATORS = (math.nan,) * 5  # the point-mass plant has no bank command, throttle or surfaces
 
 

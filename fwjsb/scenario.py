@@ -257,6 +257,36 @@ class EnvironmentSpec(Section):
                 round(-self.wind.speed_mps * math.sin(frm), 12) + 0.0, 0.0)
 
 
+class SensorsSpec(Section):
+    """What the laws read: the truth (preset none, the default) or what a small autopilot measures and estimates
+    (fwjsb/sensors.py: every figure of a preset and the file it comes from)."""
+
+    preset: Literal["none", "px4_sih", "px4_gazebo", "ardupilot_sitl"] = num(
+        "none", doc="none: the true state; the others: the autopilots' simulators' sensor figures")
+    scale: Number = num(1.0, ge=0.0, le=10.0, doc="every noise figure times this (rates and delays unchanged)")
+    seed: Integer | None = num(None, ge=0, le=2**31 - 1, doc="null: from environment.seed")
+    overrides: dict[str, Number] = num({}, doc="figures of fwjsb.sensors.SensorConfig by name, e.g. gps_delay_s: 0.2; "
+                                       "with preset none they start from perfect sensors")
+
+    @model_validator(mode="after")
+    def _figures(self):
+        try:
+            self.config()
+        except InputError as e:
+            raise InputError(e.where.replace("sensors.", "overrides.", 1) if e.where.startswith("sensors.") and
+                             e.where != "sensors.scale" else "", e.what) from None
+        return self
+
+    def config(self):
+        """The SensorConfig this block means (None: the truth)."""
+        from fwjsb.sensors import PRESETS, SensorConfig, with_overrides
+
+        if self.preset == "none" and not self.overrides:
+            return None
+        base = SensorConfig() if self.preset == "none" else PRESETS[self.preset]
+        return with_overrides(base.scale(self.scale), **self.overrides)
+
+
 class UncertaintySpec(Section):
     """How the flown airplane differs from the nominal one that the law and the inner loops are built on (the
     aircraft XML as fwjsb.airframe reads it), for Monte Carlo sweeps. Realised inside JSBSim by entries of the
@@ -368,6 +398,7 @@ class Scenario(Section):
     limits: LimitsSpec = Field(default_factory=LimitsSpec)
     environment: EnvironmentSpec = Field(default_factory=EnvironmentSpec)
     uncertainty: UncertaintySpec = Field(default_factory=UncertaintySpec)
+    sensors: SensorsSpec = Field(default_factory=SensorsSpec)
     faults: FaultSpec = Field(default_factory=FaultSpec)
     expect: ExpectSpec = Field(default_factory=ExpectSpec)
 

@@ -24,7 +24,7 @@ from fwjsb.faults import FaultMonitor
 from fwjsb.metrics import compute_metrics
 from fwjsb.paths import Path, track_errors
 from fwjsb.plants.factory import PLANTS, make_plant
-from fwjsb.recorder import COLUMNS, Recorder, common_row
+from fwjsb.recorder import COLUMNS, MEASURED_COLUMNS, Recorder, common_row
 from fwjsb.scenario import Scenario
 from fwjsb.states import Command
 
@@ -64,6 +64,18 @@ def design_airspeed_mps(scenario: Scenario, airframe: Airframe) -> float:
     return airframe.level_flight_airspeed_mps(cl)
 
 
+def make_sensors(sc: Scenario, dt_s: float):
+    """The sensor layer between the plant and the law (fwjsb/sensors.py), None when the law reads the truth. Its
+    seed is sensors.seed, or one derived from environment.seed (so a sweep's flights differ in both)."""
+    config = sc.sensors.config()
+    if config is None:
+        return None
+    from fwjsb.sensors import Sensors
+
+    seed = sc.sensors.seed if sc.sensors.seed is not None else sc.environment.seed + 1_000_003
+    return Sensors(config, seed, dt_s)
+
+
 def _one_line_summary(e: BaseException) -> str:
     text = " ".join(str(e).split())
     return f"{type(e).__name__}: {text[:300]}" if text else type(e).__name__
@@ -87,7 +99,9 @@ def run(scenario: Scenario, on_progress: Callable[[float], None] | None = None,
     try:
         dt = substeps / sc.rate_hz
         ctl = law.build(LawSetup(sc, airframe, path, v_ref, dt))
-        recorder = Recorder(n_guidance, COLUMNS + tuple(ctl.diagnostics._fields))
+        sensors = make_sensors(sc, dt)  # None: the law reads the truth
+        recorder = Recorder(n_guidance, COLUMNS + tuple(ctl.diagnostics._fields)
+                            + (MEASURED_COLUMNS if sensors is not None else ()))
         checked = itemgetter(*(Command._fields.index(f) for f in registry.COMMAND_FIELDS[law.command]))
         monitor = FaultMonitor(sc.faults, airframe.stall_alpha_rad, dt)
         try:
@@ -97,18 +111,24 @@ def run(scenario: Scenario, on_progress: Callable[[float], None] | None = None,
         step_fault = PLANTS[sc.plant].step_fault
         path_end = None if path.closed else path.length_m  # an open path ends; a closed one loops
         progress_every = max(1, n_guidance // 100)
-        ctl.reset(plant.observe())
+        first = plant.observe()
+        if sensors is not None:
+            sensors.reset(first, plant.wind_ned_mps())
+            first = sensors.measure(first, plant.wind_ned_mps())
+        ctl.reset(first)
         loop0 = time.perf_counter()
         for k in range(n_guidance):
             if should_stop is not None and should_stop():
                 status = "interrupted"
                 break
-            st = plant.observe()
-            out = ctl.step(st)
+            st = plant.observe()  # the truth: recorded, and what the fault monitor judges
+            meas = sensors.measure(st, plant.wind_ned_mps()) if sensors is not None else st
+            out = ctl.step(meas)
             cmd = out.command
             plant.apply(cmd)
-            recorder.append((*common_row(st, cmd, plant.actuators, v_ref, out.gamma_ref_rad, plant.power_state()),
-                             *out.diagnostics))
+            row = (*common_row(st, cmd, plant.actuators, v_ref, out.gamma_ref_rad, plant.power_state()),
+                   *out.diagnostics)
+            recorder.append(row if sensors is None else (*row, *meas[1:16]))
             monitor.check(st, checked(cmd), out.cross_track_m, plant.on_ground())
             if path_end is not None and out.path_s_m >= path_end:  # the law reached the end: nothing left to fly
                 status, path_complete_t = "path_complete", st.t_s

@@ -9,6 +9,7 @@
     on_ground()           touched the ground
     power_state()         (electrical power W, motor current A, propeller rpm, load factor): NaN where the plant has
                           no motor
+    wind_ned_mps()        the true air-mass velocity at the airplane (north, east, down; where it blows to), m/s
     actuators             the last normalised commands of the inner loops (an Actuators record), or None when the
                           plant takes the law's command directly (the point-mass model)
     t_s                   the plant's time
@@ -34,3 +35,5 @@ class Plant(Protocol):
     def on_ground(self) -> bool: ...
 
     def power_state(self) -> tuple[float, float, float, float]: ...
+
+    def wind_ned_mps(self) -> tuple[float, float, float]: ...

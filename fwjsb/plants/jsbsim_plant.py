@@ -369,6 +369,10 @@ class JSBSimPlant:
     def on_ground(self) -> bool:
         return self.adapter.on_ground()
 
+    def wind_ned_mps(self) -> tuple[float, float, float]:
+        """The true air-mass velocity at the airplane (what an autopilot's wind estimate estimates)."""
+        return self.adapter.read_total_wind_ned_mps()
+
     def power_state(self) -> tuple[float, float, float, float]:
         """(electrical power W, motor current A, propeller rpm, load factor) now."""
         return self.adapter.read_power(self._max_volts)

@@ -116,6 +116,9 @@ class ReducedPlant:
     def on_ground(self) -> bool:
         return self.x[7] <= 0.0
 
+    def wind_ned_mps(self) -> tuple[float, float, float]:
+        return (0.0, 0.0, 0.0)  # no air mass (eq. model_lateral)
+
     def step(self) -> bool:
         """One RK4 step of dt with the command held. Returns False if the state stopped being finite."""
         f, t, x, h, c = self.derivatives, self.t_s, self.x, self.dt, self._cmd
