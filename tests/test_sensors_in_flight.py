@@ -1,0 +1,80 @@
+"""The sensor layer in flight: what the law reads is measured from the recorded columns (the truth unsuffixed, what
+the law read as <field>_meas), against each preset's figures; `none` flies the truth bit for bit."""
+
+import math
+
+import numpy as np
+import pytest
+
+from fwjsb.recorder import MEASURED_COLUMNS
+from fwjsb.resources import SCENARIO_DIR
+from fwjsb.scenario import load_scenario
+from fwjsb.sensors import PRESETS
+from fwjsb.sim import run
+
+CALM = SCENARIO_DIR / "circle-r40-calm.yaml"
+WIND = SCENARIO_DIR / "circle-r40-wind-3mps.yaml"
+
+
+def fly(path, *sets):
+    return run(load_scenario(path, list(sets)))
+
+
+def test_preset_none_flies_the_truth_bit_for_bit_and_records_no_measured_columns():
+    plain, explicit = fly(CALM, "duration_s=20"), fly(CALM, "duration_s=20", "sensors={preset: none, scale: 2}")
+    assert not set(MEASURED_COLUMNS) & set(plain.frame.columns)
+    for name in plain.frame.columns:
+        assert np.array_equal(plain.frame[name].to_numpy(), explicit.frame[name].to_numpy(), equal_nan=True), name
+
+
+def test_the_pitot_noise_grows_as_the_airplane_slows_and_matches_the_preset():
+    """PX4's SensorAirspeedSim: q + N(0, 1 Pa) at 8 Hz; V = sqrt(2 q / rho), so sigma_V = 1 Pa / (rho V)."""
+    df = fly(CALM, "sensors.preset=px4_sih", "duration_s=120").frame
+    err = (df.airspeed_mps_meas - df.airspeed_mps).to_numpy()[40:]
+    v = df.airspeed_mps.to_numpy()[40:]
+    expected = PRESETS["px4_sih"].pitot_noise_pa / (1.225 * v.mean())
+    changes = np.count_nonzero(np.diff(df.airspeed_mps_meas.to_numpy()[40:]))
+    assert np.std(err) == pytest.approx(expected, rel=0.25) and abs(np.mean(err)) < 0.3 * expected
+    assert changes / (len(err) / 40.0) == pytest.approx(8.0, rel=0.05)  # samples per second: the 8 Hz pitot
+
+
+def test_the_gps_is_the_truth_of_its_delay_ago_at_its_rate():
+    """ardupilot_sitl: a perfect GPS position (SIM_GPS1_NOISE 0) at 5 Hz, 100 ms late: at each new sample the
+    measured position is exactly the true one 4 guidance steps (0.1 s at 40 Hz) earlier."""
+    df = fly(CALM, "sensors.preset=ardupilot_sitl", "duration_s=20").frame
+    x_meas, x_true = df.x_m_meas.to_numpy(), df.x_m.to_numpy()
+    new = np.nonzero(np.diff(x_meas))[0] + 1
+    assert len(new) == pytest.approx(20 * 5, abs=2)
+    assert np.array_equal(x_meas[new[new >= 4]], x_true[new[new >= 4] - 4])
+
+
+def test_gyro_noise_per_axis_matches_px4_sih():
+    df = fly(CALM, "sensors.preset=px4_sih", "duration_s=60").frame
+    for axis, col in zip("xyz", ("p_rad_s", "q_rad_s", "r_rad_s"), strict=True):
+        err = (df[f"{col}_meas"] - df[col]).to_numpy()
+        sigma = getattr(PRESETS["px4_sih"], f"gyro_noise_{axis}_rad_s")
+        assert np.std(err) == pytest.approx(sigma, rel=0.08) and abs(np.mean(err)) < 0.1 * sigma
+
+
+@pytest.mark.parametrize("path", [CALM, WIND], ids=["calm", "wind 3 m/s"])
+def test_the_alpha_estimate_is_jsbsims_alpha_with_perfect_sensors(path):
+    """ArduPlane's atan(vz / vx) of the body-frame (GPS velocity - wind), held at 20 Hz: with no noise and no delay
+    it follows JSBSim's aerodynamic alpha, in calm air and in wind (within what 50 ms of holding moves it)."""
+    df = fly(path, "sensors={preset: ardupilot_sitl, scale: 0, overrides: {gps_delay_s: 0, gps_rate_hz: 1000}}",
+             "duration_s=60").frame.iloc[40:]
+    err = np.degrees(df.alpha_rad_meas - df.alpha_rad).abs()
+    assert err.max() < 0.15 and err.mean() < 0.05
+
+
+def test_sensors_are_seeded():
+    a = fly(CALM, "sensors.preset=px4_gazebo", "duration_s=10").frame
+    b = fly(CALM, "sensors.preset=px4_gazebo", "duration_s=10").frame
+    c = fly(CALM, "sensors.preset=px4_gazebo", "sensors.seed=7", "duration_s=10").frame
+    assert np.array_equal(a.x_m_meas, b.x_m_meas) and np.array_equal(a.x_m, b.x_m)
+    assert not np.array_equal(a.x_m_meas, c.x_m_meas)
+
+
+def test_every_law_flies_on_measured_states():
+    for law in ("{law: flores, mode: practical}", "{law: l1_tecs}", "{law: npfg_tecs}"):
+        m = fly(WIND, f"controller={law}", "sensors.preset=ardupilot_sitl").metrics
+        assert m["fault"] is None and m["cross_track_rms_m"] < 1.0 and not math.isnan(m["cross_track_rms_m"])
