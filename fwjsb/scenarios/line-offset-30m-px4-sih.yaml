@@ -1,0 +1,17 @@
+name: line-offset-30m-px4-sih
+description: |
+  line-offset-30m flown on what an autopilot measures: the sensors and estimates of PX4 SIH's (fwjsb/sensors.py: gyro
+  white noise 0.14/0.07/0.03 rad/s, GPS 8 Hz with 2.5 cm Markov error, pitot 1 Pa at 8 Hz, baro 0.08 m), instead of
+  the true state. Measured: cross-track RMS 0.13 m, max 0.259 m, airspeed RMS 0.0348 m/s. The library's bounds hold
+  with these sensors.
+plant: jsbsim
+duration_s: 60
+initial: {x_m: 0, y_m: 30, altitude_m: 100, airspeed_mps: 13, heading_deg: -90, s0_m: null}
+references: {gamma_deg: 0, altitude_hold_m: 100}
+path: {type: line, start_m: [0, 0], heading_deg: 0, length_m: 2000}
+controller: {mode: practical}
+sensors: {preset: px4_sih}
+expect:
+  after_s: 12
+  max: {settling_time_s: 8, cross_track_rms_m: 0.25, bank_saturation_fraction: 0.05}
+  min: {stall_margin_min: 1.2, altitude_min_m: 50}
