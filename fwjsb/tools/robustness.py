@@ -41,6 +41,7 @@ def _fmt(x: float) -> str:
 
 def table(df: pd.DataFrame, keys: list[str]) -> str:
     heads = " | ".join(f"`{k.split('.')[-1] if k != 'environment.wind_ned_mps.1' else 'wind (m/s)'}`" for k in keys)
+    # (the sensor study uses this table too)
     lines = [f"| law | {heads} | flights | cross-track RMS p50 / p95 (m) | max p50 / p95 (m) | met the bounds |",
              "|---|" + "---:|" * len(keys) + "---:|---|---|---:|"]
     for (law, *values), g in df.groupby(["law", *keys], sort=False):
