@@ -23,7 +23,7 @@ from pathlib import Path
 
 import jsbsim
 
-from fwjsb.plants.jsbsim_plant import InitialState, InnerLoopSettings, JSBSimPlant
+from fwjsb.plants.jsbsim.plant import InitialState, InnerLoopSettings, JSBSimPlant
 from fwjsb.rerun_sink import write_rrd
 from fwjsb.scenario import scenario_from_data
 from fwjsb.sim import run

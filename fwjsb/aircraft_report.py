@@ -37,7 +37,7 @@ class AircraftCondition:
 def condition(aircraft: str = "uav3kg", variant: str = "realistic", airspeed_mps: float = 13.0,
               gamma_deg: float = 0.0) -> AircraftCondition:
     from fwjsb.airframe import aircraft_xml_path
-    from fwjsb.plants.jsbsim_plant import InitialState, InnerLoopSettings, JSBSimPlant
+    from fwjsb.plants.jsbsim.plant import InitialState, InnerLoopSettings, JSBSimPlant
     from fwjsb.variants import TRIM_ROTOR_IXX, variant_xml
 
     xml = variant_xml(variant_xml(aircraft_xml_path(aircraft), variant), rotor_ixx_kg_m2=TRIM_ROTOR_IXX)

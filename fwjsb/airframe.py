@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from fwjsb.errors import InputError
-from fwjsb.plants import properties as P
+from fwjsb.plants.jsbsim import properties as P
 from fwjsb.resources import AIRCRAFT_DIR
 
 G0 = 9.80665  # m/s^2, JSBSim's standard gravity

@@ -8,7 +8,7 @@ rotor inertia differ. Two uses:
   a build-up (0.25 and 1.2): for like-for-like comparisons with the point-mass model, whose I_y the paper fixes.
 - the trim twin: the same airplane with a rotor of TRIM_ROTOR_IXX. JSBSim's trim does not converge with the
   physical rotor inertia (its engine steady-state search diverges on a light electric rotor); a steady state does
-  not depend on the rotor's inertia, so the twin's trim is the airplane's trim (plants/jsbsim_plant.py).
+  not depend on the rotor's inertia, so the twin's trim is the airplane's trim (plants/jsbsim/plant.py).
 """
 
 from __future__ import annotations

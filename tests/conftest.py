@@ -3,7 +3,7 @@ import math
 import pytest
 
 from fwjsb.airframe import load_airframe
-from fwjsb.plants.jsbsim_plant import InitialState, JSBSimPlant
+from fwjsb.plants.jsbsim.plant import InitialState, JSBSimPlant
 
 # Scenario files the tests read on purpose (invalid ones, and flights that must fault), not tests of their own for
 # fwjsb's pytest plugin (fwjsb/pytest_plugin.py), which collects the shipped fwjsb/scenarios/ (pyproject testpaths).

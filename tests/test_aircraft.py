@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from fwjsb.inner.bank_from_yaw_rate import yaw_rate_from_bank
-from fwjsb.plants.jsbsim_plant import InitialState
+from fwjsb.plants.jsbsim.plant import InitialState
 from fwjsb.resources import PACKAGE_DIR
 from fwjsb.states import Command
 

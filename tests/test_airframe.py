@@ -4,10 +4,10 @@ import math
 
 import pytest
 
-from fwjsb.adapter import LBF_TO_N
 from fwjsb.airframe import load_airframe
 from fwjsb.errors import InputError, TrimError
-from fwjsb.plants.jsbsim_plant import InitialState, JSBSimPlant
+from fwjsb.plants.jsbsim.adapter import LBF_TO_N
+from fwjsb.plants.jsbsim.plant import InitialState, JSBSimPlant
 from fwjsb.states import Command
 
 

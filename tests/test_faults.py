@@ -43,7 +43,7 @@ def test_a_command_forced_to_nan_is_a_non_finite_fault(monkeypatch):
 
 @pytest.mark.parametrize("inner_loops", ["python", "jsbsim"])
 def test_jsbsim_refusing_to_run_is_a_named_fault(monkeypatch, inner_loops):
-    from fwjsb.plants.jsbsim_plant import JSBSimPlant
+    from fwjsb.plants.jsbsim.plant import JSBSimPlant
 
     real_reset = JSBSimPlant.reset
 

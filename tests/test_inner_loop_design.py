@@ -10,7 +10,7 @@ import pytest
 
 from fwjsb.airframe import RHO_SL, load_airframe
 from fwjsb.inner.design import design
-from fwjsb.plants.jsbsim_plant import InitialState, InnerLoopSettings, JSBSimPlant
+from fwjsb.plants.jsbsim.plant import InitialState, InnerLoopSettings, JSBSimPlant
 from fwjsb.scenario import scenario_from_data
 from fwjsb.states import Command
 

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from fwjsb.inner.bank_from_yaw_rate import yaw_rate_from_bank
-from fwjsb.plants.jsbsim_plant import InitialState, InnerLoopSettings, JSBSimPlant
+from fwjsb.plants.jsbsim.plant import InitialState, InnerLoopSettings, JSBSimPlant
 from fwjsb.resources import SCENARIO_DIR
 from fwjsb.scenario import load_scenario
 from fwjsb.sim import run

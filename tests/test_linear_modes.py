@@ -54,7 +54,7 @@ def test_the_realistic_pitch_axis_is_about_twice_as_fast_as_the_papers():
 
 @pytest.mark.parametrize("airspeed", [9.0, 14.0, 20.0])
 def test_trim_with_the_physical_rotor_at_the_envelopes_edges(airspeed):
-    from fwjsb.plants.jsbsim_plant import InitialState, JSBSimPlant
+    from fwjsb.plants.jsbsim.plant import InitialState, JSBSimPlant
 
     plant = JSBSimPlant("uav3kg", 120.0)
     assert plant.airframe.propeller.ixx_kg_m2 == pytest.approx(2.5e-4)

@@ -5,7 +5,7 @@ from pathlib import Path
 
 import jsbsim
 
-from fwjsb.plants.properties import CATALOGUE, PropertyNodes
+from fwjsb.plants.jsbsim.properties import CATALOGUE, PropertyNodes
 from fwjsb.resources import PACKAGE_DIR
 
 
@@ -29,4 +29,4 @@ def test_no_property_strings_outside_the_catalogue():
         for i, line in enumerate(f.read_text().splitlines(), 1):
             if pattern.search(line) and ".find(" not in line:  # .find(): an XML element path, not a property
                 offenders.append(f"{f.relative_to(PACKAGE_DIR)}:{i}")
-    assert not offenders, f"JSBSim property strings outside plants/properties.py: {offenders}"
+    assert not offenders, f"JSBSim property strings outside plants/jsbsim/properties.py: {offenders}"

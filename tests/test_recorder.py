@@ -47,7 +47,7 @@ def test_a_laws_diagnostics_are_recorded_under_the_names_it_declares():
 
 
 def test_the_common_row_puts_each_value_under_its_own_name():
-    from fwjsb.plants.jsbsim_plant import Actuators
+    from fwjsb.plants.jsbsim.plant import Actuators
     from fwjsb.recorder import common_row
     from fwjsb.states import Command, ReducedState
 

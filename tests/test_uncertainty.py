@@ -11,7 +11,7 @@ import pytest
 from fwjsb.airframe import load_airframe
 from fwjsb.errors import InputError
 from fwjsb.plants.factory import make_plant
-from fwjsb.plants.jsbsim_plant import InitialState, JSBSimPlant
+from fwjsb.plants.jsbsim.plant import InitialState, JSBSimPlant
 from fwjsb.plants.reduced import ReducedPlant
 from fwjsb.plants.uncertainty import AirframeUncertainty
 from fwjsb.resources import AIRCRAFT_DIR, SCENARIO_DIR
@@ -136,7 +136,7 @@ def test_propeller_efficiency_0_9_pushes_0_9x_the_thrust_at_the_same_rotor_state
 
 @pytest.mark.parametrize("where", ["jsbsim", "python"])
 def test_motor_efficiency_0_9_gives_the_motor_0_9x_the_command(where):
-    from fwjsb.plants.jsbsim_plant import InnerLoopSettings
+    from fwjsb.plants.jsbsim.plant import InnerLoopSettings
 
     plant = JSBSimPlant("uav3kg", 120, InnerLoopSettings(where=where),
                         uncertainty=AirframeUncertainty(motor_efficiency=0.9))

@@ -52,7 +52,7 @@ def make_plant(sc, airframe: Airframe, throttle_direct: bool = False):
         plant.reset(ReducedInitial(ini.x_m, ini.y_m, ini.altitude_m, ini.airspeed_mps, math.radians(ini.gamma_deg),
                                    pitch, 0.0, math.radians(ini.heading_deg)))
         return plant, None
-    from fwjsb.plants.jsbsim_plant import CosineGust, Environment6DOF, InitialState, InnerLoopSettings, JSBSimPlant
+    from fwjsb.plants.jsbsim.plant import CosineGust, Environment6DOF, InitialState, InnerLoopSettings, JSBSimPlant
 
     lim = sc.limits
     inner = InnerLoopSettings(bank_limit_rad=math.radians(lim.bank_deg), elevator_mode=sc.controller.elevator_mode,

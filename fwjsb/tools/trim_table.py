@@ -10,7 +10,7 @@ import math
 import sys
 from pathlib import Path
 
-from fwjsb.plants.jsbsim_plant import InitialState, JSBSimPlant
+from fwjsb.plants.jsbsim.plant import InitialState, JSBSimPlant
 from fwjsb.tools.markdown import replace_block
 
 DOC = Path(__file__).resolve().parents[2] / "docs" / "aircraft.md"

@@ -15,7 +15,6 @@ from dataclasses import dataclass, replace
 
 import jsbsim
 
-from fwjsb.adapter import FT_TO_M, LBF_TO_N, GeoOrigin, JSBSimAdapter
 from fwjsb.airframe import G0, RHO_SL, Airframe, aircraft_xml_path, load_airframe
 from fwjsb.errors import InputError, TrimError
 from fwjsb.inner.aileron_from_bank import AileronFromBank
@@ -24,7 +23,8 @@ from fwjsb.inner.design import design as design_inner_loops
 from fwjsb.inner.elevator_from_pitch import ElevatorFromPitch, ElevatorFromTorque
 from fwjsb.inner.rudder_from_sideslip import RudderFromSideslip
 from fwjsb.inner.throttle_from_thrust import ThrottleFromThrust
-from fwjsb.plants.properties import PropertyNodes
+from fwjsb.plants.jsbsim.adapter import FT_TO_M, LBF_TO_N, GeoOrigin, JSBSimAdapter
+from fwjsb.plants.jsbsim.properties import PropertyNodes
 from fwjsb.plants.uncertainty import NOMINAL, AirframeUncertainty
 from fwjsb.states import Command, ReducedState
 from fwjsb.variants import TRIM_ROTOR_IXX, variant_xml

@@ -9,7 +9,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from fwjsb.plants.properties import PropertyNodes
+from fwjsb.plants.jsbsim.properties import PropertyNodes
 from fwjsb.states import ReducedState
 
 FT_TO_M = 0.3048
