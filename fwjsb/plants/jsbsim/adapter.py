@@ -61,6 +61,7 @@ class JSBSimAdapter:
                               n.aileron_cmd.set_double_value, n.rudder_cmd.set_double_value)
         self._get_power = tuple(node.get_double_value for node in (  # read at the guidance rate
             n.throttle_pos, n.motor_current, n.prop_rpm, n.load_factor))
+        self._get_airspeed = n.airspeed.get_double_value
         self._get_state = tuple(node.get_double_value for node in (
             n.airspeed, n.gamma, n.theta, n.q, n.alpha, n.latitude, n.longitude, n.altitude, n.psi, n.course,
             n.ground_speed, n.phi, n.beta, n.p, n.r, n.thrust))
@@ -99,6 +100,22 @@ class JSBSimAdapter:
         throttle, current, rpm, load_factor = self._get_power
         i = current()
         return throttle() * max_volts * i, i, rpm(), load_factor()
+
+    def read_airspeed_mps(self) -> float:
+        return self._get_airspeed() * FT_TO_M
+
+    def read_thrust_n(self) -> float:
+        return self.nodes.thrust.get_double_value() * LBF_TO_N
+
+    def start_cosine_gust(self, amplitude_mps: float, to_ned: tuple[float, float, float], length_s: float) -> None:
+        """JSBSim's 1 - cos gust in the local frame, started now: rise over half the length, fall over the other."""
+        n = self.nodes
+        half = 0.5 * length_s
+        for node, value in ((n.gust_startup, half), (n.gust_steady, 0.0), (n.gust_end, half),
+                            (n.gust_magnitude, amplitude_mps / FT_TO_M), (n.gust_frame, 3.0),
+                            (n.gust_x, to_ned[0]), (n.gust_y, to_ned[1]), (n.gust_z, to_ned[2]),
+                            (n.gust_start, 1.0)):
+            node.set_double_value(value)
 
     def read_total_wind_ned_mps(self) -> tuple[float, float, float]:
         """The air mass's velocity here and now (steady wind + gust + turbulence; where it blows TO), m/s."""

@@ -23,7 +23,7 @@ from fwjsb.inner.design import design as design_inner_loops
 from fwjsb.inner.elevator_from_pitch import ElevatorFromPitch, ElevatorFromTorque
 from fwjsb.inner.rudder_from_sideslip import RudderFromSideslip
 from fwjsb.inner.throttle_from_thrust import ThrottleFromThrust
-from fwjsb.plants.jsbsim.adapter import FT_TO_M, LBF_TO_N, GeoOrigin, JSBSimAdapter
+from fwjsb.plants.jsbsim.adapter import GeoOrigin, JSBSimAdapter
 from fwjsb.plants.jsbsim.properties import PropertyNodes
 from fwjsb.plants.uncertainty import NOMINAL, AirframeUncertainty
 from fwjsb.states import Command, ReducedState
@@ -187,7 +187,6 @@ class JSBSimPlant:
             n.ap_phi_cmd, n.ap_theta_cmd, n.ap_q_cmd, n.ap_throttle_ff, n.ap_thrust_cmd))
         self._get_commands = tuple(node.get_double_value for node in (
             n.throttle_cmd, n.elevator_cmd, n.aileron_cmd, n.rudder_cmd))
-        self._get_airspeed = n.airspeed.get_double_value
 
     # --- set-up -------------------------------------------------------------------------------------
     def reset(self, initial: InitialState) -> TrimResult | None:
@@ -272,14 +271,8 @@ class JSBSimPlant:
             node.set_double_value(value)
 
     def _start_gust(self) -> None:
-        """JSBSim's 1 - cos gust, started now: rise over half the length, no steady part, fall over the other half."""
-        g, n = self.environment.gust, self.nodes
-        half = 0.5 * g.length_s
-        for node, value in ((n.gust_startup, half), (n.gust_steady, 0.0), (n.gust_end, half),
-                            (n.gust_magnitude, g.amplitude_mps / FT_TO_M), (n.gust_frame, 3.0),
-                            (n.gust_x, g.to_ned[0]), (n.gust_y, g.to_ned[1]), (n.gust_z, g.to_ned[2]),
-                            (n.gust_start, 1.0)):
-            node.set_double_value(value)
+        g = self.environment.gust
+        self.adapter.start_cosine_gust(g.amplitude_mps, g.to_ned, g.length_s)
         self._gust_step = None
 
     def _load_gains_into_jsbsim(self, qbar_ref_pa: float) -> None:
@@ -352,13 +345,13 @@ class JSBSimPlant:
         lift = n.lift_force.get_double_value() + n.unc_lift.get_double_value()  # the true lift: + 0 when nominal
         drag = n.drag_force.get_double_value()  # the wind-axis force: with the uncertainty's share
         return TrimResult(
-            airspeed_mps=n.airspeed.get_double_value() * FT_TO_M,
+            airspeed_mps=self.adapter.read_airspeed_mps(),
             gamma_rad=n.gamma.get_double_value(),
             alpha_rad=n.alpha.get_double_value(),
             theta_rad=n.theta.get_double_value(),
             throttle=n.throttle_cmd.get_double_value(),
             elevator=n.pitch_trim.get_double_value(),
-            thrust_n=n.thrust.get_double_value() * LBF_TO_N,
+            thrust_n=self.adapter.read_thrust_n(),
             lift_to_drag=lift / drag if drag > 0 else float("nan"),
         )
 
@@ -382,7 +375,7 @@ class JSBSimPlant:
         self._cmd = cmd
         lim = self.inner.pitch_limit_rad
         self._theta_d = lim if cmd.theta_d_rad > lim else (-lim if cmd.theta_d_rad < -lim else cmd.theta_d_rad)
-        v = self._get_airspeed() * FT_TO_M
+        v = self.adapter.read_airspeed_mps()
         act = self.actuators
         limit = self.inner.bank_limit_rad
         if cmd.throttle is None:
