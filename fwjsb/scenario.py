@@ -411,7 +411,9 @@ class Scenario(Section):
     def airframe_variant(self) -> str:
         if self.aircraft_variant is not None:
             return self.aircraft_variant
-        return "paper_inertia" if self.plant == "reduced" else "realistic"
+        from fwjsb.plants.factory import PLANTS
+
+        return PLANTS[self.plant].default_variant
 
     def airframe_xml(self) -> Path:
         """The aircraft XML this scenario flies: the shipped file, or its inertia variant (fwjsb/variants.py)."""
@@ -441,7 +443,9 @@ class Scenario(Section):
         if self.controller.guidance_rate_hz is not None:
             return self.controller.guidance_rate_hz
         ratio = self.rate_hz / DEFAULT_GUIDANCE_HZ
-        if self.plant == "jsbsim" and abs(ratio - round(ratio)) < 1e-9:
+        from fwjsb.plants.factory import PLANTS
+
+        if PLANTS[self.plant].has_inner_loops and abs(ratio - round(ratio)) < 1e-9:
             return DEFAULT_GUIDANCE_HZ
         return self.rate_hz
 
@@ -464,8 +468,11 @@ def _check_consistency(sc: Scenario) -> None:
     if not re.fullmatch(r"[A-Za-z0-9][A-Za-z0-9_.-]{0,63}", sc.name):
         raise InputError("name", f"must be 1-64 letters, digits, '-', '_' or '.', starting with a letter or digit, "
                          f"got {sc.name!r:.40}")
-    if sc.plant == "jsbsim" and sc.rate_hz > 2000:
-        raise InputError("rate_hz", f"JSBSim runs at most 2000 Hz, got {sc.rate_hz:g}")
+    from fwjsb.plants.factory import PLANTS
+
+    kind = PLANTS[sc.plant]
+    if sc.rate_hz > kind.max_rate_hz:
+        raise InputError("rate_hz", f"{kind.name} runs at most {kind.max_rate_hz:g} Hz, got {sc.rate_hz:g}")
     if sc.steps > MAX_STEPS:
         raise InputError("duration_s", f"duration x rate = {sc.steps:,} plant steps; at most {MAX_STEPS:,}")
     g = sc.controller.guidance_rate_hz
@@ -479,9 +486,6 @@ def _check_consistency(sc: Scenario) -> None:
                          f"{MAX_RECORDED_ROWS:,} (~360 MB): shorten the flight or lower "
                          "controller.guidance_rate_hz")
     env = sc.environment
-    from fwjsb.plants.factory import PLANTS
-
-    kind = PLANTS[sc.plant]
     if not kind.has_air_mass and (any(env.wind_vector_ned_mps) or env.turbulence != "none"):
         key = ("environment.turbulence" if not any(env.wind_vector_ned_mps) else
                "environment.wind" if env.wind is not None else "environment.wind_ned_mps")
@@ -492,7 +496,7 @@ def _check_consistency(sc: Scenario) -> None:
     if env.gust is not None and env.gust.start_s >= sc.duration_s:
         raise InputError("environment.gust.start_s", f"{env.gust.start_s:g} s is at or after the end of the flight "
                          f"(duration_s {sc.duration_s:g} s): the gust would never blow")
-    if sc.plant == "reduced":  # it flies mass_scale, lift_scale and drag_scale; the rest it does not have
+    if not kind.flies_all_uncertainty:  # it flies mass_scale, lift_scale and drag_scale; the rest it does not have
         nominal = UncertaintySpec()
         for key, what in (("cm_offset", "takes the paper's torque tau directly: it has no aerodynamic pitching moment "
                            "to offset"), ("propeller_efficiency", "takes the thrust directly: it has no propeller"),
@@ -500,7 +504,7 @@ def _check_consistency(sc: Scenario) -> None:
             if getattr(sc.uncertainty, key) != getattr(nominal, key):
                 raise InputError(f"uncertainty.{key}", f"the point-mass plant {what}; use plant: jsbsim (it flies "
                                  "mass_scale, lift_scale and drag_scale)")
-    if sc.plant == "jsbsim" and env.psi_disturbance_amplitude:
+    if not kind.heading_disturbance and env.psi_disturbance_amplitude:
         raise InputError("environment.psi_disturbance_amplitude", "the paper's heading-rate disturbance acts on the "
                          "point-mass plant only; on jsbsim use wind or turbulence")
     lim = sc.limits
@@ -511,7 +515,7 @@ def _check_consistency(sc: Scenario) -> None:
         raise InputError("limits.alpha_min_deg", f"must be below limits.alpha_max_deg ({lim.alpha_min_deg:g} >= "
                          f"{lim.alpha_max_deg:g})")
     ctl = sc.controller
-    if sc.plant == "jsbsim" and ctl.elevator_mode == "tau" and ctl.inner_loops == "jsbsim":
+    if kind.has_inner_loops and ctl.elevator_mode == "tau" and ctl.inner_loops == "jsbsim":
         raise InputError("controller.inner_loops", "jsbsim runs the theta elevator loop only; with elevator: tau use "
                          "inner_loops: python (or null)")
     from fwjsb.control.registry import LAWS

@@ -16,17 +16,27 @@ from fwjsb.plants.uncertainty import AirframeUncertainty
 class PlantKind:
     """What a plant has: the scenario's rules and the loop read these."""
 
+    name: str  # as messages say it
     description: str
     has_motor: bool  # a throttle, a motor and a propeller (throttle saturation, power, the autopilots' laws)
     has_air_mass: bool  # wind, turbulence and gusts
+    has_inner_loops: bool  # attitude loops between the law and the surfaces (the law runs slower than the plant)
+    flies_all_uncertainty: bool  # False: only mass_scale, lift_scale, drag_scale (no pitching moment, propeller)
+    heading_disturbance: bool  # the paper's additive heading-rate disturbance d(t) (Sec. IV)
+    max_rate_hz: float  # above it only the cost grows (JSBSim) or nothing (the RK4 point mass)
+    default_variant: str  # the airframe's inertias unless the scenario says
     step_fault: str  # the fault a refused step is named
 
 
 PLANTS = {
-    "jsbsim": PlantKind("JSBSim 6-DOF airplane with its motor, propeller and inner loops", True, True,
-                        "jsbsim_run_failed"),
-    "reduced": PlantKind("the paper's point-mass model (eq. model_longitudinal, model_lateral)", False, False,
-                         "non_finite"),
+    "jsbsim": PlantKind(
+        "JSBSim", "JSBSim 6-DOF airplane with its motor, propeller and inner loops", has_motor=True,
+        has_air_mass=True, has_inner_loops=True, flies_all_uncertainty=True, heading_disturbance=False,
+        max_rate_hz=2000.0, default_variant="realistic", step_fault="jsbsim_run_failed"),
+    "reduced": PlantKind(
+        "the point-mass plant", "the paper's point-mass model (eq. model_longitudinal, model_lateral)",
+        has_motor=False, has_air_mass=False, has_inner_loops=False, flies_all_uncertainty=False,
+        heading_disturbance=True, max_rate_hz=10000.0, default_variant="paper_inertia", step_fault="non_finite"),
 }
 
 TURBULENCE = {  # name -> (JSBSim Milspec probability-of-exceedance index, wind at 20 ft in m/s: 15/30/45 kt)
