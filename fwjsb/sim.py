@@ -125,6 +125,9 @@ def run(scenario: Scenario, on_progress: Callable[[float], None] | None = None,
             meas = sensors.measure(st, plant.wind_ned_mps()) if sensors is not None else st
             out = ctl.step(meas)
             cmd = out.command
+            if sensors is not None:  # the inner loops run on the same estimate and gyros as the law
+                plant.set_sensor_errors(meas.phi_rad - st.phi_rad, meas.theta_rad - st.theta_rad,
+                                        meas.p_rad_s - st.p_rad_s, meas.q_rad_s - st.q_rad_s, meas.r_rad_s - st.r_rad_s)
             plant.apply(cmd)
             row = (*common_row(st, cmd, plant.actuators, v_ref, out.gamma_ref_rad, plant.power_state()),
                    *out.diagnostics)

@@ -78,3 +78,25 @@ def test_every_law_flies_on_measured_states():
     for law in ("{law: flores, mode: practical}", "{law: l1_tecs}", "{law: npfg_tecs}"):
         m = fly(WIND, f"controller={law}", "sensors.preset=ardupilot_sitl").metrics
         assert m["fault"] is None and m["cross_track_rms_m"] < 1.0 and not math.isnan(m["cross_track_rms_m"])
+
+
+def test_the_inner_loops_fly_on_the_estimate_the_same_in_python_and_inside_jsbsim():
+    """The loops read the truth plus the estimate's and the gyros' error of the last guidance step: the same series
+    from the Python loops and from the loops inside JSBSim, as without sensors (tests/test_inner_loops_fcs.py)."""
+    sets = ["sensors.preset=px4_gazebo", "duration_s=20"]
+    py = fly(WIND, *sets, "controller.inner_loops=python").frame
+    fcs = fly(WIND, *sets, "controller.inner_loops=jsbsim").frame
+    for name in ("phi_rad", "theta_rad", "aileron", "elevator", "x_m", "phi_rad_meas"):
+        np.testing.assert_allclose(py[name], fcs[name], rtol=0, atol=1e-9, err_msg=name)
+
+
+def test_a_bank_estimate_error_is_flown_as_a_bank_error():
+    """With the attitude estimate 0.05 rad off in bank (a slow error that barely moves in 20 s), the roll loop holds
+    the estimate on the command: the true bank sits off the command by that error."""
+    sets = ["sensors={scale: 1, overrides: {attitude_error_sigma_rad: 0.05, attitude_error_tau_s: 1.0e6}}",
+            "sensors.seed=3", "duration_s=20", "path.radius_m=60"]
+    df = fly(CALM, *sets).frame.iloc[400:]
+    error = (df.phi_rad_meas - df.phi_rad).to_numpy()
+    flown_minus_cmd = (df.phi_rad - df.phi_cmd_rad).to_numpy()
+    assert abs(error.mean()) > 0.01  # the draw is a visible error
+    assert np.mean(flown_minus_cmd) == pytest.approx(-error.mean(), abs=0.25 * abs(error.mean()))

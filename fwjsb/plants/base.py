@@ -10,6 +10,8 @@
     power_state()         (electrical power W, motor current A, propeller rpm, load factor): NaN where the plant has
                           no motor
     wind_ned_mps()        the true air-mass velocity at the airplane (north, east, down; where it blows to), m/s
+    set_sensor_errors(...) what the autopilot's attitude estimate and gyros get wrong now: the inner loops read
+                          the truth plus these (a plant without inner loops ignores them)
     actuators             the last normalised commands of the inner loops (an Actuators record), or None when the
                           plant takes the law's command directly (the point-mass model)
     t_s                   the plant's time
@@ -37,3 +39,5 @@ class Plant(Protocol):
     def power_state(self) -> tuple[float, float, float, float]: ...
 
     def wind_ned_mps(self) -> tuple[float, float, float]: ...
+
+    def set_sensor_errors(self, phi: float, theta: float, p: float, q: float, r: float) -> None: ...

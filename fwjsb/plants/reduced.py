@@ -119,6 +119,9 @@ class ReducedPlant:
     def wind_ned_mps(self) -> tuple[float, float, float]:
         return (0.0, 0.0, 0.0)  # no air mass (eq. model_lateral)
 
+    def set_sensor_errors(self, phi: float, theta: float, p: float, q: float, r: float) -> None:
+        """No inner loops: the law's command is applied directly, so nothing here reads a sensor."""
+
     def step(self) -> bool:
         """One RK4 step of dt with the command held. Returns False if the state stopped being finite."""
         f, t, x, h, c = self.derivatives, self.t_s, self.x, self.dt, self._cmd

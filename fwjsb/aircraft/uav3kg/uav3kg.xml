@@ -189,6 +189,13 @@
     <property value="0"> fwjsb/ap/sampled/p-rad_sec </property>
     <property value="0"> fwjsb/ap/sampled/q-rad_sec </property>
     <property value="0"> fwjsb/ap/sampled/r-rad_sec </property>
+    <!-- What the autopilot's estimate gets wrong (scenario sensors:, fwjsb/sensors.py), added to the samples the loops
+         read; fwjsb sets them at the guidance rate. 0 without sensors (the samples are then the truth, bit for bit). -->
+    <property value="0"> fwjsb/ap/sensor-error/phi-rad </property>
+    <property value="0"> fwjsb/ap/sensor-error/theta-rad </property>
+    <property value="0"> fwjsb/ap/sensor-error/p-rad_sec </property>
+    <property value="0"> fwjsb/ap/sensor-error/q-rad_sec </property>
+    <property value="0"> fwjsb/ap/sensor-error/r-rad_sec </property>
     <channel name="fwjsb inner loops" execute="fwjsb/ap/enabled">
       <fcs_function name="fwjsb/ap/schedule">
         <function><quotient><property> fwjsb/ap/qbar-ref-pa </property>
@@ -290,11 +297,16 @@
            the components above would otherwise see this step's new attitude, while air data (alpha, beta, qbar,
            airspeed) and thrust are still the last step's. With the samples, every input is the state at the end
            of the last fdm.run(): exactly what the Python loops, called between runs, see. -->
-      <fcs_function name="fwjsb/ap/sampled/phi-rad"><function><property> attitude/phi-rad </property></function></fcs_function>
-      <fcs_function name="fwjsb/ap/sampled/theta-rad"><function><property> attitude/theta-rad </property></function></fcs_function>
-      <fcs_function name="fwjsb/ap/sampled/p-rad_sec"><function><property> velocities/p-rad_sec </property></function></fcs_function>
-      <fcs_function name="fwjsb/ap/sampled/q-rad_sec"><function><property> velocities/q-rad_sec </property></function></fcs_function>
-      <fcs_function name="fwjsb/ap/sampled/r-rad_sec"><function><property> velocities/r-rad_sec </property></function></fcs_function>
+      <fcs_function name="fwjsb/ap/sampled/phi-rad"><function><sum><property> attitude/phi-rad </property>
+        <property> fwjsb/ap/sensor-error/phi-rad </property></sum></function></fcs_function>
+      <fcs_function name="fwjsb/ap/sampled/theta-rad"><function><sum><property> attitude/theta-rad </property>
+        <property> fwjsb/ap/sensor-error/theta-rad </property></sum></function></fcs_function>
+      <fcs_function name="fwjsb/ap/sampled/p-rad_sec"><function><sum><property> velocities/p-rad_sec </property>
+        <property> fwjsb/ap/sensor-error/p-rad_sec </property></sum></function></fcs_function>
+      <fcs_function name="fwjsb/ap/sampled/q-rad_sec"><function><sum><property> velocities/q-rad_sec </property>
+        <property> fwjsb/ap/sensor-error/q-rad_sec </property></sum></function></fcs_function>
+      <fcs_function name="fwjsb/ap/sampled/r-rad_sec"><function><sum><property> velocities/r-rad_sec </property>
+        <property> fwjsb/ap/sensor-error/r-rad_sec </property></sum></function></fcs_function>
     </channel>
   </system>
 

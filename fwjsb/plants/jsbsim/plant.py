@@ -185,6 +185,10 @@ class JSBSimPlant:
         n = self.nodes  # bound methods fetched once: apply() runs at the guidance rate
         self._set_setpoints = tuple(node.set_double_value for node in (
             n.ap_phi_cmd, n.ap_theta_cmd, n.ap_q_cmd, n.ap_throttle_ff, n.ap_thrust_cmd))
+        self._sensor_errors = None  # set_sensor_errors: None while the loops read the truth
+        self._set_sensor_errors = tuple(node.set_double_value for node in (
+            n.ap_sensor_error_phi, n.ap_sensor_error_theta, n.ap_sensor_error_p, n.ap_sensor_error_q,
+            n.ap_sensor_error_r))
         self._get_commands = tuple(node.get_double_value for node in (
             n.throttle_cmd, n.elevator_cmd, n.aileron_cmd, n.rudder_cmd))
 
@@ -421,8 +425,28 @@ class JSBSimPlant:
         self.t_s = self._steps * self.dt  # a count of steps, not a running sum of dt: no drift
         return done == steps
 
+    def set_sensor_errors(self, phi: float, theta: float, p: float, q: float, r: float) -> None:
+        """What the autopilot's attitude estimate and gyros get wrong now (measured - true; fwjsb/sensors.py): the
+        inner loops read the truth plus these until the next call (the guidance rate), as loops running on the
+        IMU and the estimator would. Inside JSBSim they go to the samples the loops read; in Python, to the values
+        read before each step. Beta, airspeed and qbar (the rudder loop, the gain schedule) stay the truth."""
+        self._sensor_errors = (phi, theta, p, q, r)
+        if self._in_jsbsim:
+            for node, value in zip(self._set_sensor_errors, self._sensor_errors, strict=True):
+                node(value)
+            # the samples the next run() reads were taken with the last error: retake them with this one (the
+            # Python loops read the new error at once, and the two must fly the same series)
+            t_phi, t_p, t_theta, t_q, _, t_r = self.adapter.read_inner()[:6]
+            n = self.nodes
+            for node, value in ((n.ap_sampled_phi, t_phi + phi), (n.ap_sampled_theta, t_theta + theta),
+                                (n.ap_sampled_p, t_p + p), (n.ap_sampled_q, t_q + q), (n.ap_sampled_r, t_r + r)):
+                node.set_double_value(value)
+
     def _python_loops_and_run(self) -> bool:
         phi, p, theta, q, beta, r, alpha, v, qbar, thrust = self.adapter.read_inner()
+        if self._sensor_errors is not None:
+            e_phi, e_theta, e_p, e_q, e_r = self._sensor_errors
+            phi, theta, p, q, r = phi + e_phi, theta + e_theta, p + e_p, q + e_q, r + e_r
         cmd = self._cmd
         act = self.actuators
         act.aileron = self._aileron.update(act.phi_cmd_rad, phi, p, qbar)

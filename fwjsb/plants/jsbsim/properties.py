@@ -188,6 +188,11 @@ AP_SAMPLED_THETA = Property("fwjsb/ap/sampled/theta-rad", "rad", "pitch at the e
 AP_SAMPLED_P = Property("fwjsb/ap/sampled/p-rad_sec", "rad/s", "roll rate at the end of the last run()", True)
 AP_SAMPLED_Q = Property("fwjsb/ap/sampled/q-rad_sec", "rad/s", "pitch rate at the end of the last run()", True)
 AP_SAMPLED_R = Property("fwjsb/ap/sampled/r-rad_sec", "rad/s", "yaw rate at the end of the last run()", True)
+AP_SENSOR_ERROR_PHI = Property("fwjsb/ap/sensor-error/phi-rad", "rad", "the estimate's bank error the loops read", True)
+AP_SENSOR_ERROR_THETA = Property("fwjsb/ap/sensor-error/theta-rad", "rad", "the estimate's pitch error", True)
+AP_SENSOR_ERROR_P = Property("fwjsb/ap/sensor-error/p-rad_sec", "rad/s", "the gyro's roll-rate error", True)
+AP_SENSOR_ERROR_Q = Property("fwjsb/ap/sensor-error/q-rad_sec", "rad/s", "the gyro's pitch-rate error", True)
+AP_SENSOR_ERROR_R = Property("fwjsb/ap/sensor-error/r-rad_sec", "rad/s", "the gyro's yaw-rate error", True)
 
 
 # --- functions of the aircraft XML that fwjsb.airframe reads its coefficients from ------------------------
