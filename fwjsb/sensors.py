@@ -1,9 +1,9 @@
 """What the autopilot knows: sensor models and estimates between the true state and a law.
 
-Status (issue 15, open): the models, presets and their statistics tests are here; the flight loop does not use them
-yet (no scenario key, the laws and the inner loops still read the truth). What is left is listed in the session
-note: the scenario's `sensors:` block, the wiring between plant.observe() and the law (and the inner loops), the
-_true/_meas columns, the sensed twins of the shipped scenarios and the README study.
+In flight (fwjsb/sim.py, a scenario's `sensors:` block): every law reads measure()'s state; the inner loops read the
+truth plus the estimate's attitude and gyro errors of the same guidance step (plants/jsbsim/plant.py
+set_sensor_errors); the fault monitor and the recorder's unsuffixed columns are the truth, `<field>_meas` what the
+law read. docs/sensors.md has the presets' table.
 
 A law in fwjsb reads a `ReducedState`. With sensors on, it reads the state a small autopilot would have instead of
 the truth: `Sensors.measure(true_state, wind)` returns a `ReducedState` with the same fields, each made the way a

@@ -100,3 +100,12 @@ def test_a_bank_estimate_error_is_flown_as_a_bank_error():
     flown_minus_cmd = (df.phi_rad - df.phi_cmd_rad).to_numpy()
     assert abs(error.mean()) > 0.01  # the draw is a visible error
     assert np.mean(flown_minus_cmd) == pytest.approx(-error.mean(), abs=0.25 * abs(error.mean()))
+
+
+def test_the_barometer_noise_and_rate_match_the_preset():
+    """ArduPilot SITL's baro: SIM_BARO_RND 0.2 m uniform (sigma 0.2 / sqrt 3) at 100 Hz: every 40 Hz guidance step."""
+    df = fly(CALM, "sensors.preset=ardupilot_sitl", "duration_s=120").frame
+    err = (df.h_m_meas - df.h_m).to_numpy()
+    sigma = PRESETS["ardupilot_sitl"].baro_noise_m
+    assert np.std(err) == pytest.approx(sigma, rel=0.08) and abs(np.mean(err)) < 0.1 * sigma
+    assert np.count_nonzero(np.diff(df.h_m_meas.to_numpy())) == len(err) - 1  # a new reading every step
