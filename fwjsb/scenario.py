@@ -573,9 +573,9 @@ _TYPE_WORDS = {"float": "a number", "int": "an integer", "bool": "true or false"
                "dict": "a mapping", "model": "a mapping", "tuple": "a list", "list": "a list"}
 
 
-def _model_at(raw_loc: tuple) -> type[BaseModel] | None:
+def _model_at(raw_loc: tuple, root: type[BaseModel] | None = None) -> type[BaseModel] | None:
     """The model whose fields live at `raw_loc` (pydantic's location, path tags included), for 'did you mean'."""
-    model: Any = Scenario
+    model: Any = root or Scenario
     parts = list(raw_loc)
     while parts:
         part = parts.pop(0)
@@ -623,7 +623,7 @@ def _strip_tags(loc: tuple) -> tuple:
     return tuple(out)
 
 
-def _translate(err: dict) -> tuple[tuple, str]:
+def _translate(err: dict, root: type[BaseModel] | None = None) -> tuple[tuple, str]:
     """(location in YAML keys, what is wrong) for one pydantic error."""
     loc, kind, ctx, value = _strip_tags(tuple(err["loc"])), err["type"], err.get("ctx") or {}, err.get("input")
     cause = ctx.get("error")
@@ -634,7 +634,7 @@ def _translate(err: dict) -> tuple[tuple, str]:
     if kind == "missing":
         return loc, "missing (required)"
     if kind == "extra_forbidden":
-        model = _model_at(tuple(err["loc"])[:-1])
+        model = _model_at(tuple(err["loc"])[:-1], root)
         known = list(model.model_fields) if model else []
         close = difflib.get_close_matches(str(loc[-1]), known, n=1)
         hint = f" (did you mean {close[0]}?)" if close else (f" (valid: {', '.join(known)})" if known else "")
@@ -683,9 +683,9 @@ def _translate(err: dict) -> tuple[tuple, str]:
     return loc, err["msg"]
 
 
-def _located(e: ValidationError, doc: yamlio.Document | None) -> InputError:
-    """The first error in document order, with its YAML line."""
-    found = [(*_translate(err), i) for i, err in enumerate(e.errors(include_url=False))]
+def _located(e: ValidationError, doc: yamlio.Document | None, root: type[BaseModel] | None = None) -> InputError:
+    """The first error in document order, with its YAML line. root: the model validated (default Scenario)."""
+    found = [(*_translate(err, root), i) for i, err in enumerate(e.errors(include_url=False))]
 
     def line(item):
         n = doc.line_of(item[0]) if doc is not None else None

@@ -30,6 +30,7 @@ import os
 import re
 import sys
 import time
+import uuid
 from dataclasses import dataclass
 from itertools import product
 from pathlib import Path
@@ -83,6 +84,8 @@ def _number(text: str, where: str) -> float:
 def parse_axis(key: str, spec) -> Axis:
     """A list (`0,2,4` or a YAML list), a range `start:stop:count` (inclusive), or `uniform(a,b)` / `normal(m,s)`."""
     where = f"--vary {key}"
+    if key in ("controller", "controller.law"):
+        raise InputError(where, "the law is chosen with --laws (several laws: their product with the plan)")
     if not re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*(\.([A-Za-z_][A-Za-z0-9_]*|\d+))*", key or ""):
         raise InputError(where, "not a dotted key (list elements by index: environment.wind_ned_mps.1)")
     if isinstance(spec, list):
@@ -109,9 +112,12 @@ def parse_axis(key: str, spec) -> Axis:
         values = np.linspace(start, stop, int(count))
         ints = start == int(start) and stop == int(stop) and all(v == int(v) for v in values)
         return Axis(key, "grid", tuple(int(v) if ints else float(v) for v in values))
-    items = [yamlio.parse_value(part.strip(), where) for part in spec.split(",")]
+    if any(c in spec for c in "():"):
+        raise InputError(where, f"not a list (0,2,4), a range (start:stop:count) or a distribution (uniform(a,b), "
+                         f"normal(m,s)): {spec!r:.60}")
     if any(part.strip() == "" for part in spec.split(",")):
         raise InputError(where, f"an empty item in {spec!r:.60}")
+    items = [yamlio.parse_value(part.strip(), where) for part in spec.split(",")]
     return Axis(key, "grid", tuple(items))
 
 
@@ -153,7 +159,8 @@ class Plan:
 
     @property
     def size(self) -> int:
-        return len(self.laws) * len(self.grid) * self.runs
+        """Without building the grid (a 10^10-point product must be refused, not built)."""
+        return len(self.laws) * math.prod(len(a.values) for a in self.axes if a.is_grid) * self.runs
 
     def describe(self) -> dict:
         """sweep.yaml: what was asked, resolved (and what --resume compares)."""
@@ -161,7 +168,13 @@ class Plan:
                 "set": list(self.overrides), "vary": {a.key: a.describe() for a in self.axes}, "flights": self.size}
 
     def fingerprint(self) -> str:
-        return hashlib.sha256(json.dumps(self.describe(), sort_keys=True).encode()).hexdigest()[:16]
+        """Of what is flown: the plan and the resolved base scenario (an edited scenario file is another sweep, the
+        same one reached by another path is not)."""
+        from fwjsb.scenario import load_scenario
+
+        base = load_scenario(self.scenario_file, list(self.overrides)).to_dict()
+        what = {k: v for k, v in self.describe().items() if k != "scenario"}
+        return hashlib.sha256(json.dumps([what, base], sort_keys=True, default=str).encode()).hexdigest()[:16]
 
 
 def plan_from_args(scenario: str, vary: list[str], laws: str | None, runs: int, seed: int,
@@ -179,12 +192,15 @@ def plan_from_args(scenario: str, vary: list[str], laws: str | None, runs: int, 
 
 
 def _is_sweep_file(path: str) -> bool:
+    """A YAML mapping with scenario: and vary:. A file that does not parse is reported as what it is (one located
+    line), not taken for a scenario with nothing varied."""
     from fwjsb.scenario import read_input_file
 
+    raw = read_input_file(Path(path), "sweep or scenario file")
     try:
-        data = yamlio.parse_document(read_input_file(Path(path))).data
-    except InputError:
-        return False
+        data = yamlio.parse_document(raw).data
+    except InputError as e:
+        raise InputError(f"{os.fsdecode(path)}: {e.where}" if e.where else os.fsdecode(path), e.what) from None
     return isinstance(data, dict) and "scenario" in data and "vary" in data
 
 
@@ -195,9 +211,13 @@ def plan_from_file(path: Path, laws: str | None, overrides: list[str]) -> Plan:
     try:
         spec = SweepFile.model_validate(doc.data)
     except ValidationError as e:
-        located = _located(e, doc)
+        located = _located(e, doc, SweepFile)
         raise InputError(f"{path}: {located.where}", located.what) from None
     scenario = (path.parent / spec.scenario) if not os.path.isabs(spec.scenario) else Path(spec.scenario)
+    if scenario.resolve() == path.resolve():
+        raise InputError(f"{path}: scenario", "names this sweep file itself, not a scenario")
+    if spec.laws is not None and not spec.laws:
+        raise InputError(f"{path}: laws", "an empty list (leave it out for the scenario's own law)")
     axes = [parse_axis(k, v) for k, v in spec.vary.items()]
     chosen = laws.split(",") if laws else spec.laws
     return _plan(str(scenario), axes, chosen, spec.runs, spec.seed, [*spec.set, *overrides])
@@ -274,7 +294,7 @@ def flights(plan: Plan) -> list[FlightSpec]:
 
 
 def _show(value) -> str:
-    return f"{value:.6g}" if isinstance(value, float) else str(value)
+    return repr(value) if isinstance(value, float) else str(value)  # exactly: 0.1000001 must not print as 0.1
 
 
 def _set_key(data: dict, key: str, value, where: str) -> None:
@@ -330,11 +350,15 @@ def fly_one(spec: FlightSpec, keep: tuple[str, ...] = (), keep_dir: str | None =
     for name, value in m.items():
         if name not in row and isinstance(value, int | float | type(None)) and not isinstance(value, bool):
             row[name] = math.nan if value is None else float(value)
+    row["keep_error"] = ""
     if keep and keep_dir:
         from fwjsb.output import finish_run, start_run
 
         out = Path(keep_dir) / f"{spec.index:06d}"
-        finish_run(flight, start_run(out, spec.scenario), out, rrd="rrd" in keep)
+        try:  # the flight's row is kept whatever happens to its run directory (a worker without the shared disk)
+            finish_run(flight, start_run(out, spec.scenario), out, rrd="rrd" in keep)
+        except (OSError, InputError) as e:
+            row["keep_error"] = str(e)[:300]
     return row
 
 
@@ -356,10 +380,12 @@ def _worker_name() -> str:
         return f"local-{os.getpid()}"
 
 
-def lost_row(spec: FlightSpec, why: str) -> dict:
+def lost_row(spec: FlightSpec, why: str, lost: bool = True) -> dict:
+    """A flight without a result: lost (its worker died twice: --resume flies it again) or internal_error (an
+    exception in fwjsb itself: flying it again would fail again)."""
     return {"index": spec.index, "law": spec.law, **{k: v for k, v in spec.values}, "seed": spec.seed,
-            "status": "lost", "fault": "lost", "passed": False, "missed": why[:200], "lost": True,
-            "worker": "", "worker_flights_before": -1}
+            "status": "lost" if lost else "fault", "fault": "lost" if lost else "internal_error", "passed": False,
+            "missed": why[:200], "lost": lost, "worker": "", "worker_flights_before": -1}
 
 
 # --------------------------------------------------------------------------------------------------
@@ -388,43 +414,92 @@ class Results:
         self.written_at = time.monotonic()
 
 
-def start_client(workers: int | None, scheduler: str | None):
+SCHEDULER_ADDRESS = re.compile(r"(tcp|tls|inproc|ucx)://[^\s/:]+:(\d{1,5})")
+CONNECT_DEADLINE_S = 20.0
+
+
+def check_scheduler_address(address: str) -> None:
+    found = SCHEDULER_ADDRESS.fullmatch(address or "")
+    if not found or not 1 <= int(found.group(2)) <= 65535:
+        raise InputError("--scheduler", f"expected an address like tcp://host:8786, got {address!r:.60}")
+
+
+def start_client(workers: int | None, scheduler: str | None, flights_to_fly: int = 1, should_stop=None):
     """A Dask client: on an existing scheduler (the multi-machine path), or on a LocalCluster of `workers`
-    single-threaded processes (JSBSim and the Python law are CPU-bound: one flight per process at a time)."""
+    single-threaded processes (JSBSim and the Python law are CPU-bound: one flight per process at a time), no
+    more of them than there are flights. Connecting to a scheduler runs in a thread with a hard deadline, polled
+    for Ctrl-C: an address that answers with something else must not hang the command."""
+    import threading
+
     import dask
     from distributed import Client, LocalCluster
 
     dask.config.set({"distributed.scheduler.allowed-failures": 1,  # a dead worker's flight is retried once
                      "distributed.worker.daemon": False})
     if scheduler:
-        try:
-            return Client(scheduler, timeout="10s")
-        except (OSError, TimeoutError) as e:
-            raise InputError("--scheduler", f"no Dask scheduler answers at {scheduler} ({type(e).__name__})") from None
-    n = workers or os.cpu_count() or 1
+        check_scheduler_address(scheduler)
+        result: dict = {}
+
+        def connect():
+            try:
+                result["client"] = Client(scheduler, timeout="10s")
+            except BaseException as e:  # noqa: BLE001 - any failure to connect is the same one line
+                result["error"] = e
+
+        thread = threading.Thread(target=connect, daemon=True)
+        thread.start()
+        deadline = time.monotonic() + CONNECT_DEADLINE_S
+        while thread.is_alive():
+            thread.join(0.2)
+            if (should_stop is not None and should_stop()) or time.monotonic() > deadline:
+                break
+        if "client" in result:
+            return result["client"]
+        why = type(result["error"]).__name__ if "error" in result else f"no answer within {CONNECT_DEADLINE_S:g} s"
+        if should_stop is not None and should_stop():
+            why = "interrupted"
+        raise InputError("--scheduler", f"no Dask scheduler answers at {scheduler} ({why})")
+    n = min(workers or os.cpu_count() or 1, max(1, flights_to_fly))
     # the scheduler's HTTP server on a free loopback port (a fixed :8787 collides with another cluster's)
     cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address="127.0.0.1:0",
                            silence_logs=40)
     return Client(cluster)
 
 
+def check_resume(plan: Plan, folder: Path) -> list[dict]:
+    """The rows a --resume keeps, after checking DIR holds this sweep (its fingerprint) and readable results."""
+    plan_file = folder / "sweep.yaml"
+    try:
+        old = yamlio.parse_document(plan_file.read_bytes()).data
+    except (OSError, InputError):
+        old = None
+    if not isinstance(old, dict) or old.get("fingerprint") != plan.fingerprint():
+        raise InputError("--resume", f"{folder} holds a different sweep (its sweep.yaml differs from this plan)")
+    path = folder / "sweep.parquet"
+    if not path.exists():
+        return []
+    try:
+        df = pd.read_parquet(path)
+    except Exception as e:  # noqa: BLE001 - pyarrow raises many kinds for a damaged file
+        raise InputError("--resume", f"{path} is not readable ({type(e).__name__})") from None
+    if "index" not in df or "lost" not in df or not pd.api.types.is_integer_dtype(df["index"]):
+        raise InputError("--resume", f"{path} is not a sweep's results (no integer index and lost columns)")
+    if len(df) and not (df["index"].between(0, plan.size - 1).all() and df["index"].is_unique):
+        raise InputError("--resume", f"{path} has flight indices outside this plan's 0-{plan.size - 1}")
+    return [r for r in df.to_dict("records") if not r.get("lost")]
+
+
 def run_sweep(plan: Plan, folder: Path, workers: int | None = None, scheduler: str | None = None,
               keep: tuple[str, ...] = (), resume: bool = False, should_stop=None, progress=None,
-              fly=None) -> pd.DataFrame:
+              fly=None, client=None) -> pd.DataFrame:
     """Fly what is missing from folder/sweep.parquet; returns all the rows (interrupted: those that finished).
-    fly: the function a worker runs per flight (default fly_one; it must be importable by the workers)."""
+    fly: the function a worker runs per flight (default fly_one; it must be importable by the workers).
+    client: a Dask client to use (else one is started from workers / scheduler, and closed at the end).
+    The returned frame's attrs["scheduler_lost"] says the scheduler went away mid-sweep."""
     specs = flights(plan)
+    done_rows = check_resume(plan, folder) if resume and (folder / "sweep.yaml").exists() else []
     folder.mkdir(parents=True, exist_ok=True)
-    plan_file = folder / "sweep.yaml"
-    described = {**plan.describe(), "fingerprint": plan.fingerprint()}
-    if resume and plan_file.exists():
-        old = yamlio.parse_document(plan_file.read_bytes()).data
-        if not isinstance(old, dict) or old.get("fingerprint") != plan.fingerprint():
-            raise InputError("--resume", f"{folder} holds a different sweep (its sweep.yaml differs from this plan)")
-    plan_file.write_text(yamlio.dump(described))
-    done_rows = []
-    if resume and (folder / "sweep.parquet").exists():
-        done_rows = [r for r in pd.read_parquet(folder / "sweep.parquet").to_dict("records") if not r.get("lost")]
+    (folder / "sweep.yaml").write_text(yamlio.dump({**plan.describe(), "fingerprint": plan.fingerprint()}))
     results = Results(folder, done_rows)
     todo = [s for s in specs if s.index not in results.rows]
     if not todo:
@@ -434,10 +509,13 @@ def run_sweep(plan: Plan, folder: Path, workers: int | None = None, scheduler: s
     from distributed.client import FutureCancelledError
     from distributed.scheduler import KilledWorker
 
-    client = start_client(workers, scheduler)
+    own_client = client is None
+    client = client or start_client(workers, scheduler, len(todo), should_stop)
     keep_dir = str(folder / "flights") if keep else None
+    token = uuid.uuid4().hex[:8]  # two sweeps of one plan on one scheduler must not share their tasks
+    lost_scheduler = False
     try:
-        futures = {client.submit(fly or fly_one, s, keep, keep_dir, key=f"fwjsb-flight-{plan.fingerprint()}-{s.index}",
+        futures = {client.submit(fly or fly_one, s, keep, keep_dir, key=f"fwjsb-flight-{token}-{s.index}",
                                  pure=False): s for s in todo}
         failed, t0, done = 0, time.monotonic(), 0
         remaining = set(futures)
@@ -450,6 +528,9 @@ def run_sweep(plan: Plan, folder: Path, workers: int | None = None, scheduler: s
                 finished, _ = wait(list(remaining), timeout=0.5, return_when="FIRST_COMPLETED")
             except TimeoutError:
                 continue
+            except Exception:  # noqa: BLE001 - the scheduler went away (cancelled futures, a closed comm)
+                lost_scheduler = True
+                break
             for future in finished:
                 remaining.discard(future)
                 spec = futures[future]
@@ -458,21 +539,31 @@ def run_sweep(plan: Plan, folder: Path, workers: int | None = None, scheduler: s
                 except KilledWorker as e:
                     row = lost_row(spec, f"lost: its worker died twice ({e})")
                 except FutureCancelledError:
+                    if not (should_stop is not None and should_stop()):
+                        lost_scheduler = True
                     continue
                 except Exception as e:  # noqa: BLE001 - one flight's unexpected error is its row, not the sweep's
-                    row = lost_row(spec, f"{type(e).__name__}: {e}")
+                    row = lost_row(spec, f"{type(e).__name__}: {e}", lost=False)
                 results.add(row)
                 done += 1
                 failed += row["fault"] != "none"
                 if progress is not None:
                     progress(done, len(todo), failed, time.monotonic() - t0)
+            if lost_scheduler:
+                break
     finally:
         results.write()
-        client.close()
-        cluster = getattr(client, "cluster", None)
-        if cluster is not None:
-            cluster.close()
-    return results.frame()
+        if own_client:
+            try:
+                client.close(timeout=10)
+                cluster = getattr(client, "cluster", None)
+                if cluster is not None:
+                    cluster.close()
+            except Exception:  # noqa: BLE001 - a lost scheduler cannot be closed cleanly; the results are written
+                pass
+    df = results.frame()
+    df.attrs["scheduler_lost"] = lost_scheduler
+    return df
 
 
 def progress_printer(stream=sys.stderr):

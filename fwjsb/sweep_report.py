@@ -34,10 +34,13 @@ def summary(df: pd.DataFrame, plan) -> str:
     lines = [f"# Sweep of {Path(plan.scenario_file).name}: {len(df)} of {plan.size} flights", "",
              "Varied: " + "; ".join(f"`{a.key}` = {a.describe()}" for a in plan.axes)
              + f". Runs per grid point: {plan.runs}; seed {plan.seed}.", ""]
+    lines += ["Percentiles are of the flights without a fault.", ""]
     lines += ["| law | flights | met expect | lost | " + " | ".join(f"{m} p5 / p50 / p95" for m in HEADLINE) + " |",
               "|---|---:|---:|---:|" + "---|" * len(HEADLINE)]
     for law, g in df.groupby("law", sort=False):
-        cells = [" / ".join(_fmt(_q(g[m], q)) for q in (0.05, 0.5, 0.95)) if m in g else "-" for m in HEADLINE]
+        flown = g[g["fault"] == "none"]  # percentiles of complete flights; faulted ones are counted below
+        cells = [" / ".join(_fmt(_q(flown[m], q)) for q in (0.05, 0.5, 0.95)) if m in flown else "-"
+                 for m in HEADLINE]
         lines.append(f"| {law} | {len(g)} | {g['passed'].mean():.0%} | {int(g['lost'].sum())} | "
                      + " | ".join(cells) + " |")
     faults = df[df["fault"] != "none"].groupby(["law", "fault"]).size()
@@ -68,7 +71,9 @@ def figures(df: pd.DataFrame, plan, folder: Path, metrics=("cross_track_rms_m", 
     import matplotlib.pyplot as plt
 
     written = []
-    numeric = [a for a in plan.axes if pd.to_numeric(df[a.key], errors="coerce").notna().all()] if len(df) else []
+    numeric = [a for a in plan.axes if a.key in df and pd.to_numeric(df[a.key], errors="coerce").notna().all()] \
+        if len(df) else []
+    metrics = [m for m in metrics if m in df and df[m].notna().any()]  # all lost, or all faulted early: no figure
     for metric in metrics:
         for axis in numeric:
             fig, ax = plt.subplots(figsize=(6, 3.6))
@@ -85,14 +90,15 @@ def figures(df: pd.DataFrame, plan, folder: Path, metrics=("cross_track_rms_m", 
             ax.set_xlabel(axis.key)
             ax.set_ylabel(metric)
             ax.grid(True, alpha=0.3)
-            ax.legend(fontsize=7)
+            if ax.get_legend_handles_labels()[0]:
+                ax.legend(fontsize=7)
             fig.tight_layout()
             path = folder / f"{metric}_vs_{axis.key}.png"
             fig.savefig(path, dpi=100)
             plt.close(fig)
             written.append(path)
     grid_axes = [a for a in numeric if a.is_grid]
-    if len(grid_axes) >= 2:
+    if len(grid_axes) >= 2 and "passed" in df:
         kx, ky = grid_axes[0], grid_axes[1]
         laws = list(dict.fromkeys(df["law"]))
         fig, axes = plt.subplots(1, len(laws), figsize=(4.2 * len(laws), 3.6), squeeze=False)

@@ -193,3 +193,26 @@ def test_ctrl_c_keeps_a_valid_parquet_and_resume_completes_it(tmp_path):
     assert sorted(final["index"]) == list(range(24))
     kept_rows = final.set_index("index").loc[kept["index"], "cross_track_rms_m"]
     assert kept_rows.tolist() == kept["cross_track_rms_m"].tolist()  # what finished was kept, not flown again
+
+
+def test_hostile_plans_are_refused_before_anything_is_built_or_flown(tmp_path):
+    with pytest.raises(InputError, match="10,000,000,000 flights"):  # counted, never built
+        plan("uncertainty.drag_scale=0.5:2:100000", "uncertainty.mass_scale=0.5:2:100000")
+    with pytest.raises(InputError, match="the law is chosen with --laws"):
+        plan("controller.law=l1_tecs")
+    with pytest.raises(InputError, match="expected an address like tcp://host:8786"):
+        sweep.start_client(None, "nonsense")
+
+
+def test_resume_refuses_an_edited_scenario_and_a_foreign_parquet(tmp_path):
+    f = tmp_path / "s.yaml"
+    f.write_text(Path(CIRCLE).read_text())
+    p = sweep.plan_from_args(str(f), ["environment.wind_ned_mps.1=0,2"], None, 1, 0, SHORT)
+    sweep.run_sweep(p, tmp_path / "out", workers=1)
+    f.write_text(Path(CIRCLE).read_text().replace("radius_m: 40", "radius_m: 80"))  # the same path, another flight
+    edited = sweep.plan_from_args(str(f), ["environment.wind_ned_mps.1=0,2"], None, 1, 0, SHORT)
+    with pytest.raises(InputError, match="holds a different sweep"):
+        sweep.run_sweep(edited, tmp_path / "out", workers=1, resume=True)
+    pd.DataFrame({"a": [1]}).to_parquet(tmp_path / "out" / "sweep.parquet")
+    with pytest.raises(InputError, match="not a sweep's results"):
+        sweep.run_sweep(p, tmp_path / "out", workers=1, resume=True)
