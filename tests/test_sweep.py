@@ -213,6 +213,7 @@ def test_resume_refuses_an_edited_scenario_and_a_foreign_parquet(tmp_path):
     edited = sweep.plan_from_args(str(f), ["environment.wind_ned_mps.1=0,2"], None, 1, 0, SHORT)
     with pytest.raises(InputError, match="holds a different sweep"):
         sweep.run_sweep(edited, tmp_path / "out", workers=1, resume=True)
+    f.write_text(Path(CIRCLE).read_text())
     pd.DataFrame({"a": [1]}).to_parquet(tmp_path / "out" / "sweep.parquet")
     with pytest.raises(InputError, match="not a sweep's results"):
         sweep.run_sweep(p, tmp_path / "out", workers=1, resume=True)
