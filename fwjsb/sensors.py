@@ -51,7 +51,11 @@ Choices where the issue was silent (each is said again where it is made):
   three-dimensional (gamma and alpha need its vertical part).
 - alpha and beta use the measured GPS velocity (delayed, held), as the brief asks. ArduPlane uses its EKF velocity,
   which the EKF brings to the current time with the IMU; this estimate is therefore worse in a turn than
-  ArduPlane's by the GPS delay and hold. With a perfect GPS (rate inf, delay 0, no noise) it is exact.
+  ArduPlane's by the GPS delay and hold. With a perfect GPS (rate inf, delay 0, no noise) it is JSBSim's alpha
+  (within what its 20 Hz hold moves; tested). On the point-mass plant it is not the model's theta - gamma: the
+  paper's kinematics (x' = v cos psi, y' = v sin psi, h' = v sin gamma) are not a velocity vector of magnitude v,
+  and the paper's law in paper mode (k_v 50, exact sign, 1 kHz) does not survive the 20 Hz hold (overspeed within
+  half a second); the practical mode, or alpha_rate_hz raised, flies there.
 - Airspeed: a negative measured q (possible only near zero airspeed) is clipped to 0, giving 0 m/s. ArduPilot
   takes |q| (sitl_airspeed.cpp), PX4's simulator keeps the sign; clipping is what an autopilot's airspeed would report.
 - Angles are not re-wrapped: heading and course keep the branch of the true value (the point-mass plant reports an
@@ -78,6 +82,13 @@ _NOISE = {"noise": True}  # field metadata: a noise figure, multiplied by Sensor
 
 def _noise(default: float = 0.0):
     return field(default=default, metadata=_NOISE)
+
+
+MIN_RATE_HZ = 1e-3  # a sensor read less than once in 1000 s is not a sensor (and 1/rate must stay finite)
+# The largest figure a scenario may set, by unit: far beyond any real sensor (the presets' largest figure is 0.14
+# rad/s), small enough that the measured state stays a number a law can read.
+FIGURE_CAPS = (("_rad_s", 10.0), ("_rad_s_sqrt_s", 10.0), ("_rad", math.pi), ("_mps", 100.0), ("_m", 1000.0),
+               ("_pa", 1000.0), ("gps_delay_s", 10.0), ("_s", 1e6))  # a correlation time may be ~forever
 
 
 @dataclass(frozen=True)
@@ -142,13 +153,17 @@ class SensorConfig:
             if isinstance(value, bool) or not isinstance(value, numbers.Real) or math.isnan(value):
                 raise InputError(f"sensors.{f.name}", f"must be a number, got {value!r}")
             if f.name.endswith("_hz"):
-                if not value > 0.0:
-                    raise InputError(f"sensors.{f.name}", f"must be > 0 (math.inf: every step), got {value}")
+                if not value >= MIN_RATE_HZ:
+                    raise InputError(f"sensors.{f.name}", f"must be >= {MIN_RATE_HZ:g} Hz (a rate above the guidance "
+                                     f"rate samples at every step), got {value}")
             elif f.name == "air_density_kg_m3":
-                if not 0.0 < value < math.inf:
-                    raise InputError(f"sensors.{f.name}", f"must be > 0 and finite, got {value}")
-            elif not 0.0 <= value < math.inf:
-                raise InputError(f"sensors.{f.name}", f"must be >= 0 and finite, got {value}")
+                if not 0.1 <= value <= 2.0:
+                    raise InputError(f"sensors.{f.name}", f"must be within 0.1-2 kg/m^3, got {value}")
+            else:
+                cap = next((c for suffix, c in FIGURE_CAPS if f.name.endswith(suffix)), math.inf)
+                if not 0.0 <= value <= cap:
+                    raise InputError(f"sensors.{f.name}", f"must be within 0-{cap:g} (a sensor, not a random number "
+                                     f"generator), got {value}")
 
     def scale(self, factor: float) -> SensorConfig:
         """This configuration with every noise figure (white noise, bias, Markov sigma) times factor; rates,
@@ -161,15 +176,19 @@ class SensorConfig:
 
 
 NOISE_FIELDS = tuple(f.name for f in fields(SensorConfig) if f.metadata.get("noise"))
+SETTINGS = tuple(f.name for f in fields(SensorConfig) if f.name != "truth")  # what a scenario may override
 
 
 def with_overrides(config: SensorConfig, **overrides: float) -> SensorConfig:
     """config with the named figures replaced (a scenario's `sensors:` overrides). An unknown name is an
     InputError naming it and the known ones."""
-    known = {f.name for f in fields(SensorConfig)}
+    import difflib
+
     for name in overrides:
-        if name not in known:
-            raise InputError(f"sensors.{name}", f"unknown sensor setting; known: {', '.join(sorted(known))}")
+        if name not in SETTINGS:
+            close = difflib.get_close_matches(name, SETTINGS, n=1)
+            raise InputError(f"sensors.{name}", "unknown sensor setting" + (
+                f" (did you mean {close[0]}?)" if close else f"; known: {', '.join(sorted(SETTINGS))}"))
     return replace(config, **overrides)
 
 

@@ -427,11 +427,11 @@ def test_each_sensor_has_its_own_random_stream():
 def test_with_overrides_replaces_figures_and_refuses_unknown_or_impossible_ones():
     c = with_overrides(ARDUPILOT_SITL, gps_delay_s=0.3, baro_noise_m=0.5)
     assert (c.gps_delay_s, c.baro_noise_m, c.gps_rate_hz) == (0.3, 0.5, 5.0)
-    with pytest.raises(InputError, match="sensors.gps_lag_ms: unknown sensor setting; known: .*gps_delay_s"):
+    with pytest.raises(InputError, match=r"sensors.gps_lag_ms: unknown sensor setting \(did you mean gps_delay_s\?\)"):
         with_overrides(c, gps_lag_ms=100)
-    with pytest.raises(InputError, match="sensors.baro_noise_m: must be >= 0"):
+    with pytest.raises(InputError, match="sensors.baro_noise_m: must be within 0-1000"):
         with_overrides(c, baro_noise_m=-0.1)
-    with pytest.raises(InputError, match="sensors.gps_rate_hz: must be > 0"):
+    with pytest.raises(InputError, match="sensors.gps_rate_hz: must be >= 0.001 Hz"):
         with_overrides(c, gps_rate_hz=0.0)
     with pytest.raises(InputError, match="sensors.gps_delay_s: must be a number"):
         with_overrides(c, gps_delay_s="0.1")
