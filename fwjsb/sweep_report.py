@@ -3,7 +3,7 @@
 - summary: per law, the 5th, 50th and 95th percentiles of each headline metric, the pass rate against the
   scenario's expect block, and the faults by name.
 - <metric>_vs_<key>.png: the metric's median and 5-95 % band per law against each varied key (grid values as they
-  are; a drawn key in quantile bins).
+  are; a drawn key in quantile bins; a key with named levels, such as environment.turbulence, as bars per level).
 - envelope_<key1>_<key2>.png: over the first two varied grid keys, the fraction of flights that met the expect block,
   per law (the failure envelope).
 """
@@ -92,6 +92,30 @@ def figures(df: pd.DataFrame, plan, folder: Path, metrics=("cross_track_rms_m", 
             ax.grid(True, alpha=0.3)
             if ax.get_legend_handles_labels()[0]:
                 ax.legend(fontsize=7)
+            fig.tight_layout()
+            path = folder / f"{metric}_vs_{axis.key}.png"
+            fig.savefig(path, dpi=100)
+            plt.close(fig)
+            written.append(path)
+    categorical = [a for a in plan.axes if a.key in df and a not in numeric] if len(df) else []
+    for metric in metrics:  # a key with named levels (environment.turbulence): median and 5-95 % per level and law
+        for axis in categorical:
+            fig, ax = plt.subplots(figsize=(6, 3.6))
+            levels = [str(v) for v in axis.values]
+            laws = list(dict.fromkeys(df["law"]))
+            width = 0.8 / max(1, len(laws))
+            for j, law in enumerate(laws):
+                g = df[df["law"] == law]
+                p5, p50, p95 = ([_q(g[g[axis.key].astype(str) == lv][metric], q) for lv in levels]
+                                for q in (0.05, 0.5, 0.95))
+                xs = np.arange(len(levels)) + (j - (len(laws) - 1) / 2) * width
+                ax.bar(xs, p50, width, label=f"{law} (median)",
+                       yerr=[np.subtract(p50, p5), np.subtract(p95, p50)], capsize=3)
+            ax.set_xticks(range(len(levels)), levels)
+            ax.set_xlabel(axis.key)
+            ax.set_ylabel(f"{metric} (bars: 5-95 %)")
+            ax.grid(True, axis="y", alpha=0.3)
+            ax.legend(fontsize=7)
             fig.tight_layout()
             path = folder / f"{metric}_vs_{axis.key}.png"
             fig.savefig(path, dpi=100)

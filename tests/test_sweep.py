@@ -217,3 +217,16 @@ def test_resume_refuses_an_edited_scenario_and_a_foreign_parquet(tmp_path):
     pd.DataFrame({"a": [1]}).to_parquet(tmp_path / "out" / "sweep.parquet")
     with pytest.raises(InputError, match="not a sweep's results"):
         sweep.run_sweep(p, tmp_path / "out", workers=1, resume=True)
+
+
+def test_a_key_with_named_levels_gets_a_figure_and_missing_metrics_none(tmp_path):
+    from fwjsb import sweep_report
+
+    p = plan("environment.turbulence=none,light")
+    df = pd.DataFrame({"index": [0, 1], "law": ["flores"] * 2, "environment.turbulence": ["none", "light"],
+                       "cross_track_rms_m": [0.1, 0.3], "cross_track_max_m": [0.2, 0.9], "passed": [True, False],
+                       "fault": ["none"] * 2, "lost": [False] * 2, "missed": ["", "cross_track_rms_m"]})
+    names = {f.name for f in sweep_report.figures(df, p, tmp_path)}
+    assert names == {f"{m}_vs_environment.turbulence.png" for m in ("cross_track_rms_m", "cross_track_max_m")}
+    lost = df.drop(columns=["cross_track_rms_m", "cross_track_max_m"])  # every flight lost: nothing to draw, no error
+    assert sweep_report.figures(lost, p, tmp_path / "x") == []
