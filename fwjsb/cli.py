@@ -311,6 +311,9 @@ def cmd_compare(args) -> int:
     try:
         compare.write(tmp, flights, rrd=not args.no_rrd)
     except OSError as e:
+        rerun_sink = sys.modules.get("fwjsb.rerun_sink")
+        if rerun_sink is not None and rerun_sink.abandoned_streams:  # a stuck writer would hang the exit
+            STOP.abandon = True
         raise OutputError(str(tmp), f"could not write the comparison ({e.strerror or e}); the flights' table is "
                           "printed above") from None
     if interrupted:

@@ -199,7 +199,7 @@ def write(out: Path, flights, rrd: bool = True) -> list[Path]:
         (out / "flights" / name).mkdir(parents=True, exist_ok=True)
         for _, law, flight in items:
             flight.frame.to_parquet(out / "flights" / name / f"{law}.parquet", index=False, compression="zstd")
-    if rrd:
+    if rrd and flights:
         from fwjsb.rerun_sink import write_comparison_rrd
 
         write_comparison_rrd(out / "comparison.rrd", {
