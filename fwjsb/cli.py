@@ -240,7 +240,7 @@ def cmd_check(args) -> int:
         raise InputError("--jobs", f"must be within 1-256, got {args.jobs}")
     jobs = args.jobs or min(len(scenarios), os.cpu_count() or 1)
     verdicts = []
-    infeasible = 0
+    infeasible = known_misses = 0
     print(f"{'scenario':32} {'metric':28} {'bound':>12} {'value':>12}  result")
     turns = [_warn_about(sc).turn for sc in scenarios]
     # strict=False: the flights stop early on a signal, and what finished is reported
@@ -265,7 +265,12 @@ def cmd_check(args) -> int:
                 print(f"{sc.name:32} {'drift ' + d.metric:28} {_fmt(d.baseline):>12} {_fmt(d.value):>12}  {word} "
                       f"(baseline -> now, allowed {d.allowed})")
         if not sc.expect.has_bounds:
-            print(f"{sc.name:32} (no expect block: checked only that the flight ends without a fault)")
+            print(f"{sc.name:32} (no bounds: checked only that the flight ends without a fault)")
+        if sc.expect.known_miss and not verdict.bounds_passed:
+            known_misses += 1
+            print(f"{sc.name:32} known miss (expect.known_miss): {sc.expect.known_miss}")
+        elif sc.expect.known_miss:
+            print(f"{sc.name:32} meets its bounds although marked known_miss: remove the mark?")
         if out is not None:
             print(f"{sc.name:32} wrote {out}")
         if save_dir is not None:
@@ -283,10 +288,13 @@ def cmd_check(args) -> int:
         print(f"fwjsb: interrupted after {len(verdicts)} of {len(scenarios)} scenario(s) (reported above)",
               file=sys.stderr)
         return STOP.exit_code
-    missed = sum(not ok for v in verdicts for *_, ok in v.bounds)
+    missed = sum(not ok for v, sc in zip(verdicts, scenarios, strict=False) if not sc.expect.known_miss
+                 for *_, ok in v.bounds)
     worse = sum(d.worse for v in verdicts for d in v.drift)
     better = sum(d.better for v in verdicts for d in v.drift)
     summary = f"{missed} bound(s) missed" if missed else "all bounds met"
+    if known_misses:
+        summary += f" ({known_misses} scenario(s) miss theirs as expect.known_miss says)"
     if baseline_dir:
         summary += f"; against the baseline: {worse} metric(s) worse, {better} better"
     if infeasible:
@@ -358,7 +366,7 @@ def cmd_sweep(args) -> int:
     progress = sweep.progress_printer() if sys.stderr.isatty() else None
     try:
         df = sweep.run_sweep(plan, out, keep=keep, resume=args.resume, should_stop=STOP, progress=progress,
-                             client=client)
+                             client=client, specs=specs)
     finally:
         try:
             client.close(timeout=10)

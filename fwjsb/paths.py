@@ -89,9 +89,9 @@ def track_errors(path: Path, x_m: np.ndarray, y_m: np.ndarray) -> tuple[np.ndarr
     distance to it (> 0 right of the path, as e_d). The same for every law: the tracking metrics read these.
 
     Each closest point is searched near the previous one, so a figure-eight's crossing does not make the closest
-    point jump to the other lobe; the first is the global closest point. An open path's closest point stays
-    within [0, length]: past an end the cross-track is the distance to the line extending it, as the errors are
-    defined everywhere else in this module.
+    point jump to the other lobe; the first is the global closest point. Past an open path's end, s runs on along
+    the line extending it (s < 0 or s > length), and the cross-track is the distance to that line, as the errors
+    are defined everywhere else in this module.
     """
     if isinstance(path, _TabulatedPath):
         return path.track_errors(np.asarray(x_m, dtype=float), np.asarray(y_m, dtype=float))
@@ -269,8 +269,9 @@ class _TabulatedPath(Path):
             seg2 = np.maximum(dx * dx + dy * dy, 1e-300)
             u = ((x - ax) * dx + (y - ay) * dy) / seg2
             # within the segment, except beyond an open path's ends, where the end segment extends straight
-            u_lo = np.where(~self.closed & (a == 0), -np.inf, 0.0)
-            u_hi = np.where(~self.closed & (b == m - 1), np.inf, 1.0)
+            open_path = not self.closed
+            u_lo = np.where(open_path & (a == 0), -np.inf, 0.0)
+            u_hi = np.where(open_path & (b == m - 1), np.inf, 1.0)
             u = np.clip(u, u_lo, u_hi)
             qx, qy = ax + u * dx, ay + u * dy
             d2 = (x - qx) ** 2 + (y - qy) ** 2

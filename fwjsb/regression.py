@@ -81,7 +81,6 @@ class Verdict:
     bounds: list[tuple[str, str, object, bool]]  # (metric, bound, value, passed)
     drift: list[Drift] = field(default_factory=list)
     run_dir: str | None = None
-    has_bounds: bool = True
 
     @property
     def bounds_passed(self) -> bool:
@@ -117,8 +116,7 @@ def _fmt(value) -> str:
 def evaluate(sc, metrics: dict, file: str = "", baseline: dict | None = None, run_dir: str | None = None) -> Verdict:
     bounds = check_expectations(metrics, metrics["fault"], sc.expect)
     drift = drift_rows(sc, metrics, baseline) if baseline is not None else []
-    return Verdict(sc.name, file, sc.controller.law, metrics["status"], metrics["fault"], bounds, drift, run_dir,
-                   sc.expect.has_bounds)
+    return Verdict(sc.name, file, sc.controller.law, metrics["status"], metrics["fault"], bounds, drift, run_dir)
 
 
 def drift_rows(sc, metrics: dict, baseline: dict) -> list[Drift]:

@@ -525,7 +525,7 @@ def _check_consistency(sc: Scenario) -> None:
     if sc.plant not in law.plants:
         raise InputError("controller.law", f"{ctl.law} flies on plant: {' or '.join(law.plants)} only (it commands "
                          "throttle and bank, which the point-mass model does not have)")
-    for side in ("max", "min"):
+    for side in ("max", "min", "drift"):
         for key in getattr(sc.expect, side) or {}:
             if key not in METRIC_NAMES and key not in law.metrics:
                 owners = [name for name, other in LAWS.items() if key in other.metrics]

@@ -5,18 +5,18 @@
     fwjsb sweep my-sweep.yaml --scheduler tcp://10.0.0.5:8786 --out runs/study --resume
 
 The plan: every law x every point of the grid axes (lists `0,2,4` and ranges `start:stop:count`, inclusive) x
-`runs` draws of the distribution axes (`uniform(a,b)`, `normal(mean,sd)`). Flight i's random numbers come from
-SeedSequence(seed).spawn(n)[i] (its distribution draws, then the turbulence seed environment.seed unless that key is
-varied): a flight's values depend on the sweep seed and its index only, never on the workers or the order flights
-finish. Every flight's scenario is validated before any flies: a bad spec or a drawn value out of bounds is one
-located line, exit 2.
+`runs` draws of the distribution axes (`uniform(a,b)`, `normal(mean,sd)`). The random numbers of grid point g, run r
+come from SeedSequence(seed).spawn(points x runs)[g x runs + r] (its distribution draws, then the turbulence seed
+environment.seed unless that key is varied), the same for every law: a flight's values depend on the sweep seed
+and its place in the plan only, never on the workers or the order flights finish. Every flight's scenario is
+validated before any flies: a bad spec or a drawn value out of bounds is one located line, exit 2.
 
 A key is any key `run --set` accepts, and a list element by its index (`environment.wind_ned_mps.1`, east).
 
 Output in DIR: sweep.parquet (one row per flight: index, law, the varied values, the seed, every metric, the fault,
 pass/fail against the expect block, wall time, worker), rewritten atomically as results arrive, so a killed sweep
 keeps what finished and `--resume` flies only what is missing (and what was lost); sweep.yaml (the resolved plan);
-summary.md (percentiles, pass rate, faults by name); and the figures (fwjsb/sweep_figures.py). A flight that faults
+summary.md (percentiles, pass rate, faults by name); and the figures (fwjsb/sweep_report.py). A flight that faults
 is a row with its fault. A worker that dies has its flight retried once (Dask's allowed-failures = 1), then the row
 is recorded as lost.
 """
@@ -258,38 +258,44 @@ class FlightSpec:
 
 
 def flights(plan: Plan) -> list[FlightSpec]:
-    """Every flight of the plan, validated. Index order: law, then grid point, then run."""
+    """Every flight of the plan, validated. Index order: law, then grid point, then run.
+
+    The random numbers belong to the condition, not to the law: the flights of every law at grid point g, run r
+    draw from the same stream, SeedSequence(seed).spawn(points x runs)[g x runs + r] (its distribution values, then
+    its turbulence seed), so the laws are compared on the same draws and the same air."""
     from fwjsb.compare import law_block
     from fwjsb.scenario import load_scenario, scenario_from_data
 
     base = load_scenario(plan.scenario_file, list(plan.overrides))
     grid, draws = plan.grid, [a for a in plan.axes if not a.is_grid]
     grid_keys = [a.key for a in plan.axes if a.is_grid]
-    n = plan.size
-    streams = np.random.SeedSequence(plan.seed).spawn(n)
-    out, index = [], 0
+    streams = np.random.SeedSequence(plan.seed).spawn(len(grid) * plan.runs)
+    conditions = []  # (values, seed) of each (grid point, run), the same for every law
     seed_varied = "environment.seed" in [a.key for a in plan.axes]
+    for g, point in enumerate(grid):
+        for r in range(plan.runs):
+            rng = np.random.default_rng(streams[g * plan.runs + r])
+            values = list(zip(grid_keys, point, strict=True)) + [(a.key, a.draw(rng)) for a in draws]
+            seed = int(rng.integers(0, SEED_MAX)) if not seed_varied else int(dict(values)["environment.seed"])
+            conditions.append((values, seed))
+    out, index = [], 0
     for law in plan.laws:
         data = base.to_dict()
         if law != base.controller.law:
             data["controller"] = law_block(law, base.controller)
-        for point in grid:
-            for _ in range(plan.runs):
-                rng = np.random.default_rng(streams[index])
-                values = list(zip(grid_keys, point, strict=True)) + [(a.key, a.draw(rng)) for a in draws]
-                seed = int(rng.integers(0, SEED_MAX)) if not seed_varied else int(dict(values)["environment.seed"])
-                flight_data = json.loads(json.dumps(data, default=list))  # a deep copy with tuples as lists
-                if not seed_varied:
-                    _set_key(flight_data, "environment.seed", seed, "environment.seed")
-                for key, value in values:
-                    _set_key(flight_data, key, value, f"--vary {key}")
-                try:
-                    sc = scenario_from_data(flight_data)
-                except InputError as e:
-                    shown = ", ".join(f"{k}={_show(v)}" for k, v in values)
-                    raise InputError(f"--vary ({shown})", f"flight {index}: {e}") from None
-                out.append(FlightSpec(index, law, tuple(values), seed, sc))
-                index += 1
+        for values, seed in conditions:
+            flight_data = json.loads(json.dumps(data, default=list))  # a deep copy with tuples as lists
+            if not seed_varied:
+                _set_key(flight_data, "environment.seed", seed, "environment.seed")
+            for key, value in values:
+                _set_key(flight_data, key, value, f"--vary {key}")
+            try:
+                sc = scenario_from_data(flight_data)
+            except InputError as e:
+                shown = ", ".join(f"{k}={_show(v)}" for k, v in values)
+                raise InputError(f"--vary ({shown})", f"flight {index}: {e}") from None
+            out.append(FlightSpec(index, law, tuple(values), seed, sc))
+            index += 1
     return out
 
 
@@ -491,12 +497,13 @@ def check_resume(plan: Plan, folder: Path) -> list[dict]:
 
 def run_sweep(plan: Plan, folder: Path, workers: int | None = None, scheduler: str | None = None,
               keep: tuple[str, ...] = (), resume: bool = False, should_stop=None, progress=None,
-              fly=None, client=None) -> pd.DataFrame:
+              fly=None, client=None, specs: list[FlightSpec] | None = None) -> pd.DataFrame:
     """Fly what is missing from folder/sweep.parquet; returns all the rows (interrupted: those that finished).
     fly: the function a worker runs per flight (default fly_one; it must be importable by the workers).
     client: a Dask client to use (else one is started from workers / scheduler, and closed at the end).
-    The returned frame's attrs["scheduler_lost"] says the scheduler went away mid-sweep."""
-    specs = flights(plan)
+    The returned frame's attrs["scheduler_lost"] says the scheduler went away mid-sweep. specs: flights(plan),
+    when the caller has them already."""
+    specs = specs if specs is not None else flights(plan)
     done_rows = check_resume(plan, folder) if resume and (folder / "sweep.yaml").exists() else []
     folder.mkdir(parents=True, exist_ok=True)
     (folder / "sweep.yaml").write_text(yamlio.dump({**plan.describe(), "fingerprint": plan.fingerprint()}))

@@ -2,8 +2,9 @@
 
 - summary: per law, the 5th, 50th and 95th percentiles of each headline metric, the pass rate against the
   scenario's expect block, and the faults by name.
-- <metric>_vs_<key>.png: the metric's median and 5-95 % band per law against each varied key (grid values as they
-  are; a drawn key in quantile bins; a key with named levels, such as environment.turbulence, as bars per level).
+- <metric>_vs_<key>.png (flights without a fault): the metric's median and 5-95 % band per law against each
+  varied key (grid values as they are; a drawn key in quantile bins; a key with named levels, such as
+  environment.turbulence, as bars per level).
 - envelope_<key1>_<key2>.png: over the first two varied grid keys, the fraction of flights that met the expect block,
   per law (the failure envelope).
 """
@@ -53,8 +54,8 @@ def summary(df: pd.DataFrame, plan) -> str:
     return "\n".join(lines) + "\n"
 
 
-def _by_key(g: pd.DataFrame, axis) -> pd.DataFrame:
-    """(x, p5, p50, p95) of each metric against one varied key."""
+def _by_key(g: pd.DataFrame, axis):
+    """The flights grouped by one varied key: by value for a grid key, in quantile bins for a drawn one."""
     x = pd.to_numeric(g[axis.key], errors="coerce")
     if axis.is_grid:
         groups = g.groupby(x)
@@ -71,6 +72,8 @@ def figures(df: pd.DataFrame, plan, folder: Path, metrics=("cross_track_rms_m", 
     import matplotlib.pyplot as plt
 
     written = []
+    envelope_df = df  # the envelope counts every flight (a fault is a failure); the metric figures, complete ones
+    df = df[df["fault"] == "none"] if "fault" in df else df
     numeric = [a for a in plan.axes if a.key in df and pd.to_numeric(df[a.key], errors="coerce").notna().all()] \
         if len(df) else []
     metrics = [m for m in metrics if m in df and df[m].notna().any()]  # all lost, or all faulted early: no figure
@@ -122,12 +125,12 @@ def figures(df: pd.DataFrame, plan, folder: Path, metrics=("cross_track_rms_m", 
             plt.close(fig)
             written.append(path)
     grid_axes = [a for a in numeric if a.is_grid]
-    if len(grid_axes) >= 2 and "passed" in df:
+    if len(grid_axes) >= 2 and "passed" in envelope_df:
         kx, ky = grid_axes[0], grid_axes[1]
-        laws = list(dict.fromkeys(df["law"]))
+        laws = list(dict.fromkeys(envelope_df["law"]))
         fig, axes = plt.subplots(1, len(laws), figsize=(4.2 * len(laws), 3.6), squeeze=False)
         for ax, law in zip(axes[0], laws, strict=True):
-            g = df[df["law"] == law]
+            g = envelope_df[envelope_df["law"] == law]
             table = g.groupby([pd.to_numeric(g[ky.key]).round(6), pd.to_numeric(g[kx.key]).round(6)])["passed"].mean()
             grid = table.unstack()
             im = ax.imshow(grid.to_numpy(dtype=float), origin="lower", vmin=0, vmax=1, cmap="RdYlGn", aspect="auto",

@@ -230,3 +230,12 @@ def test_a_key_with_named_levels_gets_a_figure_and_missing_metrics_none(tmp_path
     assert names == {f"{m}_vs_environment.turbulence.png" for m in ("cross_track_rms_m", "cross_track_max_m")}
     lost = df.drop(columns=["cross_track_rms_m", "cross_track_max_m"])  # every flight lost: nothing to draw, no error
     assert sweep_report.figures(lost, p, tmp_path / "x") == []
+
+
+def test_every_law_flies_the_same_draws_and_the_same_air():
+    p = plan("initial.airspeed_mps=uniform(12.5,13.5)", "environment.wind_ned_mps.1=0,3", laws="flores,npfg_tecs",
+             runs=2)
+    specs = sweep.flights(p)
+    by_law = {law: [(f.values, f.seed) for f in specs if f.law == law] for law in ("flores", "npfg_tecs")}
+    assert by_law["flores"] == by_law["npfg_tecs"] and len(by_law["flores"]) == 4
+    assert len({seed for _, seed in by_law["flores"]}) == 4  # a seed of its own for every condition

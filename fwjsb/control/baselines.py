@@ -284,7 +284,6 @@ class L1TecsLaw(_AutopilotLaw):
         if isinstance(path, Circle):  # AP_L1_Control::update_loiter
             out = self.l1.loiter(pos, vg, (path.centre_x_m, path.centre_y_m), path.radius_m, path.clockwise,
                                  heading_rad=st.psi_rad)
-            track_error = path.frenet(s, st.x_m, st.y_m)[1]
         else:
             if isinstance(path, Line):  # AP_L1_Control::update_waypoint on the line's two ends
                 a, b = path.point(0.0), path.point(path.length_m)
@@ -293,7 +292,7 @@ class L1TecsLaw(_AutopilotLaw):
                 psi_f = path.tangent_angle(s)
                 b = (a[0] + math.cos(psi_f), a[1] + math.sin(psi_f))
             out = self.l1.waypoint(pos, vg, a, b, heading_rad=st.psi_rad)
-            track_error = path.frenet(s, st.x_m, st.y_m)[1]
+        track_error = path.frenet(s, st.x_m, st.y_m)[1]
         bank = l1_bank(out.lateral_accel_mps2, st.theta_rad, self.bank_limit_rad)
         lateral = (out.lateral_accel_mps2, out.nu_rad, out.l1_distance_m, out.integrator_rad, float(out.mode))
         return bank, track_error, lateral, self.v_ref

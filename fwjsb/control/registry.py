@@ -37,7 +37,9 @@ LAWS: dict[str, Law] = {}
 
 
 def register(law: Law) -> None:
-    """Add (or replace) a law; the scenario schema learns its controller block."""
+    """Add a law (or replace one of your own); the scenario schema learns its controller block."""
+    if law.name in BUILT_IN:
+        raise ValueError(f"{law.name} is a shipped law: register yours under another name")
     if law.spec.model_fields["law"].default != law.name:
         raise ValueError(f"{law.spec.__name__}.law must default to {law.name!r}")
     LAWS[law.name] = law

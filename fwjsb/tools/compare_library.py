@@ -100,7 +100,9 @@ def library_table(files, flights) -> str:
             lines.append(f"| {row.scenario} | {row.label} | {cells} | {row.fault} |")
         rows = {r.law: r._asdict() for r in here.itertuples(index=False)}
         paper_mode = getattr(sc.controller, "mode", None) == "paper"
-        verdicts.append(f"- **{sc.name}**: {verdict(rows, sc.path.type, paper_mode)}.")
+        # the structural reasons were shown on the truth; on measured states no reason is claimed
+        kind = sc.path.type if sc.sensors.preset == "none" else "sensed"
+        verdicts.append(f"- **{sc.name}**: {verdict(rows, kind, paper_mode)}.")
     return "\n".join(lines) + "\n\nVerdicts, from the numbers above (`fwjsb.tools.compare_library.verdict`):\n\n" + \
         "\n".join(verdicts)
 
