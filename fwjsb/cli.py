@@ -310,10 +310,10 @@ def cmd_compare(args) -> int:
     from fwjsb.output import OutputError, claim_run_dir, default_run_dir, move_into_place, normalise_out
 
     laws = compare.parse_laws(args.laws)
-    compare.plan_flights(args.scenarios, laws, args.set)  # every flight validated before DIR is claimed
+    plan = compare.plan_flights(args.scenarios, laws, args.set)  # every flight validated before DIR is claimed
     out = normalise_out(args.out) if args.out is not None else default_run_dir(Path("runs"), "compare")
     tmp = claim_run_dir(out)  # DIR.incomplete first: a run killed mid-way leaves it, plainly marked
-    flights = compare.fly_all(args.scenarios, laws, args.set, fly=_fly, should_stop=STOP)
+    flights = compare.fly_all(args.scenarios, laws, args.set, fly=_fly, should_stop=STOP, plan=plan)
     interrupted = STOP() or any(f.status == "interrupted" for _, _, f in flights)
     print(compare.markdown(compare.table(flights)))
     try:

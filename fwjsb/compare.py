@@ -114,13 +114,14 @@ def plan_flights(paths: list, laws: list[str], overrides: list[str]) -> list[tup
 
 
 def fly_all(paths: list, laws: list[str], overrides: list[str], fly: Callable | None = None,
-            should_stop: Callable | None = None) -> list[tuple[object, str, object]]:
-    """(scenario file, law, flight) for every pair, in order; stops early (what was flown kept) on should_stop."""
+            should_stop: Callable | None = None, plan: list | None = None) -> list[tuple[object, str, object]]:
+    """(scenario file, law, flight) for every pair, in order; stops early (what was flown kept) on should_stop.
+    plan: plan_flights' result, when the caller has it already."""
     from fwjsb.sim import run
 
     fly = fly or run
     flown = []
-    for p, law, sc in plan_flights(paths, laws, overrides):
+    for p, law, sc in plan if plan is not None else plan_flights(paths, laws, overrides):
         if should_stop is not None and should_stop():
             break
         flown.append((p, law, fly(sc)))
