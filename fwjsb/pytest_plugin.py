@@ -50,7 +50,6 @@ def pytest_configure(config):
             except InputError as e:
                 raise pytest.UsageError(f"{flag}: {e.what}") from None
     config.stash[_NAMES] = {}
-    config.stash[_NO_BASELINE] = []
     config.addinivalue_line("markers", "fwjsb: a flight of an fwjsb scenario file")
     for name in ("jsbsim", "reduced"):
         config.addinivalue_line("markers", f"{name}: an fwjsb scenario on the {name} plant")
@@ -61,7 +60,6 @@ def pytest_configure(config):
 
 
 _NAMES = pytest.StashKey[dict]()  # scenario name -> the file that has it (one baseline per name)
-_NO_BASELINE = pytest.StashKey[list]()
 
 
 def _looks_like_scenario(path: Path) -> bool:
@@ -153,8 +151,8 @@ class ScenarioItem(pytest.Item):
                 baseline = regression.load_baseline(Path(baseline_dir), sc.name)
             except InputError as e:
                 raise ScenarioFailed(f"--fwjsb-baseline: {e}") from None
-            if baseline is None:
-                config.stash[_NO_BASELINE].append(sc.name)
+            if baseline is None:  # reported through the test's report, which pytest-xdist carries to the controller
+                self.user_properties.append(("fwjsb_no_baseline", sc.name))
         verdict = regression.evaluate(sc, flight.metrics, str(self.path), baseline)
         save = config.getoption("fwjsb_save_baseline")
         if save:
@@ -191,8 +189,18 @@ class ScenarioItem(pytest.Item):
         return self.path, None, f"fwjsb scenario {self.name}"
 
 
+def pytest_runtest_logreport(report):
+    for key, value in getattr(report, "user_properties", ()):
+        if key == "fwjsb_no_baseline" and report.when == "call":
+            _NO_BASELINE_SEEN.append(value)
+
+
+_NO_BASELINE_SEEN: list[str] = []  # this pytest process's (the controller's, under xdist) collected notices
+
+
 def pytest_terminal_summary(terminalreporter, config):
-    missing = config.stash.get(_NO_BASELINE, [])
+    missing = list(dict.fromkeys(_NO_BASELINE_SEEN))
+    _NO_BASELINE_SEEN.clear()
     if missing:
         terminalreporter.write_line(f"fwjsb: no baseline in {config.getoption('fwjsb_baseline')} for "
                                     f"{', '.join(sorted(missing))}: drift not checked for them")
