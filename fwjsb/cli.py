@@ -368,12 +368,7 @@ def cmd_sweep(args) -> int:
         df = sweep.run_sweep(plan, out, keep=keep, resume=args.resume, should_stop=STOP, progress=progress,
                              client=client, specs=specs)
     finally:
-        try:
-            client.close(timeout=10)
-            if getattr(client, "cluster", None) is not None:
-                client.cluster.close()
-        except Exception:  # noqa: BLE001 - a lost scheduler cannot be closed cleanly; the results are written
-            pass
+        sweep.close_client(client)
     text = sweep_report.summary(df, plan)
     (out / "summary.md").write_text(text)
     figures = sweep_report.figures(df, plan, out)

@@ -472,6 +472,18 @@ def start_client(workers: int | None, scheduler: str | None, flights_to_fly: int
     return Client(cluster)
 
 
+def close_client(client) -> None:
+    """Close a client and the LocalCluster it started, if any. A lost scheduler cannot be closed cleanly: that is
+    not an error here (the results are written already)."""
+    try:
+        client.close(timeout=10)
+        cluster = getattr(client, "cluster", None)
+        if cluster is not None:
+            cluster.close()
+    except Exception:  # noqa: BLE001 - see above
+        pass
+
+
 def check_resume(plan: Plan, folder: Path) -> list[dict]:
     """The rows a --resume keeps, after checking DIR holds this sweep (its fingerprint) and readable results."""
     plan_file = folder / "sweep.yaml"
@@ -561,13 +573,7 @@ def run_sweep(plan: Plan, folder: Path, workers: int | None = None, scheduler: s
     finally:
         results.write()
         if own_client:
-            try:
-                client.close(timeout=10)
-                cluster = getattr(client, "cluster", None)
-                if cluster is not None:
-                    cluster.close()
-            except Exception:  # noqa: BLE001 - a lost scheduler cannot be closed cleanly; the results are written
-                pass
+            close_client(client)
     df = results.frame()
     df.attrs["scheduler_lost"] = lost_scheduler
     return df

@@ -65,6 +65,16 @@ def _by_key(g: pd.DataFrame, axis):
     return groups
 
 
+def _save(fig, path: Path, tight: bool = True) -> Path:
+    import matplotlib.pyplot as plt
+
+    if tight:
+        fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    return path
+
+
 def figures(df: pd.DataFrame, plan, folder: Path, metrics=("cross_track_rms_m", "cross_track_max_m")) -> list[Path]:
     import matplotlib
 
@@ -95,11 +105,7 @@ def figures(df: pd.DataFrame, plan, folder: Path, metrics=("cross_track_rms_m", 
             ax.grid(True, alpha=0.3)
             if ax.get_legend_handles_labels()[0]:
                 ax.legend(fontsize=7)
-            fig.tight_layout()
-            path = folder / f"{metric}_vs_{axis.key}.png"
-            fig.savefig(path, dpi=100)
-            plt.close(fig)
-            written.append(path)
+            written.append(_save(fig, folder / f"{metric}_vs_{axis.key}.png"))
     categorical = [a for a in plan.axes if a.key in df and a not in numeric] if len(df) else []
     for metric in metrics:  # a key with named levels (environment.turbulence): median and 5-95 % per level and law
         for axis in categorical:
@@ -119,11 +125,7 @@ def figures(df: pd.DataFrame, plan, folder: Path, metrics=("cross_track_rms_m", 
             ax.set_ylabel(f"{metric} (bars: 5-95 %)")
             ax.grid(True, axis="y", alpha=0.3)
             ax.legend(fontsize=7)
-            fig.tight_layout()
-            path = folder / f"{metric}_vs_{axis.key}.png"
-            fig.savefig(path, dpi=100)
-            plt.close(fig)
-            written.append(path)
+            written.append(_save(fig, folder / f"{metric}_vs_{axis.key}.png"))
     grid_axes = [a for a in numeric if a.is_grid]
     if len(grid_axes) >= 2 and "passed" in envelope_df:
         kx, ky = grid_axes[0], grid_axes[1]
@@ -141,8 +143,5 @@ def figures(df: pd.DataFrame, plan, folder: Path, metrics=("cross_track_rms_m", 
             ax.set_ylabel(ky.key)
             ax.set_title(f"{law}: fraction meeting expect", fontsize=9)
         fig.colorbar(im, ax=axes[0].tolist(), shrink=0.8)
-        path = folder / f"envelope_{kx.key}_{ky.key}.png"
-        fig.savefig(path, dpi=100)
-        plt.close(fig)
-        written.append(path)
+        written.append(_save(fig, folder / f"envelope_{kx.key}_{ky.key}.png", tight=False))
     return written

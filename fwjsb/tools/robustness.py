@@ -14,16 +14,17 @@ stops meeting the bounds in at least 90 % of the flights.
 
 from __future__ import annotations
 
-import shutil
 import sys
 import tempfile
 from pathlib import Path
 
 import pandas as pd
 
-from fwjsb import sweep, sweep_report
+from fwjsb import sweep
 from fwjsb.resources import SCENARIO_DIR
+from fwjsb.tools import study
 from fwjsb.tools.markdown import replace_block
+from fwjsb.tools.study import stops, table
 
 ROOT = Path(__file__).resolve().parents[2]
 FIGURES = ROOT / "docs" / "robustness"
@@ -32,69 +33,29 @@ LAWS = "flores,l1_tecs,npfg_tecs"
 WIND = sweep.plan_from_args(BASE, ["environment.wind_ned_mps.1=0:8:5", "environment.seed=1:10:10"], LAWS, 1, 0, [])
 AIRFRAME = sweep.plan_from_args(BASE, ["uncertainty.drag_scale=0.8:1.2:5", "uncertainty.mass_scale=0.9:1.1:3",
                                        "environment.seed=1:3:3"], LAWS, 1, 0, [])
-PASS_RATE = 0.9
-
-
-def _fmt(x: float) -> str:
-    return f"{x:.3g}"
-
-
-def table(df: pd.DataFrame, keys: list[str]) -> str:
-    heads = " | ".join(f"`{k.split('.')[-1] if k != 'environment.wind_ned_mps.1' else 'wind (m/s)'}`" for k in keys)
-    # (the sensor study uses this table too)
-    lines = [f"| law | {heads} | flights | cross-track RMS p50 / p95 (m) | max p50 / p95 (m) | met the bounds |",
-             "|---|" + "---:|" * len(keys) + "---:|---|---|---:|"]
-    for (law, *values), g in df.groupby(["law", *keys], sort=False):
-        rms, mx = g["cross_track_rms_m"], g["cross_track_max_m"]
-        lines.append(f"| {law} | " + " | ".join(_fmt(v) for v in values) + f" | {len(g)} | "
-                     f"{_fmt(rms.median())} / {_fmt(rms.quantile(0.95))} | {_fmt(mx.median())} / "
-                     f"{_fmt(mx.quantile(0.95))} | {g['passed'].mean():.0%} |")
-    return "\n".join(lines)
-
-
 def wind_sentence(df: pd.DataFrame) -> str:
-    parts = []
-    for law, g in df.groupby("law", sort=False):
-        rates = g.groupby("environment.wind_ned_mps.1")["passed"].mean()
-        failing = [w for w, r in rates.items() if r < PASS_RATE]
-        missed = g[~g["passed"]]["missed"].str.split(", ").explode().value_counts()
-        why = f" (most missed: {', '.join(missed.index[:2])})" if len(missed) else ""
-        if not failing:
-            parts.append(f"{law} meets the bounds in >= {PASS_RATE:.0%} of the seeds up to 8 m/s")
-        else:
-            parts.append(f"{law} stops meeting them at {failing[0]:g} m/s ({rates[failing[0]]:.0%} of the seeds)"
-                         + why)
-    return "Where each law stops: " + "; ".join(parts) + "."
+    return "Where each law stops meeting the bounds: " + stops(df, "environment.wind_ned_mps.1", " m/s") + "."
 
 
 def airframe_sentence(df: pd.DataFrame) -> str:
     parts = []
     for law, g in df.groupby("law", sort=False):
         rates = g.groupby(["uncertainty.drag_scale", "uncertainty.mass_scale"])["passed"].mean()
-        failing = [k for k, r in rates.items() if r < PASS_RATE]
+        failing = [k for k, r in rates.items() if r < study.PASS_RATE]
         if not failing:
-            parts.append(f"{law} meets the bounds over the whole range")
+            parts.append(f"{law} meets them over the whole range")
         else:
             shown = ", ".join(f"drag x{d:g} mass x{m:g}" for d, m in failing[:3])
             parts.append(f"{law} misses them at {shown}" + (" ..." if len(failing) > 3 else ""))
     return "Over the airframe's uncertainty: " + "; ".join(parts) + "."
 
 
-def fly(plan, folder: Path) -> pd.DataFrame:
-    return sweep.run_sweep(plan, folder, workers=None)
-
-
 def main(argv: list[str]) -> None:
     with tempfile.TemporaryDirectory() as tmp:
-        wind = fly(WIND, Path(tmp) / "wind")
-        airframe = fly(AIRFRAME, Path(tmp) / "airframe")
-        figs = sweep_report.figures(wind, WIND, Path(tmp) / "wind") + \
-            sweep_report.figures(airframe, AIRFRAME, Path(tmp) / "airframe")
-        if "--write" in argv:
-            FIGURES.mkdir(parents=True, exist_ok=True)
-            for f in figs:
-                if "environment.seed" not in f.name:
-                    shutil.copy(f, FIGURES / f"{f.parent.name}-{f.name}")
+        wind = sweep.run_sweep(WIND, Path(tmp) / "wind")
+        airframe = sweep.run_sweep(AIRFRAME, Path(tmp) / "airframe")
+        study.keep_figures([("wind", wind, WIND), ("airframe", airframe, AIRFRAME)], Path(tmp),
+                           FIGURES if "--write" in argv else None, skip_key="environment.seed")
     wind_keys = ["environment.wind_ned_mps.1"]
     airframe_keys = ["uncertainty.drag_scale", "uncertainty.mass_scale"]
     text = "\n".join([

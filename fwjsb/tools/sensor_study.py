@@ -13,17 +13,15 @@ The sentences under the tables are written from the numbers: where each law stop
 
 from __future__ import annotations
 
-import shutil
 import sys
 import tempfile
 from pathlib import Path
 
-import pandas as pd
-
-from fwjsb import sweep, sweep_report
+from fwjsb import sweep
 from fwjsb.resources import SCENARIO_DIR
+from fwjsb.tools import study
 from fwjsb.tools.markdown import replace_block
-from fwjsb.tools.robustness import table
+from fwjsb.tools.study import stops, table
 
 ROOT = Path(__file__).resolve().parents[2]
 FIGURES = ROOT / "docs" / "sensors"
@@ -33,31 +31,12 @@ NOISE = sweep.plan_from_args(BASE, ["sensors.scale=0:2:5", "sensors.seed=1:3:3"]
                              ["sensors.preset=px4_sih"])
 DELAY = sweep.plan_from_args(BASE, ["sensors.overrides.gps_delay_s=0:0.3:4", "sensors.seed=1:3:3"], LAWS, 1, 0,
                              ["sensors.preset=ardupilot_sitl"])
-PASS_RATE = 0.9
-
-
-def stops(df: pd.DataFrame, key: str, unit: str) -> str:
-    parts = []
-    for law, g in df.groupby("law", sort=False):
-        rates = g.groupby(key)["passed"].mean()
-        failing = [v for v, r in rates.items() if r < PASS_RATE]
-        missed = g[~g["passed"]]["missed"].str.split(", ").explode().value_counts()
-        why = f" (most missed: {', '.join(missed.index[:2])})" if len(missed) else ""
-        parts.append(f"{law} meets them over the whole range" if not failing else
-                     f"{law} stops at {failing[0]:g}{unit} ({rates[failing[0]]:.0%} of the seeds){why}")
-    return "; ".join(parts)
-
-
 def main(argv: list[str]) -> None:
     with tempfile.TemporaryDirectory() as tmp:
         noise = sweep.run_sweep(NOISE, Path(tmp) / "noise")
         delay = sweep.run_sweep(DELAY, Path(tmp) / "delay")
-        figs = [f for f in sweep_report.figures(noise, NOISE, Path(tmp) / "noise") +
-                sweep_report.figures(delay, DELAY, Path(tmp) / "delay") if "sensors.seed" not in f.name]
-        if "--write" in argv:
-            FIGURES.mkdir(parents=True, exist_ok=True)
-            for f in figs:
-                shutil.copy(f, FIGURES / f"{f.parent.name}-{f.name}")
+        study.keep_figures([("noise", noise, NOISE), ("delay", delay, DELAY)], Path(tmp),
+                           FIGURES if "--write" in argv else None, skip_key="sensors.seed")
     text = "\n".join([
         f"Sensor noise, PX4 SIH's figures times 0-2, 3 seeds each ({len(noise)} flights):", "",
         table(noise, ["sensors.scale"]), "",
