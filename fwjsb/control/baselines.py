@@ -125,7 +125,19 @@ def _throttle_for_thrust(airframe: Airframe, thrust_n: float, v_mps: float) -> f
     return 0.5 * (lo + hi)
 
 
+_FIGURES: dict[tuple[str, float], dict[str, float]] = {}  # (aircraft file, airspeed) -> airframe_figures, per process
+
+
 def airframe_figures(airframe: Airframe, v_mps: float) -> dict[str, float]:
+    """airframe_figures_uncached, computed once per aircraft file and airspeed: validating a scenario and building its
+    law both ask (~16 ms of bisections each), and a sweep asks thousands of times."""
+    key = (str(airframe.xml_path), float(v_mps))
+    if key not in _FIGURES:
+        _FIGURES[key] = airframe_figures_uncached(airframe, v_mps)
+    return dict(_FIGURES[key])
+
+
+def airframe_figures_uncached(airframe: Airframe, v_mps: float) -> dict[str, float]:
     """Cruise throttle (TRIM_THROTTLE), full-throttle climb rate (TECS_CLMB_MAX) and idle sink rate (TECS_SINK_MIN) at
     v from the point-mass energy balance (T - D) v / (m g), with the drag of level flight.
 
