@@ -1,5 +1,5 @@
 """End to end: `fwjsb run scenarios/paper-circle.yaml` (60 s of flight) as a whole process, with and without
-the .rrd, beside the import floor (`python -c "import fwjsb.cli"`). Medians of several runs.
+the .rrd, beside the import floor (`python -c "import fwjsb.cli.main"`). Medians of several runs.
 
     python benchmarks/end_to_end.py [--readme]
 """
@@ -28,18 +28,18 @@ def main() -> None:
     times: dict[str, list[float]] = {"import": [], "run": [], "run --no-rrd": []}
     with tempfile.TemporaryDirectory() as d:
         for i in range(REPEATS):
-            times["import"].append(wall([sys.executable, "-c", "import fwjsb.cli"]))
+            times["import"].append(wall([sys.executable, "-c", "import fwjsb.cli.main"]))
             times["run"].append(wall([sys.executable, "-m", "fwjsb.cli", "run", scenario, "--out", f"{d}/a{i}"]))
             times["run --no-rrd"].append(wall([sys.executable, "-m", "fwjsb.cli", "run", scenario, "--out", f"{d}/b{i}",
                                                "--no-rrd"]))
     med = {k: statistics.median(v) for k, v in times.items()}
     lines = [f"fwjsb run scenarios/paper-circle.yaml (60 s of flight), medians of {REPEATS}:",
-             f"  import floor (python -c 'import fwjsb.cli')  {med['import']:.2f} s",
+             f"  import floor (python -c 'import fwjsb.cli.main')  {med['import']:.2f} s",
              f"  run, writing flight.rrd + parquet + metrics  {med['run']:.2f} s",
              f"  run --no-rrd                                 {med['run --no-rrd']:.2f} s"]
     print("\n".join(lines))
     if "--readme" in sys.argv:
-        from fwjsb.tools.markdown import replace_block
+        from fwjsb.outputs.markdown import replace_block
 
         replace_block(ROOT / "README.md", "end-to-end", "```\n" + "\n".join(lines) + "\n```")
 

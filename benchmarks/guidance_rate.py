@@ -13,9 +13,9 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from fwjsb.resources import SCENARIO_DIR
-from fwjsb.scenario import load_scenario
-from fwjsb.sim import run
+from fwjsb.core.resources import SCENARIO_DIR
+from fwjsb.flight.loop import run
+from fwjsb.scenario.loader import load_scenario
 
 RATES_HZ = (10.0, 20.0, 40.0, 120.0)
 
@@ -46,7 +46,7 @@ def main() -> None:
                      f"{100 * change:.1f} %")
     print("\n".join(lines))
     if "--readme" in sys.argv:
-        from fwjsb.tools.markdown import replace_block
+        from fwjsb.outputs.markdown import replace_block
 
         replace_block(Path(__file__).resolve().parents[1] / "README.md", "guidance-rate", "\n".join(lines))
 

@@ -20,9 +20,9 @@ DURATIONS = (60, 600, 3600)
 CHILD = r"""
 import json, resource, sys, time
 from pathlib import Path
-from fwjsb.output import finish_run, start_run
-from fwjsb.scenario import load_scenario
-from fwjsb.sim import run
+from fwjsb.outputs.rundir import finish_run, start_run
+from fwjsb.scenario.loader import load_scenario
+from fwjsb.flight.loop import run
 out = Path(sys.argv[2])
 sc = load_scenario(sys.argv[1], [f"duration_s={sys.argv[3]}", "controller.guidance_rate_hz=120"])
 t0 = time.perf_counter()
@@ -54,7 +54,7 @@ def main() -> None:
                  f"RSS {1000 * rss_slope:.0f} kB per flight second")
     print("\n".join(lines))
     if "--readme" in sys.argv:
-        from fwjsb.tools.markdown import replace_block
+        from fwjsb.outputs.markdown import replace_block
 
         replace_block(ROOT / "README.md", "scaling", "```\n" + "\n".join(lines) + "\n```")
 

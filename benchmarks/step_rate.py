@@ -23,11 +23,11 @@ from pathlib import Path
 
 import jsbsim
 
+from fwjsb.core.states import Command
+from fwjsb.flight.loop import run
+from fwjsb.outputs.rerun import write_rrd
 from fwjsb.plants.jsbsim.plant import InitialState, InnerLoopSettings, JSBSimPlant
-from fwjsb.rerun_sink import write_rrd
-from fwjsb.scenario import scenario_from_data
-from fwjsb.sim import run
-from fwjsb.states import Command
+from fwjsb.scenario.loader import scenario_from_data
 
 STEPS = 12_000  # 100 s at 120 Hz
 REPEATS = 7
@@ -165,7 +165,7 @@ def main() -> None:
     lines.append(line("  fwjsb closed loop at 60 Hz, guidance 5 Hz (12 steps/action)", "jsbgym set-up", hz=60.0))
     print("\n".join(lines))
     if "--readme" in sys.argv:
-        from fwjsb.tools.markdown import replace_block
+        from fwjsb.outputs.markdown import replace_block
 
         readme = Path(__file__).resolve().parents[1] / "README.md"
         replace_block(readme, "step-rate", "```\n" + "\n".join(lines) + "\n```")

@@ -16,8 +16,8 @@ import tempfile
 import time
 from pathlib import Path
 
-from fwjsb import sweep
-from fwjsb.resources import SCENARIO_DIR
+from fwjsb.core.resources import SCENARIO_DIR
+from fwjsb.studies import sweep
 
 FLIGHTS = 40
 PLAN = sweep.plan_from_args(str(SCENARIO_DIR / "circle-r40-calm.yaml"), [f"environment.seed=1:{FLIGHTS}:{FLIGHTS}"],
@@ -48,7 +48,7 @@ def measure(workers: int, folder: Path) -> dict:
 
 
 def _fly(index: int) -> None:
-    from fwjsb.sim import run
+    from fwjsb.flight.loop import run
 
     run(SPECS[index].scenario)
 
@@ -89,7 +89,7 @@ if __name__ == "__main__":
     text = main()
     print(text)
     if "--readme" in sys.argv:
-        from fwjsb.tools.markdown import replace_block
+        from fwjsb.outputs.markdown import replace_block
 
         readme = Path(__file__).resolve().parents[1] / "README.md"
         print(("updated " if replace_block(readme, "sweep-scaling", "```\n" + text + "\n```") else "unchanged ")

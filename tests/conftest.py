@@ -2,11 +2,12 @@ import math
 
 import pytest
 
-from fwjsb.airframe import load_airframe
+from fwjsb.airframe.model import load_airframe
 from fwjsb.plants.jsbsim.plant import InitialState, JSBSimPlant
 
 # Scenario files the tests read on purpose (invalid ones, and flights that must fault), not tests of their own for
-# fwjsb's pytest plugin (fwjsb/pytest_plugin.py), which collects the shipped fwjsb/scenarios/ (pyproject testpaths).
+# fwjsb's pytest plugin (fwjsb/testing/pytest_plugin.py), which collects the shipped fwjsb/scenarios/ (pyproject
+# testpaths).
 collect_ignore_glob = ["bad_scenarios/*", "fault_scenarios/*", "golden/*"]
 
 

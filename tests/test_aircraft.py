@@ -6,10 +6,10 @@ import jsbsim
 import numpy as np
 import pytest
 
+from fwjsb.core.resources import PACKAGE_DIR
+from fwjsb.core.states import Command
 from fwjsb.inner.bank_from_yaw_rate import yaw_rate_from_bank
 from fwjsb.plants.jsbsim.plant import InitialState
-from fwjsb.resources import PACKAGE_DIR
-from fwjsb.states import Command
 
 FT = 0.3048
 
@@ -35,7 +35,8 @@ def test_uav3kg_loads_and_flies_in_plain_jsbsim_without_fwjsb_code():
 
 
 def test_plain_jsbsims_trim_fails_with_the_physical_rotor_and_fwjsb_trims_through_the_twin():
-    """The reason for the trim twin (fwjsb/variants.py): if JSBSim's own trim ever converges on the physical rotor,
+    """The reason for the trim twin (fwjsb/airframe/variants.py): if JSBSim's own trim ever converges on the physical
+    rotor,
     the twin is no longer needed."""
     jsbsim.FGJSBBase().debug_lvl = 0
     fdm = jsbsim.FGFDMExec(str(PACKAGE_DIR))
@@ -136,7 +137,7 @@ def test_x_north_y_east_positions_follow_heading(plant):
 
 
 def test_the_trim_table_in_docs_is_current():
-    from fwjsb.tools.markdown import read_block
-    from fwjsb.tools.trim_table import DOC, trim_table
+    from fwjsb.outputs.markdown import read_block
+    from tools.trim_table import DOC, trim_table
 
-    assert read_block(DOC, "trim-table") == trim_table().strip(), "run: python -m fwjsb.tools.trim_table"
+    assert read_block(DOC, "trim-table") == trim_table().strip(), "run: python -m tools.trim_table"

@@ -1,14 +1,14 @@
-"""fwjsb's own model of the airplane (fwjsb.airframe, read from the XML) agrees with what JSBSim computes."""
+"""fwjsb's own model of the airplane (fwjsb.airframe.model, read from the XML) agrees with what JSBSim computes."""
 
 import math
 
 import pytest
 
-from fwjsb.airframe import load_airframe
-from fwjsb.errors import InputError, TrimError
+from fwjsb.airframe.model import load_airframe
+from fwjsb.core.errors import InputError, TrimError
+from fwjsb.core.states import Command
 from fwjsb.plants.jsbsim.adapter import LBF_TO_N
 from fwjsb.plants.jsbsim.plant import InitialState, JSBSimPlant
-from fwjsb.states import Command
 
 
 def test_lift_and_drag_from_airframe_equal_jsbsim_at_trim(plant):
@@ -92,7 +92,7 @@ def test_fast_scalar_aerodynamics_equal_the_numpy_reference(airframe):
     """lift_drag_n (the controller's fast path, pure-Python interpolation) against np.interp."""
     import numpy as np
 
-    from fwjsb.airframe import interp_scalar
+    from fwjsb.airframe.model import interp_scalar
 
     rng = np.random.default_rng(3)
     for alpha in np.concatenate([rng.uniform(-2.0, 2.0, 500), airframe.alpha_table_rad, [-3.0, 3.0]]):
@@ -108,7 +108,7 @@ def test_fast_scalar_aerodynamics_equal_the_numpy_reference(airframe):
 def test_interp_pair_is_two_interp_scalars_with_one_search(airframe):
     import numpy as np
 
-    from fwjsb.airframe import interp_pair, interp_scalar
+    from fwjsb.airframe.model import interp_pair, interp_scalar
 
     xs, ys, zs = airframe._alpha_tuple, airframe._cl_tuple, airframe._cd_sep_tuple
     rng = np.random.default_rng(4)

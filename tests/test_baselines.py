@@ -9,9 +9,9 @@ import pandas as pd
 import pytest
 
 from fwjsb.control import baselines
-from fwjsb.resources import SCENARIO_DIR
-from fwjsb.scenario import load_scenario
-from fwjsb.sim import run
+from fwjsb.core.resources import SCENARIO_DIR
+from fwjsb.flight.loop import run
+from fwjsb.scenario.loader import load_scenario
 
 LAWS = ("l1_tecs", "npfg_tecs")
 ONE_ORBIT_S = 2 * math.pi * 40.0 / 12.9  # the R = 40 m circle at the cruise airspeed: 19.5 s
@@ -53,7 +53,7 @@ def test_the_bank_command_turns_towards_the_path_on_both_sides():
 
 
 def test_the_retuned_periods_are_what_the_search_on_the_calm_circle_picks():
-    from fwjsb.tools.retune_baselines import search
+    from tools.retune_baselines import search
 
     assert search("l1_tecs")[1] == baselines.RETUNED_L1_PERIOD_S
     assert search("npfg_tecs")[1] == baselines.RETUNED_NPFG_PERIOD_S
@@ -81,8 +81,8 @@ def test_the_wind_the_autopilots_estimate_is_the_true_wind_in_a_banked_turn():
     """Ground velocity minus the air velocity rotated by the attitude: no false wind from alpha sin(phi) in a bank."""
     flight = fly("circle-r40-wind-6mps", "npfg_tecs", "duration_s=40")
     df = flight.frame.iloc[400:]  # after 10 s, in the turn
-    from fwjsb.recorder import STATE_COLUMNS
-    from fwjsb.states import ReducedState
+    from fwjsb.core.states import ReducedState
+    from fwjsb.flight.recorder import STATE_COLUMNS
 
     wind = flight.scenario.environment.wind_vector_ned_mps
     for row in df.iloc[::80].itertuples(index=False):
@@ -119,8 +119,8 @@ def test_compare_refuses_an_unknown_law_before_flying(tmp_path):
 
 
 def test_compare_sends_a_controller_key_to_the_laws_that_have_it_and_refuses_to_change_the_law(tmp_path):
-    from fwjsb import compare
-    from fwjsb.errors import InputError
+    from fwjsb.core.errors import InputError
+    from fwjsb.studies import compare
 
     f = SCENARIO_DIR / "circle-r40-calm.yaml"
     plan = compare.plan_flights([f], ["flores", "l1_tecs"], ["controller.gains.l1_period_s=5"])

@@ -3,9 +3,9 @@
 import hashlib
 import io
 
-from fwjsb.resources import SCENARIO_DIR
-from fwjsb.scenario import load_scenario
-from fwjsb.sim import run
+from fwjsb.core.resources import SCENARIO_DIR
+from fwjsb.flight.loop import run
+from fwjsb.scenario.loader import load_scenario
 
 TURBULENT = SCENARIO_DIR / "circle-r40-wind-3mps-turbulence-seed1.yaml"
 

@@ -7,7 +7,7 @@ from pathlib import Path
 
 from rerun.chunk import RrdReader
 
-from fwjsb.tools.markdown import read_block
+from fwjsb.outputs.markdown import read_block
 
 ROOT = Path(__file__).resolve().parents[1]
 README = (ROOT / "README.md").read_text()
@@ -38,9 +38,9 @@ def test_readme_main_job_flies_paper_circle_and_leaves_a_readable_rrd(tmp_path):
 
 
 def test_scenario_key_reference_is_current():
-    from fwjsb.tools.scenario_doc import DOC, reference
+    from tools.scenario_doc import DOC, reference
 
-    assert read_block(DOC, "keys") == reference().strip(), "run: python -m fwjsb.tools.scenario_doc"
+    assert read_block(DOC, "keys") == reference().strip(), "run: python -m tools.scenario_doc"
 
 
 def test_the_json_schema_is_current_and_fwjsb_schema_prints_it():
@@ -48,9 +48,9 @@ def test_the_json_schema_is_current_and_fwjsb_schema_prints_it():
     import subprocess
     import sys
 
-    from fwjsb.tools.scenario_doc import SCHEMA, schema_text
+    from tools.scenario_doc import SCHEMA, schema_text
 
-    assert SCHEMA.read_text() == schema_text(), "run: python -m fwjsb.tools.scenario_doc"
+    assert SCHEMA.read_text() == schema_text(), "run: python -m tools.scenario_doc"
     r = subprocess.run([sys.executable, "-m", "fwjsb.cli", "schema"], capture_output=True, text=True)
     schema = json.loads(r.stdout)
     assert r.returncode == 0 and schema["title"] == "fwjsb scenario"
@@ -58,8 +58,8 @@ def test_the_json_schema_is_current_and_fwjsb_schema_prints_it():
 
 
 def test_the_modes_and_inertia_tables_in_docs_aircraft_are_current():
-    from fwjsb.aircraft_report import envelope_table
-    from fwjsb.tools.inertia import DOC, build_up, table
+    from fwjsb.outputs.aircraft_report import envelope_table
+    from tools.inertia import DOC, build_up, table
 
-    assert read_block(DOC, "modes") == envelope_table().strip(), "run: python -m fwjsb.aircraft_report --write"
-    assert read_block(DOC, "inertia") == table(build_up()).strip(), "run: python -m fwjsb.tools.inertia --write"
+    assert read_block(DOC, "modes") == envelope_table().strip(), "run: python -m tools.modes_table --write"
+    assert read_block(DOC, "inertia") == table(build_up()).strip(), "run: python -m tools.inertia --write"

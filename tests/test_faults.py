@@ -9,8 +9,8 @@ from pathlib import Path
 import pytest
 
 import fwjsb.control.flores as flores
-from fwjsb.scenario import load_scenario
-from fwjsb.sim import run
+from fwjsb.flight.loop import run
+from fwjsb.scenario.loader import load_scenario
 
 FAULTS = sorted((Path(__file__).parent / "fault_scenarios").glob("*.yaml"))
 GROUND = Path(__file__).parent / "fault_scenarios" / "ground.yaml"
@@ -73,8 +73,8 @@ def test_cli_exits_3_on_a_fault_and_writes_metrics_with_the_fault(tmp_path):
 
 
 def _monitor():
-    from fwjsb.faults import FaultMonitor
-    from fwjsb.scenario import FaultSpec
+    from fwjsb.evaluation.faults import FaultMonitor
+    from fwjsb.scenario.schema import FaultSpec
 
     return FaultMonitor(FaultSpec(), math.radians(15.0), 0.025)
 
@@ -86,8 +86,8 @@ STATE = dict(t_s=1.0, v_mps=13.0, gamma_rad=0.0, theta_rad=0.1, q_rad_s=0.0, alp
 @pytest.mark.parametrize("field", [*STATE, "phi_rad", "beta_rad", "p_rad_s", "r_rad_s", "thrust_n"])
 @pytest.mark.parametrize("bad", [math.nan, math.inf, -math.inf])
 def test_any_non_finite_state_value_is_named(field, bad):
-    from fwjsb.errors import FlightFault
-    from fwjsb.states import ReducedState
+    from fwjsb.core.errors import FlightFault
+    from fwjsb.core.states import ReducedState
 
     st = ReducedState(**{**STATE, field: bad})
     with pytest.raises(FlightFault) as e:
@@ -96,7 +96,7 @@ def test_any_non_finite_state_value_is_named(field, bad):
 
 
 def test_huge_finite_values_that_overflow_the_sum_are_not_a_non_finite_fault():
-    from fwjsb.states import ReducedState
+    from fwjsb.core.states import ReducedState
 
     st = ReducedState(**{**STATE, "x_m": 1e308, "y_m": 1e308})  # the sum overflows; every value is finite
     _monitor().check(st, (1.0, 0.1, 0.0, 0.0), 0.0, False)

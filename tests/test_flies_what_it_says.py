@@ -12,9 +12,9 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from fwjsb.metrics import band_metrics
-from fwjsb.scenario import load_scenario, scenario_from_data
-from fwjsb.sim import run
+from fwjsb.evaluation.metrics import band_metrics
+from fwjsb.flight.loop import run
+from fwjsb.scenario.loader import load_scenario, scenario_from_data
 
 PRACTICAL = {"controller": {"mode": "practical"}, "references": {"gamma_deg": 0, "altitude_hold_m": 100}}
 
@@ -70,7 +70,7 @@ def test_a_closest_point_start_at_an_open_paths_end_is_refused(tmp_path):
 
 
 def test_legs_are_counted_through_a_waypoint_the_path_goes_straight_through(tmp_path):
-    from fwjsb.paths import Waypoints
+    from fwjsb.core.paths import Waypoints
 
     w = Waypoints(((0, 0), (300, 0), (600, 0), (600, 300), (900, 300)), 40.0)
     assert [w.leg_of(w.closest_s(x, y))[0] for x, y in ((150, 0), (450, 0), (600, 150), (800, 300))] == [1, 2, 3, 4]
@@ -121,7 +121,7 @@ def test_an_infeasible_turn_is_warned_by_validate_and_reported_by_check(tmp_path
 
 
 def test_a_circle_too_tight_only_in_wind_is_warned_with_the_ground_speed():
-    from fwjsb.feasibility import infeasible_turn
+    from fwjsb.scenario.feasibility import infeasible_turn
 
     calm = scenario(path={"type": "circle", "radius_m": 25})
     windy = scenario(path={"type": "circle", "radius_m": 25}, environment={"wind": {"speed_mps": 4, "from_deg": 90}})
@@ -131,10 +131,10 @@ def test_a_circle_too_tight_only_in_wind_is_warned_with_the_ground_speed():
 
 
 def test_every_shipped_scenario_is_feasible():
-    from fwjsb.airframe import load_airframe
-    from fwjsb.feasibility import infeasible_turn
-    from fwjsb.resources import scenario_files
-    from fwjsb.sim import design_airspeed_mps
+    from fwjsb.airframe.model import load_airframe
+    from fwjsb.control.references import design_airspeed_mps
+    from fwjsb.core.resources import scenario_files
+    from fwjsb.scenario.feasibility import infeasible_turn
 
     for f in scenario_files():
         sc = load_scenario(f)
@@ -179,7 +179,7 @@ def test_check_keeps_what_it_flew_with_out(tmp_path):
 
 # --- power, current, energy, load factor ----------------------------------------------------------------------------
 def test_power_current_rpm_and_load_factor_are_recorded_and_energy_is_their_integral():
-    from fwjsb.airframe import load_airframe
+    from fwjsb.airframe.model import load_airframe
 
     flight = run(scenario(duration_s=30, initial={"x_m": 0, "y_m": -40, "s0_m": None},
                           path={"type": "circle", "radius_m": 40}))

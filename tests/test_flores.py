@@ -18,9 +18,9 @@ from fwjsb.control.flores import (
     sin_difference_ratio,
 )
 from fwjsb.control.lyapunov import pitch_lyapunov_matrix
-from fwjsb.paths import Circle, FigureEight, wrap_angle
+from fwjsb.core.paths import Circle, FigureEight, wrap_angle
+from fwjsb.core.states import Command
 from fwjsb.plants.reduced import ReducedPlant
-from fwjsb.states import Command
 
 K = AirplaneConstants(mass_kg=3.0, iyy_kg_m2=1.0, g=9.81, rho=1.225)
 GAINS = FloresGains()

@@ -1,7 +1,7 @@
 """Fuzzed scenario documents: every one either flies (0.5 s of it) or is one located InputError line
 naming the file.
 
-One test per generator class (fwjsb.fuzz.CLASSES), so a failure says which kind of input broke the loader,
+One test per generator class (support.fuzz.CLASSES), so a failure says which kind of input broke the loader,
 and one over their union. Each example is guarded by a timeout: a hang is reported as a failure.
 """
 
@@ -11,8 +11,7 @@ import threading
 
 import pytest
 from hypothesis import HealthCheck, given, settings
-
-from fwjsb.fuzz import CLASSES, FILE, check_document, scenario_documents
+from support.fuzz import CLASSES, FILE, check_document, scenario_documents
 
 EXAMPLE_TIMEOUT_S = 30
 SETTINGS = {"deadline": None, "suppress_health_check": list(HealthCheck)}

@@ -1,12 +1,12 @@
 """A golden trajectory: the first 10 s of circle-r40-calm, column by column against a stored baseline.
 
-An intended behaviour change re-records it (python -m fwjsb.tools.golden) in the same commit.
+An intended behaviour change re-records it (python -m tools.golden) in the same commit.
 """
 
 import numpy as np
 import pandas as pd
 
-from fwjsb.tools.golden import GOLDEN, golden_flight
+from tools.golden import GOLDEN, golden_flight
 
 # Absolute tolerances per column: well above floating-point noise across machines, well below any real change.
 TOLERANCE = {"t_s": 1e-9, "x_m": 1e-3, "y_m": 1e-3, "h_m": 1e-3, "airspeed_mps": 1e-4, "e_s_m": 1e-3,

@@ -15,15 +15,11 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
-from fwjsb import output, yamlio
-from fwjsb.errors import InputError
-from fwjsb.scenario import (
-    MAX_RECORDED_ROWS,
-    dump_scenario,
-    load_scenario,
-    parse_yaml_text,
-    scenario_from_data,
-)
+from fwjsb.core import yamlio
+from fwjsb.core.errors import InputError
+from fwjsb.outputs import rundir as output
+from fwjsb.scenario.loader import dump_scenario, load_scenario, parse_yaml_text, scenario_from_data
+from fwjsb.scenario.schema import MAX_RECORDED_ROWS
 
 OK = "name: x\npath: {type: circle, radius_m: 40}\n"
 SHORT = ("name: short\nduration_s: 2\npath: {type: circle, radius_m: 40}\ncontroller: {mode: practical}\n"
@@ -124,7 +120,7 @@ def test_a_thousand_far_waypoints_validate_quickly_with_a_bounded_table(tmp_path
     points = ", ".join(f"[{(-1) ** i * 400}, {-99_000 + 198 * i}]" for i in range(1000))
     f.write_text(f"name: w\npath: {{type: waypoints, fillet_radius_m: 1, points_m: [{points}]}}\n")
     path = load_scenario(f).path.build()
-    from fwjsb.paths import TABLE_MAX
+    from fwjsb.core.paths import TABLE_MAX
 
     assert len(path._s) <= TABLE_MAX and path.length_m > 1e5
 
@@ -152,7 +148,7 @@ def test_degenerate_waypoints_are_refused(tmp_path):
 @pytest.mark.parametrize("path", ["{type: waypoints}", "{type: figure_eight, half_length_m: 5}",
                                   "{type: circle, radius_m: 1}", "{type: line, length_m: 1}"])
 def test_what_validates_flies_or_faults_by_name(tmp_path, path):
-    from fwjsb.sim import run
+    from fwjsb.flight.loop import run
 
     f = tmp_path / "s.yaml"
     f.write_text(f"name: x\nduration_s: 2\npath: {path}\n")
@@ -186,7 +182,7 @@ def test_permission_denied_is_said(tmp_path):
 
 
 def test_an_io_error_while_reading_is_one_line(monkeypatch, tmp_path):
-    from fwjsb import scenario as S
+    from fwjsb.scenario import loader as S
 
     f = tmp_path / "s.yaml"
     f.write_text(OK)
@@ -234,7 +230,7 @@ def test_out_with_dot_dot_is_resolved_not_crashed(tmp_path):
 
 
 def test_a_directory_made_at_the_target_during_the_flight_keeps_the_run_beside_it(tmp_path):
-    from fwjsb.sim import run
+    from fwjsb.flight.loop import run
 
     sc = scenario_from_data({"name": "x", "plant": "reduced", "duration_s": 0.5, "rate_hz": 100,
                              "path": {"type": "circle"}})
@@ -250,7 +246,7 @@ def test_a_directory_made_at_the_target_during_the_flight_keeps_the_run_beside_i
 
 
 def test_a_full_disk_while_writing_keeps_what_was_written_and_names_it(tmp_path, monkeypatch):
-    from fwjsb.sim import run
+    from fwjsb.flight.loop import run
 
     sc = scenario_from_data({"name": "x", "plant": "reduced", "duration_s": 0.5, "rate_hz": 100,
                              "path": {"type": "circle"}})
@@ -261,7 +257,7 @@ def test_a_full_disk_while_writing_keeps_what_was_written_and_names_it(tmp_path,
     def full(*args, **kwargs):
         raise OSError(errno.ENOSPC, "No space left on device")
 
-    monkeypatch.setattr("fwjsb.rerun_sink.write_rrd", full)
+    monkeypatch.setattr("fwjsb.outputs.rerun.write_rrd", full)
     with pytest.raises(output.OutputError) as e:
         output.finish_run(flight, tmp, out, rrd=True)
     assert str(tmp) in str(e.value) and "could not write flight.rrd (No space left on device)" in str(e.value)
@@ -342,7 +338,7 @@ def test_a_memory_bomb_that_used_to_validate_is_refused_at_validation(tmp_path):
 
 
 def test_the_recorder_grows_with_what_is_flown():
-    from fwjsb.recorder import INITIAL_ROWS, Recorder
+    from fwjsb.flight.recorder import INITIAL_ROWS, Recorder
 
     rec = Recorder(MAX_RECORDED_ROWS)
     assert rec._data.shape[1] == INITIAL_ROWS
@@ -369,7 +365,7 @@ def test_a_signal_while_modules_import_exits_128_plus_signal(tmp_path, signum, c
 
 def test_a_signal_while_outputs_are_written_keeps_them_and_exits_143(tmp_path, monkeypatch):
     """The handler only sets a flag: writing goes on, and the command then ends with 143."""
-    from fwjsb import cli
+    from fwjsb.cli import main as cli
 
     (tmp_path / "s.yaml").write_text(SHORT)
     real = output.write_metrics
@@ -379,7 +375,7 @@ def test_a_signal_while_outputs_are_written_keeps_them_and_exits_143(tmp_path, m
         os.kill(os.getpid(), signal.SIGTERM)
 
     monkeypatch.setattr(output, "write_metrics", write_then_signal)
-    monkeypatch.setattr(cli, "STOP", cli._Stop())
+    monkeypatch.setattr(cli.STOP, "signum", None)
     code = cli.main(["run", str(tmp_path / "s.yaml"), "--out", str(tmp_path / "run"), "--no-rrd"])
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
     signal.signal(signal.SIGINT, signal.default_int_handler)
@@ -397,7 +393,7 @@ def test_view_refuses_a_remote_bind_unless_asked(a_run):
 def test_view_passes_an_absolute_path_and_reports_a_viewer_that_fails(a_run, tmp_path, monkeypatch):
     import shutil
 
-    from fwjsb import cli
+    from fwjsb.cli import main as cli
 
     odd = tmp_path / "--help.rrd"
     shutil.copy(a_run / "flight.rrd", odd)
@@ -411,8 +407,8 @@ def test_view_passes_an_absolute_path_and_reports_a_viewer_that_fails(a_run, tmp
             return 1
 
     monkeypatch.setattr(subprocess, "Popen", FailedViewer)
-    monkeypatch.setattr(cli, "STOP", cli._Stop())
-    code = cli.cmd_view(cli.build_parser().parse_args(["view", str(odd), "--serve-web"]))
+    monkeypatch.setattr(cli.STOP, "signum", None)
+    code = cli.view.cmd_view(cli.build_parser().parse_args(["view", str(odd), "--serve-web"]))
     assert code == 2
     assert calls[0][-1] == str(odd) and os.path.isabs(calls[0][-1])
 
@@ -466,10 +462,10 @@ def test_an_exception_in_flight_is_the_fault_internal_error_and_the_flight_is_ke
         return real(self, st)
 
     monkeypatch.setattr(flores.FloresController, "step", failing)
-    from fwjsb import cli
+    from fwjsb.cli import main as cli
 
     (tmp_path / "s.yaml").write_text(SHORT)
-    monkeypatch.setattr(cli, "STOP", cli._Stop())
+    monkeypatch.setattr(cli.STOP, "signum", None)
     code = cli.main(["run", str(tmp_path / "s.yaml"), "--out", str(tmp_path / "run"), "--no-rrd"])
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
     signal.signal(signal.SIGINT, signal.default_int_handler)

@@ -8,11 +8,11 @@ import math
 import numpy as np
 import pytest
 
-from fwjsb.airframe import RHO_SL, load_airframe
+from fwjsb.airframe.model import RHO_SL, load_airframe
+from fwjsb.core.states import Command
 from fwjsb.inner.design import design
 from fwjsb.plants.jsbsim.plant import InitialState, InnerLoopSettings, JSBSimPlant
-from fwjsb.scenario import scenario_from_data
-from fwjsb.states import Command
+from fwjsb.scenario.loader import scenario_from_data
 
 
 def xml_of(variant: str) -> str:

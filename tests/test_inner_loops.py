@@ -4,7 +4,7 @@ import math
 
 import pytest
 
-from fwjsb.airframe import G0
+from fwjsb.airframe.model import G0
 from fwjsb.inner.aileron_from_bank import AileronFromBank
 from fwjsb.inner.bank_from_yaw_rate import bank_from_yaw_rate, yaw_rate_from_bank
 from fwjsb.inner.elevator_from_pitch import ElevatorFromPitch, ElevatorFromTorque

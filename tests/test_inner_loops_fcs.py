@@ -11,12 +11,12 @@ import math
 import numpy as np
 import pytest
 
+from fwjsb.core.resources import SCENARIO_DIR
+from fwjsb.core.states import Command
+from fwjsb.flight.loop import run
 from fwjsb.inner.bank_from_yaw_rate import yaw_rate_from_bank
 from fwjsb.plants.jsbsim.plant import InitialState, InnerLoopSettings, JSBSimPlant
-from fwjsb.resources import SCENARIO_DIR
-from fwjsb.scenario import load_scenario
-from fwjsb.sim import run
-from fwjsb.states import Command
+from fwjsb.scenario.loader import load_scenario
 
 
 def _maneuver(where: str) -> np.ndarray:
@@ -78,7 +78,7 @@ def test_the_inner_loops_run_in_jsbsim_by_default_and_in_python_for_the_tau_elev
 
 
 def test_jsbsim_inner_loops_refuse_the_tau_elevator():
-    from fwjsb.errors import InputError
+    from fwjsb.core.errors import InputError
 
     with pytest.raises(InputError, match="controller.inner_loops"):
         JSBSimPlant(inner=InnerLoopSettings(where="jsbsim", elevator_mode="tau"))

@@ -6,7 +6,7 @@ import signal
 import pandas as pd
 import pytest
 
-from fwjsb.tools.reliability import start_long_flight
+from tools.reliability import start_long_flight
 
 
 @pytest.mark.parametrize("signum, code", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])

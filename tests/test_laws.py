@@ -8,11 +8,11 @@ import pandas as pd
 import pytest
 from pydantic import Field
 
-from fwjsb import cli
+from fwjsb.cli import main as cli
 from fwjsb.control import registry
 from fwjsb.control.law import LawOutput, LawSpec
-from fwjsb.spec import Number, Section, num
-from fwjsb.states import NAN, Command
+from fwjsb.core.spec import Number, Section, num
+from fwjsb.core.states import NAN, Command
 
 CIRCLE = """
 name: pursuit-circle
@@ -136,9 +136,9 @@ def test_the_shipped_laws_cannot_be_unregistered():
 def test_the_tracking_metrics_are_the_geometric_distance_not_the_paper_laws_particle_error():
     """The paper's literal circle: its particle rides along with the airplane (e_d ~ 22 m RMS) while the airplane
     flies an orbit far outside the circle: the common metric, the distance to the path, says so."""
-    from fwjsb.resources import SCENARIO_DIR
-    from fwjsb.scenario import load_scenario
-    from fwjsb.sim import run
+    from fwjsb.core.resources import SCENARIO_DIR
+    from fwjsb.flight.loop import run
+    from fwjsb.scenario.loader import load_scenario
 
     m = run(load_scenario(SCENARIO_DIR / "paper-circle-literal.yaml")).metrics
     assert m["cross_track_rms_m"] > 3 * m["particle_cross_track_rms_m"] > 30.0

@@ -1,4 +1,5 @@
-"""The airplane's linear modes (JSBSim's FGLinearization, fwjsb/linear_modes.py) for both inertia variants, within
+"""The airplane's linear modes (JSBSim's FGLinearization, fwjsb/airframe/linear_modes.py) for both inertia variants,
+within
 documented bands; `fwjsb aircraft`; the inertia build-up and the variants; the physical rotor's trim."""
 
 from __future__ import annotations
@@ -9,7 +10,7 @@ import sys
 
 import pytest
 
-from fwjsb.aircraft_report import NAMES, condition
+from fwjsb.outputs.aircraft_report import NAMES, condition
 
 # Bands at 13 m/s, level (docs/aircraft.md's table; the issue's linearisation of the shipped and the 0.2/0.45
 # airframes gave 5.7/0.87 and 12.7/0.79 for the short period): measured value +-15 %.
@@ -67,8 +68,8 @@ def test_trim_with_the_physical_rotor_at_the_envelopes_edges(airspeed):
 
 
 def test_the_xml_inertias_are_the_build_ups():
-    from fwjsb.airframe import load_airframe
-    from fwjsb.tools.inertia import build_up
+    from fwjsb.airframe.model import load_airframe
+    from tools.inertia import build_up
 
     b, a = build_up(), load_airframe("uav3kg")
     assert b["mass_kg"] == pytest.approx(3.0) and b["cg_x_m"] == pytest.approx(0.30)
@@ -77,8 +78,8 @@ def test_the_xml_inertias_are_the_build_ups():
 
 
 def test_the_variant_is_selected_by_the_scenario():
-    from fwjsb.airframe import load_airframe
-    from fwjsb.scenario import scenario_from_data
+    from fwjsb.airframe.model import load_airframe
+    from fwjsb.scenario.loader import scenario_from_data
 
     jsb = scenario_from_data({"name": "a", "path": {"type": "circle"}})
     paper = scenario_from_data({"name": "a", "path": {"type": "circle"}, "aircraft_variant": "paper_inertia"})

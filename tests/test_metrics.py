@@ -7,10 +7,10 @@ import pandas as pd
 import pytest
 
 from fwjsb.control.flores import flores_metrics
-from fwjsb.metrics import check_expectations, compute_metrics
-from fwjsb.recorder import COLUMNS
-from fwjsb.rerun_sink import _quaternions_enu_from_euler
-from fwjsb.scenario import ExpectSpec
+from fwjsb.evaluation.metrics import check_expectations, compute_metrics
+from fwjsb.flight.recorder import COLUMNS
+from fwjsb.outputs.rerun import _quaternions_enu_from_euler
+from fwjsb.scenario.schema import ExpectSpec
 
 
 def _frame(n=1000, dt=0.1, **columns):

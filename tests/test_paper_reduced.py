@@ -7,9 +7,9 @@ import pytest
 
 from fwjsb.control.lyapunov import LYAPUNOV_COLUMNS, lyapunov_terms, pitch_lyapunov_matrix
 from fwjsb.control.modes import controller_settings
-from fwjsb.resources import SCENARIO_DIR
-from fwjsb.scenario import load_scenario
-from fwjsb.sim import run
+from fwjsb.core.resources import SCENARIO_DIR
+from fwjsb.flight.loop import run
+from fwjsb.scenario.loader import load_scenario
 
 
 @pytest.fixture(scope="module")
@@ -56,7 +56,7 @@ def test_flight_path_angle_follows_eq_model_longitudinal(calm, airframe):
     """gamma's recorded rate against eq. model_longitudinal's m v gamma' = T sin(alpha) + L - m g cos(gamma),
     evaluated on the recorded columns (alpha is theta - gamma on this plant by construction, so the relation
     theta = alpha + gamma cannot fail here; the dynamics can)."""
-    from fwjsb.airframe import G0
+    from fwjsb.airframe.model import G0
 
     df = calm.frame[(calm.frame.t_s > 1.0) & (calm.frame.t_s < 20.0)]
     t, gamma, v, alpha, thrust = (df[c].to_numpy() for c in ("t_s", "gamma_rad", "airspeed_mps", "alpha_rad",

@@ -7,7 +7,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from fwjsb.paths import Circle, FigureEight, Line, Waypoints, wrap_angle
+from fwjsb.core.paths import Circle, FigureEight, Line, Waypoints, wrap_angle
 
 H = 1e-4
 PATHS = {

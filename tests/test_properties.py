@@ -5,8 +5,8 @@ from pathlib import Path
 
 import jsbsim
 
-from fwjsb.plants.jsbsim.properties import CATALOGUE, PropertyNodes
-from fwjsb.resources import PACKAGE_DIR
+from fwjsb.airframe.properties import CATALOGUE, PropertyNodes
+from fwjsb.core.resources import PACKAGE_DIR
 
 
 def test_every_catalogue_property_exists_in_the_loaded_model():

@@ -2,7 +2,7 @@
 
 import numpy as np
 
-from fwjsb.recorder import BLOCK_ROWS, COLUMNS, Recorder
+from fwjsb.flight.recorder import BLOCK_ROWS, COLUMNS, Recorder
 
 
 def test_rows_come_back_exactly_across_blocks_and_beyond_the_planned_size():
@@ -47,9 +47,9 @@ def test_a_laws_diagnostics_are_recorded_under_the_names_it_declares():
 
 
 def test_the_common_row_puts_each_value_under_its_own_name():
+    from fwjsb.core.states import Command, ReducedState
+    from fwjsb.flight.recorder import common_row
     from fwjsb.plants.jsbsim.plant import Actuators
-    from fwjsb.recorder import common_row
-    from fwjsb.states import Command, ReducedState
 
     st = ReducedState(*(float(i) for i in range(len(ReducedState._fields))))
     cmd = Command(thrust_n=101.0, theta_d_rad=102.0, tau_n_m=103.0, omega_rad_s=104.0, q_d_rad_s=105.0)

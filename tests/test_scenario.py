@@ -6,9 +6,9 @@ from pathlib import Path
 
 import pytest
 
-from fwjsb.errors import InputError
-from fwjsb.resources import scenario_files
-from fwjsb.scenario import dump_scenario, load_scenario, parse_yaml_text, scenario_from_data
+from fwjsb.core.errors import InputError
+from fwjsb.core.resources import scenario_files
+from fwjsb.scenario.loader import dump_scenario, load_scenario, parse_yaml_text, scenario_from_data
 
 BAD = sorted((Path(__file__).parent / "bad_scenarios").glob("*.yaml"))
 

@@ -1,4 +1,4 @@
-"""The sensor layer (fwjsb.sensors) on synthetic true states: no JSBSim, a few seconds in all.
+"""The sensor layer (fwjsb.sensors.models) on synthetic true states: no JSBSim, a few seconds in all.
 
 The true states are built here from an air-relative state (airspeed, alpha, beta, attitude) and a wind, with this
 file's own rotation matrices, so that the alpha estimate is checked against an independent construction:
@@ -19,8 +19,9 @@ import math
 import numpy as np
 import pytest
 
-from fwjsb.errors import InputError
-from fwjsb.sensors import (
+from fwjsb.core.errors import InputError
+from fwjsb.core.states import ReducedState
+from fwjsb.sensors.models import (
     ARDUPILOT_SITL,
     NOISE_FIELDS,
     PRESETS,
@@ -30,7 +31,6 @@ from fwjsb.sensors import (
     Sensors,
     with_overrides,
 )
-from fwjsb.states import ReducedState
 
 DT = 1.0 / 40.0  # the guidance rate of the shipped scenarios
 G = 9.80665
@@ -440,7 +440,7 @@ def test_with_overrides_replaces_figures_and_refuses_unknown_or_impossible_ones(
 def test_presets_are_the_four_named_sources():
     assert list(PRESETS) == ["none", "px4_sih", "px4_gazebo", "ardupilot_sitl"]
     assert PRESETS["none"].truth and not any(PRESETS[p].truth for p in ("px4_sih", "px4_gazebo", "ardupilot_sitl"))
-    # a few figures straight from the sources (see the comments in fwjsb/sensors.py)
+    # a few figures straight from the sources (see the comments in fwjsb/sensors/models.py)
     assert (PX4_SIH.gps_rate_hz, PX4_SIH.airspeed_rate_hz, PX4_SIH.pitot_noise_pa, PX4_SIH.baro_rate_hz) == (
         8.0, 8.0, 1.0, 20.0)
     assert (PX4_GAZEBO.gps_rate_hz, PX4_GAZEBO.gps_delay_s, PX4_GAZEBO.gyro_bias_turn_on_rad_s) == (5.0, 0.12, 0.0087)

@@ -6,11 +6,11 @@ import math
 import numpy as np
 import pytest
 
-from fwjsb.recorder import MEASURED_COLUMNS
-from fwjsb.resources import SCENARIO_DIR
-from fwjsb.scenario import load_scenario
-from fwjsb.sensors import PRESETS
-from fwjsb.sim import run
+from fwjsb.core.resources import SCENARIO_DIR
+from fwjsb.flight.loop import run
+from fwjsb.flight.recorder import MEASURED_COLUMNS
+from fwjsb.scenario.loader import load_scenario
+from fwjsb.sensors.models import PRESETS
 
 CALM = SCENARIO_DIR / "circle-r40-calm.yaml"
 WIND = SCENARIO_DIR / "circle-r40-wind-3mps.yaml"

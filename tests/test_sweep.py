@@ -11,9 +11,9 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
-from fwjsb import sweep
-from fwjsb.errors import InputError
-from fwjsb.resources import SCENARIO_DIR
+from fwjsb.core.errors import InputError
+from fwjsb.core.resources import SCENARIO_DIR
+from fwjsb.studies import sweep
 
 CIRCLE = str(SCENARIO_DIR / "circle-r40-calm.yaml")
 SHORT = ["duration_s=8", "expect.after_s=4"]
@@ -220,7 +220,7 @@ def test_resume_refuses_an_edited_scenario_and_a_foreign_parquet(tmp_path):
 
 
 def test_a_key_with_named_levels_gets_a_figure_and_missing_metrics_none(tmp_path):
-    from fwjsb import sweep_report
+    from fwjsb.studies import sweep_report
 
     p = plan("environment.turbulence=none,light")
     df = pd.DataFrame({"index": [0, 1], "law": ["flores"] * 2, "environment.turbulence": ["none", "light"],

@@ -8,16 +8,16 @@ import xml.etree.ElementTree as ET
 import numpy as np
 import pytest
 
-from fwjsb.airframe import load_airframe
-from fwjsb.errors import InputError
+from fwjsb.airframe.model import load_airframe
+from fwjsb.core.errors import InputError
+from fwjsb.core.resources import AIRCRAFT_DIR, SCENARIO_DIR
+from fwjsb.core.states import Command
+from fwjsb.flight.loop import run
 from fwjsb.plants.factory import make_plant
 from fwjsb.plants.jsbsim.plant import InitialState, JSBSimPlant
 from fwjsb.plants.reduced import ReducedPlant
 from fwjsb.plants.uncertainty import AirframeUncertainty
-from fwjsb.resources import AIRCRAFT_DIR, SCENARIO_DIR
-from fwjsb.scenario import load_scenario, scenario_from_data
-from fwjsb.sim import run
-from fwjsb.states import Command
+from fwjsb.scenario.loader import load_scenario, scenario_from_data
 
 FT = 0.3048
 CIRCLE = {"name": "u", "path": {"type": "circle", "radius_m": 40.0}, "initial": {"x_m": 0.0, "y_m": -40.0,

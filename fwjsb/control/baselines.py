@@ -4,7 +4,7 @@ Both wire an autopilot's loops the way the autopilot does: lateral guidance give
 into a bank command (fwjsb/control/l1.py, npfg.py); TECS (fwjsb/control/tecs.py, ArduPilot's AP_TECS) gives
 throttle and pitch from the height and airspeed demands. Bank goes to the roll loop, pitch to the pitch loop,
 throttle straight to the motor: the same inner loops, limits and airframe as the paper's law (Command's attitude
-family, fwjsb/states.py).
+family, fwjsb/core/states.py).
 
 Paths:
 - l1_tecs flies a circle with AP_L1_Control::update_loiter and a line with update_waypoint (A = the line's start,
@@ -12,14 +12,14 @@ Paths:
   line at the path's closest point (update_waypoint with A = the closest point, B = A + the tangent), which turns
   late into a curve (L1 has no curvature feed-forward).
 - npfg_tecs flies every path natively: NPFG takes the closest point, the tangent and the curvature there.
-The closest point is followed from the previous one (fwjsb.paths.Path.follow_s), so a figure-eight's crossing does
+The closest point is followed from the previous one (fwjsb.core.paths.Path.follow_s), so a figure-eight's crossing does
 not make it jump to the other lobe.
 
 Gains: `tuning: published` is every parameter at the autopilot's published default. `tuning: retuned` (the
 default) first sets the parameters that describe the airframe as the tuning guides say to measure them (cruise
 throttle, full-throttle climb and idle sink at the reference airspeed, airspeed limits, NPFG's roll time constant
 from the bank loop), then the one guidance period chosen by the search on the calm R = 40 m circle
-(fwjsb/tools/retune_baselines.py; docs/laws.md gives the numbers). Any gain can be set in controller.gains.
+(tools/retune_baselines.py; docs/laws.md gives the numbers). Any gain can be set in controller.gains.
 """
 
 from __future__ import annotations
@@ -30,20 +30,21 @@ from typing import Literal, NamedTuple
 
 from pydantic import Field
 
-from fwjsb.airframe import G0, RHO_SL, Airframe
+from fwjsb.airframe.model import G0, RHO_SL, Airframe
 from fwjsb.control.l1 import L1Guidance, L1Params
 from fwjsb.control.l1 import bank_from_lateral_accel as l1_bank
-from fwjsb.control.law import LawOutput, LawSetup, LawSpec, altitude_demand_m
+from fwjsb.control.law import LawOutput, LawSetup, LawSpec
 from fwjsb.control.npfg import NPFG, NPFGParams
 from fwjsb.control.npfg import bank_from_lateral_accel as npfg_bank
+from fwjsb.control.references import altitude_demand_m
 from fwjsb.control.tecs import TECS, TECSParams
-from fwjsb.paths import Circle, Line
-from fwjsb.spec import Number, Section, num
-from fwjsb.states import NAN, Command, ReducedState
+from fwjsb.core.paths import Circle, Line
+from fwjsb.core.spec import Number, Section, num
+from fwjsb.core.states import NAN, Command, ReducedState
 
 METRICS: tuple[str, ...] = ()  # the common metrics say it all; the diagnostics columns hold the internals
 
-# The guidance periods the search on the calm R = 40 m circle chose (fwjsb/tools/retune_baselines.py, docs/laws.md)
+# The guidance periods the search on the calm R = 40 m circle chose (tools/retune_baselines.py, docs/laws.md)
 RETUNED_L1_PERIOD_S = 6.0  # published NAVL1_PERIOD: 17
 RETUNED_NPFG_PERIOD_S = 6.0  # published NPFG_PERIOD: 10
 
@@ -359,9 +360,9 @@ def build_npfg_tecs(setup: LawSetup) -> NpfgTecsLaw:
 
 def check(sc) -> None:
     """The parameters as the flight will build them (TECSParams, L1Params and NPFGParams check their ranges)."""
-    from fwjsb.airframe import load_airframe
-    from fwjsb.errors import InputError
-    from fwjsb.sim import design_airspeed_mps
+    from fwjsb.airframe.model import load_airframe
+    from fwjsb.control.references import design_airspeed_mps
+    from fwjsb.core.errors import InputError
 
     try:
         airframe = load_airframe(str(sc.airframe_xml()))

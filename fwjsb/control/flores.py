@@ -24,12 +24,12 @@ from typing import NamedTuple
 
 import numpy as np
 
-from fwjsb.airframe import G0, RHO_SL, Airframe
+from fwjsb.airframe.model import G0, RHO_SL, Airframe
 from fwjsb.control.law import LawOutput
 from fwjsb.control.lyapunov import lyapunov_columns, pitch_lyapunov_matrix
-from fwjsb.numerics import max_abs, rms
-from fwjsb.paths import Path, wrap_angle
-from fwjsb.states import Command, ReducedState
+from fwjsb.core.numerics import max_abs, rms
+from fwjsb.core.paths import Path, wrap_angle
+from fwjsb.core.states import Command, ReducedState
 
 
 # --------------------------------------------------------------------------------------------------
@@ -238,7 +238,7 @@ class FloresDiagnostics(NamedTuple):
     alpha_cmd_rad: float  # alpha_d (eq. alpha_comand)
 
 
-# The law's own metrics (flight_metrics), beside the common ones of fwjsb/metrics.py.
+# The law's own metrics (flight_metrics), beside the common ones of fwjsb/evaluation/metrics.py.
 FLORES_METRICS = (
     "particle_cross_track_rms_m", "particle_cross_track_max_m", "along_track_rms_m", "along_track_max_m",
     "omega_total_variation", "omega_max_rad_s", "omega_max_after_5s_rad_s", "omega_sign_switches_per_s",

@@ -1,8 +1,9 @@
 """What a guidance law is to the loop: the Controller protocol, its output record, and its scenario block.
 
-The loop (fwjsb/sim.py) knows nothing of any law. It asks fwjsb/control/registry.py for the law a scenario's
+The loop (fwjsb/flight/loop.py) knows nothing of any law. It asks fwjsb/control/registry.py for the law a scenario's
 `controller.law` names, builds it from a `LawSetup`, resets it on the first state and then, at the guidance rate,
-hands it the state and the inner loops its `Command`. Every law records the same common columns (fwjsb/recorder.py)
+hands it the state and the inner loops its `Command`. Every law records the same common columns
+(fwjsb/flight/recorder.py)
 plus its own diagnostics, declared as a NamedTuple type whose field names are the column names (with their unit
 suffix): the names and the values come from the same file, so there is no positional contract between files.
 docs/laws.md says how to add a law.
@@ -10,44 +11,37 @@ docs/laws.md says how to add a law.
 
 from __future__ import annotations
 
-import math
 from typing import Any, Literal, NamedTuple, Protocol
 
 import numpy as np
 import pandas as pd
 
-from fwjsb.spec import Number, Section, num
-from fwjsb.states import Command, ReducedState
+from fwjsb.core.spec import Number, Section, num
+from fwjsb.core.states import Command, ReducedState
 
 
 class LawOutput(NamedTuple):
-    command: Command  # for the inner loops (fwjsb/states.py says which fields each family sets)
+    command: Command  # for the inner loops (fwjsb/core/states.py says which fields each family sets)
     gamma_ref_rad: float  # the flight-path angle the law wants now (recorded as gamma_ref_rad)
     cross_track_m: float  # the law's own cross-track estimate: the path_divergence fault watches it
     path_s_m: float  # how far along the path the law is: a flight on an open path ends when this reaches its end
     diagnostics: tuple  # an instance of the law's `diagnostics` NamedTuple type: recorded as those columns
 
 
-def altitude_demand_m(references, h0_m: float, airspeed_ref_mps: float, t_s):
-    """The altitude a flight is to be at, at time t_s (a float or an array): references.altitude_hold_m, or, without
-    one, the start altitude climbing at references.gamma_deg at the reference airspeed (the paper's constant gamma_d).
-    The autopilots' TECS demands it; altitude_rms_m measures every law against it."""
-    if references.altitude_hold_m is not None:
-        return references.altitude_hold_m + 0.0 * t_s
-    return h0_m + airspeed_ref_mps * math.sin(math.radians(references.gamma_deg)) * t_s
-
-
 class LawSetup(NamedTuple):
     """What a law is built from."""
 
-    scenario: Any  # fwjsb.scenario.Scenario (its controller block is the law's own spec)
-    airframe: Any  # fwjsb.airframe.Airframe: the numbers of the aircraft XML JSBSim flies
-    path: Any  # fwjsb.paths.Path
+    scenario: Any  # fwjsb.scenario.schema.Scenario (its controller block is the law's own spec)
+    airframe: Any  # fwjsb.airframe.model.Airframe: the numbers of the aircraft XML JSBSim flies
+    path: Any  # fwjsb.core.paths.Path
     airspeed_ref_mps: float  # the airspeed the flight is to hold (references.airspeed_mps or the paper's V_d)
     dt_s: float  # the guidance step
 
 
 class Controller(Protocol):
+    """A law's running part: built once per flight from a LawSetup, reset on the first state, stepped at the
+    guidance rate (docs/api.md has a complete one)."""
+
     diagnostics: type  # a NamedTuple type: its _fields are the law's recorded columns
 
     def reset(self, state: ReducedState) -> None:
@@ -60,7 +54,8 @@ class Controller(Protocol):
         """Columns computed after the flight from the recorded ones (the paper's Lyapunov function): {} for none."""
 
     def flight_metrics(self, frame: pd.DataFrame, common: dict) -> dict[str, float]:
-        """The law's own metrics, beside `common`, the ones every law gets (fwjsb/metrics.py; after_s and sim_time_s
+        """The law's own metrics, beside `common`, the ones every law gets (fwjsb/evaluation/metrics.py; after_s and
+        sim_time_s
         among them): {} for none."""
 
 

@@ -22,8 +22,8 @@ from fwjsb.control.flores import (
     Reference,
 )
 from fwjsb.control.law import LawSetup, LawSpec
-from fwjsb.errors import InputError
-from fwjsb.spec import Flag, Number, Section, num
+from fwjsb.core.errors import InputError
+from fwjsb.core.spec import Flag, Number, Section, num
 
 
 class FloresGainsSpec(Section):

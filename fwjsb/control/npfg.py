@@ -13,7 +13,7 @@ curvature are to the right (clockwise seen from above). With the unit tangent t 
 normal is n = (-te, tn) and the signed track error e = (p - closest) . n is positive right of the path.
 Wind is the velocity of the air over the ground (where it blows to): air velocity = ground velocity - wind.
 
-The caller finds the closest point, the unit tangent and the curvature there (fwjsb.paths gives all
+The caller finds the closest point, the unit tangent and the curvature there (fwjsb.core.paths gives all
 three: point(s), (cos psi_f, sin psi_f), Cc(s)). PX4's own wrappers reduce to the same input:
 - line A -> B (navigateWaypoints): closest = the projection of p on the line, t = (B - A) / |B - A|,
   curvature 0;

@@ -1,20 +1,37 @@
 """controller.law -> the law: its scenario block, how it is built, what it commands.
 
 Adding a law is one file (its `controller:` block as a LawSpec subclass, a `build(setup)` returning a Controller,
-fwjsb/control/law.py) and one `register(Law(...))`, here for a shipped law or from a user's own code (a test, a
-plugin). Registering rebuilds the scenario schema's `controller` union, so `controller.law: <name>` validates with
-that law's keys at once. docs/laws.md walks through an example.
+fwjsb/control/law.py) and one `register(Law(...))`, here for a shipped law or from a user's own code. Registering
+rebuilds the scenario schema's `controller` union, so `controller.law: <name>` validates with that law's keys at once.
+
+A user's law reaches every command (run, check, compare, sweep, the pytest plugin) in one of three ways:
+- an installed package declares it in the entry-point group `fwjsb.laws` (the entry point is a Law, a list of Laws,
+  or a module that registers its laws when imported): loaded on the first scenario validated;
+- `--plugin MODULE` on the command line, or `plugins: [MODULE]` in a scenario file: the module is imported (from the
+  environment, or the current directory) and registers its laws when imported;
+- `register()` from the user's own Python.
+docs/laws.md walks through an example.
 """
 
 from __future__ import annotations
 
+import importlib
+import importlib.metadata
+import os
+import re
+import sys
 from collections.abc import Callable
 from dataclasses import dataclass
+from types import ModuleType
 from typing import Literal
 
 from fwjsb.control.law import Controller, LawSetup, LawSpec
+from fwjsb.core.errors import InputError
 
-# Which Command fields a family of laws sets (fwjsb/states.py); the fault monitor checks those for NaN.
+ENTRY_POINT_GROUP = "fwjsb.laws"
+MODULE_NAME = re.compile(r"[A-Za-z_]\w*(\.[A-Za-z_]\w*)*")
+
+# Which Command fields a family of laws sets (fwjsb/core/states.py); the fault monitor checks those for NaN.
 COMMAND_FIELDS = {
     "paper": ("thrust_n", "theta_d_rad", "tau_n_m", "omega_rad_s"),  # thrust, pitch (or torque), yaw rate
     "attitude": ("throttle", "theta_d_rad", "bank_rad"),  # an autopilot's: throttle, pitch, bank
@@ -34,31 +51,104 @@ class Law:
 
 
 LAWS: dict[str, Law] = {}
+# Called after every register/unregister: the scenario schema (fwjsb/scenario/schema.py) adds one on import to
+# rebuild its `controller` union. The registry never imports the scenario package (it sits above control/).
+ON_CHANGE: list[Callable[[], None]] = []
+
+
+def _changed() -> None:
+    for listener in ON_CHANGE:
+        listener()
 
 
 def register(law: Law) -> None:
     """Add a law (or replace one of your own); the scenario schema learns its controller block."""
+    if not isinstance(law, Law):
+        raise TypeError(f"register() takes a fwjsb Law, got {type(law).__name__}")
+    if not isinstance(law.name, str) or not MODULE_NAME.fullmatch(law.name) or "." in law.name:
+        raise ValueError(f"a law's name is a word of letters, digits and _, got {law.name!r}")
+    if "law" not in law.spec.model_fields:
+        raise ValueError(f"{law.spec.__name__} must subclass fwjsb.LawSpec with law: Literal[{law.name!r}] = "
+                         f"{law.name!r}")
+    if law.command not in COMMAND_FIELDS:
+        raise ValueError(f"{law.name}: command must be one of {', '.join(COMMAND_FIELDS)}, got {law.command!r}")
     if law.name in BUILT_IN:
         raise ValueError(f"{law.name} is a shipped law: register yours under another name")
     if law.spec.model_fields["law"].default != law.name:
         raise ValueError(f"{law.spec.__name__}.law must default to {law.name!r}")
     LAWS[law.name] = law
-    from fwjsb import scenario  # here: scenario imports this module
-
-    scenario.rebuild_controller_union()
+    _changed()
 
 
 def unregister(name: str) -> None:
     if name in BUILT_IN:
         raise ValueError(f"{name} is a shipped law")
     LAWS.pop(name, None)
-    from fwjsb import scenario
-
-    scenario.rebuild_controller_union()
+    _changed()
 
 
 def get(name: str) -> Law:
+    load_entry_points()
     return LAWS[name]
+
+
+_entry_points_loaded = False
+
+
+def load_entry_points() -> None:
+    """Register the laws installed packages declare (group fwjsb.laws), once per process. A broken entry point is
+    one InputError naming it."""
+    global _entry_points_loaded
+    if _entry_points_loaded:
+        return
+    _entry_points_loaded = True
+    for ep in importlib.metadata.entry_points(group=ENTRY_POINT_GROUP):
+        where = f"entry point {ep.name} ({ep.value}, group {ENTRY_POINT_GROUP})"
+        try:
+            found = ep.load()
+        except Exception as e:  # noqa: BLE001 - a user's package: any failure is one line
+            _entry_points_loaded = False
+            raise InputError(where, f"cannot load it: {type(e).__name__}: {e}") from None
+        _register_found(found, where)
+
+
+def import_plugin(name: str, where: str = "--plugin") -> None:
+    """Import a module that registers laws when imported (a plugin named by --plugin or a scenario's plugins:).
+    A module in the current directory is found as `python -m` finds it. Importing twice is harmless."""
+    if not isinstance(name, str) or not MODULE_NAME.fullmatch(name):
+        raise InputError(where, f"must be a module name like mypkg.mylaw, got {name!r}")
+    if name in sys.modules:
+        return
+    cwd = os.getcwd()
+    if cwd not in sys.path:
+        sys.path.append(cwd)  # after the environment's packages: a local file never shadows an installed one
+    before = set(LAWS)
+    try:
+        module = importlib.import_module(name)
+    except Exception as e:  # noqa: BLE001 - a user's module: any failure is one line
+        sys.modules.pop(name, None)
+        raise InputError(where, f"cannot import {name}: {type(e).__name__}: {e}") from None
+    if set(LAWS) == before:
+        found = getattr(module, "FWJSB_LAWS", None)
+        if found is None:
+            raise InputError(where, f"{name} registered no law (call fwjsb.register_law(...) in it, or list them in "
+                             "FWJSB_LAWS)")
+        _register_found(found, where)
+
+
+def _register_found(found, where: str) -> None:
+    """An entry point's or a plugin's object: a Law, a list of Laws, or a module that registered its own."""
+    if isinstance(found, ModuleType):
+        found = getattr(found, "FWJSB_LAWS", ())
+    laws = found if isinstance(found, list | tuple) else [found]
+    for law in laws:
+        if not isinstance(law, Law):
+            raise InputError(where, f"must give fwjsb Law objects, got {type(law).__name__}")
+        if LAWS.get(law.name) is not law:
+            try:
+                register(law)
+            except (TypeError, ValueError) as e:
+                raise InputError(where, str(e)) from None
 
 
 def all_metric_names() -> tuple[str, ...]:

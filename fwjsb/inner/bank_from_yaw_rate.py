@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import math
 
-from fwjsb.airframe import G0
+from fwjsb.airframe.model import G0
 
 
 def bank_from_yaw_rate(omega_rad_s: float, v_mps: float, bank_limit_rad: float, g: float = G0) -> float:

@@ -33,7 +33,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from fwjsb.airframe import RHO_SL, Airframe
+from fwjsb.airframe.model import RHO_SL, Airframe
 
 ROLL_FREQUENCY_RAD_S = 7.98  # closed-loop bank natural frequency: what the guidance's heading law is tuned against
 ROLL_DAMPING = 1.26

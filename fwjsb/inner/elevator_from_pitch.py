@@ -7,12 +7,12 @@ theta_d and q_d only (eq. alpha_comand gives theta_d = alpha_d + gamma_d).
 moment. The airplane's moment is qbar S c (Cm0 + Cm_alpha alpha + Cm_q c q / (2V) + Cm_de de), so the
 elevator that makes the moment equal tau is the inversion
     de = (tau / (qbar S c) - Cm0 - Cm_alpha alpha - Cm_q c q / (2V)) / Cm_de,
-with the coefficients read from the aircraft XML (fwjsb.airframe).
+with the coefficients read from the aircraft XML (fwjsb.airframe.model).
 """
 
 from __future__ import annotations
 
-from fwjsb.airframe import Airframe
+from fwjsb.airframe.model import Airframe
 from fwjsb.inner.pi import Integrator, clip
 
 

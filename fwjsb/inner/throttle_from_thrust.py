@@ -1,6 +1,6 @@
 """Throttle from a thrust command: invert the motor/propeller model, then correct on measured thrust.
 
-The feed-forward is the steady-state inverse of the airplane's own thrust model (fwjsb.airframe reads the
+The feed-forward is the steady-state inverse of the airplane's own thrust model (fwjsb.airframe.model reads the
 motor and propeller from the XML JSBSim flies), tabulated once over airspeed and throttle. The integral
 on (commanded - measured thrust) removes what the model misses; the rotor's lag stays (~0.3 s).
 """
@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from fwjsb.airframe import RHO_SL, Airframe, interp_scalar
+from fwjsb.airframe.model import RHO_SL, Airframe, interp_scalar
 from fwjsb.inner.pi import Integrator, clip
 
 V_GRID_MPS = np.arange(0.0, 36.0)  # airspeed rows, 1 m/s apart (feed_forward relies on the spacing)

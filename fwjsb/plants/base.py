@@ -1,8 +1,8 @@
-"""What a plant is to the loop (fwjsb/sim.py): the explicit interface both plants implement.
+"""What a plant is to the loop (fwjsb/flight/loop.py): the explicit interface both plants implement.
 
     reset(...)            put the airplane at its initial state (each plant has its own initial record; the factory,
                           fwjsb/plants/factory.py, builds both from a scenario)
-    observe()             the true state now, a ReducedState in SI (fwjsb/states.py)
+    observe()             the true state now, a ReducedState in SI (fwjsb/core/states.py)
     apply(command)        a law's Command, held until the next one (the guidance rate)
     advance(steps)        `steps` plant steps with the command held (and, on JSBSim, the inner loops closed); False if
                           the plant refused to step
@@ -21,7 +21,7 @@ from __future__ import annotations
 
 from typing import Protocol
 
-from fwjsb.states import Command, ReducedState
+from fwjsb.core.states import Command, ReducedState
 
 
 class Plant(Protocol):

@@ -8,7 +8,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from fwjsb.airframe import Airframe
+from fwjsb.airframe.model import Airframe
 from fwjsb.plants.uncertainty import AirframeUncertainty
 
 

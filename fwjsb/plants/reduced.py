@@ -7,7 +7,7 @@
     x' = v cos(psi),  y' = v sin(psi),  psi' = omega (+ the paper's disturbance d(t))
     h' = v sin(gamma)         (not in the paper; kept so altitude can be reported)
 
-alpha = theta - gamma. L and D come from the same aircraft XML that JSBSim flies (fwjsb.airframe).
+alpha = theta - gamma. L and D come from the same aircraft XML that JSBSim flies (fwjsb.airframe.model).
 The disturbance of Sec. IV ("on the psi state, a sinusoid of amplitude 20 and frequency 0.5 rad/s") is
 read as an additive heading-rate disturbance d(t) = A sin(w t): that is why the paper's k_omega = 20.25
 is just above 20, so that k_omega sign(.) dominates it.
@@ -21,10 +21,10 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from fwjsb.airframe import G0, RHO_SL, Airframe
-from fwjsb.errors import InputError
+from fwjsb.airframe.model import G0, RHO_SL, Airframe
+from fwjsb.core.errors import InputError
+from fwjsb.core.states import Command, ReducedState
 from fwjsb.plants.uncertainty import NOMINAL, AirframeUncertainty
-from fwjsb.states import Command, ReducedState
 
 
 @dataclass(frozen=True)

@@ -1,7 +1,7 @@
 name: circle-r40-calm-ardupilot-sitl
 description: |
   circle-r40-calm flown on what an autopilot measures: the sensors and estimates of ArduPilot SITL's
-  (fwjsb/sensors.py: GPS 5 Hz, 100 ms late, pitot 2 Pa uniform at 10 Hz, baro 0.2 m uniform; the attitude estimate 0.5
+  (fwjsb/sensors/models.py: GPS 5 Hz, 100 ms late, pitot 2 Pa uniform at 10 Hz, baro 0.2 m uniform; the attitude estimate 0.5
   deg off, slowly), for the law and its inner loops, instead of the true state. Measured: cross-track RMS 0.159 m, max
   0.492 m, airspeed RMS 0.235 m/s. Bounds raised from the base's where the sensors cost more: cross_track_rms_m 0.1 ->
   0.25 (measured 0.159); cross_track_max_m 0.25 -> 0.65 (measured 0.492).

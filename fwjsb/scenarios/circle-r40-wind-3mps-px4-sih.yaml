@@ -1,6 +1,6 @@
 name: circle-r40-wind-3mps-px4-sih
 description: |
-  circle-r40-wind-3mps flown on what an autopilot measures: the sensors and estimates of PX4 SIH's (fwjsb/sensors.py:
+  circle-r40-wind-3mps flown on what an autopilot measures: the sensors and estimates of PX4 SIH's (fwjsb/sensors/models.py:
   gyro white noise 0.14/0.07/0.03 rad/s, GPS 8 Hz with 2.5 cm Markov error, pitot 1 Pa at 8 Hz, baro 0.08 m; the
   attitude estimate 0.5 deg off, slowly), for the law and its inner loops, instead of the true state. Measured:
   cross-track RMS 0.393 m, max 0.841 m, airspeed RMS 0.129 m/s. Bounds raised from the base's where the sensors cost

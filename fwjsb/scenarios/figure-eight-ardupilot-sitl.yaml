@@ -1,6 +1,6 @@
 name: figure-eight-ardupilot-sitl
 description: |
-  figure-eight flown on what an autopilot measures: the sensors and estimates of ArduPilot SITL's (fwjsb/sensors.py:
+  figure-eight flown on what an autopilot measures: the sensors and estimates of ArduPilot SITL's (fwjsb/sensors/models.py:
   GPS 5 Hz, 100 ms late, pitot 2 Pa uniform at 10 Hz, baro 0.2 m uniform; the attitude estimate 0.5 deg off, slowly),
   for the law and its inner loops, instead of the true state. Measured: cross-track RMS 0.36 m, max 0.959 m, airspeed
   RMS 0.0845 m/s. Bounds raised from the base's where the sensors cost more: cross_track_max_m 0.8 -> 1.25 (measured

@@ -1,7 +1,7 @@
 name: line-offset-30m-ardupilot-sitl
 description: |
   line-offset-30m flown on what an autopilot measures: the sensors and estimates of ArduPilot SITL's
-  (fwjsb/sensors.py: GPS 5 Hz, 100 ms late, pitot 2 Pa uniform at 10 Hz, baro 0.2 m uniform; the attitude estimate 0.5
+  (fwjsb/sensors/models.py: GPS 5 Hz, 100 ms late, pitot 2 Pa uniform at 10 Hz, baro 0.2 m uniform; the attitude estimate 0.5
   deg off, slowly), for the law and its inner loops, instead of the true state. Measured: cross-track RMS 0.206 m, max
   0.402 m, airspeed RMS 0.0366 m/s. The base's bounds hold with these sensors.
 plant: jsbsim

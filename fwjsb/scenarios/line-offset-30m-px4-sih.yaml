@@ -1,6 +1,6 @@
 name: line-offset-30m-px4-sih
 description: |
-  line-offset-30m flown on what an autopilot measures: the sensors and estimates of PX4 SIH's (fwjsb/sensors.py: gyro
+  line-offset-30m flown on what an autopilot measures: the sensors and estimates of PX4 SIH's (fwjsb/sensors/models.py: gyro
   white noise 0.14/0.07/0.03 rad/s, GPS 8 Hz with 2.5 cm Markov error, pitot 1 Pa at 8 Hz, baro 0.08 m; the attitude
   estimate 0.5 deg off, slowly), for the law and its inner loops, instead of the true state. Measured: cross-track RMS
   0.237 m, max 0.454 m, airspeed RMS 0.0346 m/s. The base's bounds hold with these sensors.

@@ -9,8 +9,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from fwjsb.plants.jsbsim.properties import PropertyNodes
-from fwjsb.states import ReducedState
+from fwjsb.airframe.properties import PropertyNodes
+from fwjsb.core.states import ReducedState
 
 FT_TO_M = 0.3048
 LBF_TO_N = 4.4482216152605

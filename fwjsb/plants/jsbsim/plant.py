@@ -15,8 +15,11 @@ from dataclasses import dataclass, replace
 
 import jsbsim
 
-from fwjsb.airframe import G0, RHO_SL, Airframe, aircraft_xml_path, load_airframe
-from fwjsb.errors import InputError, TrimError
+from fwjsb.airframe.model import G0, RHO_SL, Airframe, aircraft_xml_path, load_airframe
+from fwjsb.airframe.properties import PropertyNodes
+from fwjsb.airframe.variants import TRIM_ROTOR_IXX, variant_xml
+from fwjsb.core.errors import InputError, TrimError
+from fwjsb.core.states import Command, ReducedState
 from fwjsb.inner.aileron_from_bank import AileronFromBank
 from fwjsb.inner.bank_from_yaw_rate import bank_from_yaw_rate
 from fwjsb.inner.design import design as design_inner_loops
@@ -24,10 +27,7 @@ from fwjsb.inner.elevator_from_pitch import ElevatorFromPitch, ElevatorFromTorqu
 from fwjsb.inner.rudder_from_sideslip import RudderFromSideslip
 from fwjsb.inner.throttle_from_thrust import ThrottleFromThrust
 from fwjsb.plants.jsbsim.adapter import GeoOrigin, JSBSimAdapter
-from fwjsb.plants.jsbsim.properties import PropertyNodes
 from fwjsb.plants.uncertainty import NOMINAL, AirframeUncertainty
-from fwjsb.states import Command, ReducedState
-from fwjsb.variants import TRIM_ROTOR_IXX, variant_xml
 
 _SILENCED = False
 
@@ -303,7 +303,8 @@ class JSBSimPlant:
         thrust(self._thrust_cmd)
 
     def _trim_with_twin(self, initial: InitialState, alpha0: float) -> TrimResult:
-        """Trim a light rotor's airplane through its twin with a TRIM_ROTOR_IXX rotor (fwjsb/variants.py): JSBSim
+        """Trim a light rotor's airplane through its twin with a TRIM_ROTOR_IXX rotor (fwjsb/airframe/variants.py):
+        JSBSim
         trims the twin; its solution is this airplane's steady state too (the rotor's inertia does not enter a
         steady state), so it is copied here (surfaces, trims, throttle, alpha, bank) and the rotor is spun up to
         its trimmed speed at the trimmed throttle before the initial state is set again."""
@@ -426,7 +427,8 @@ class JSBSimPlant:
         return done == steps
 
     def set_sensor_errors(self, phi: float, theta: float, p: float, q: float, r: float) -> None:
-        """What the autopilot's attitude estimate and gyros get wrong now (measured - true; fwjsb/sensors.py): the
+        """What the autopilot's attitude estimate and gyros get wrong now (measured - true; fwjsb/sensors/models.py):
+        the
         inner loops read the truth plus these until the next call (the guidance rate), as loops running on the
         IMU and the estimator would. Inside JSBSim they go to the samples the loops read; in Python, to the values
         read before each step. Beta, airspeed and qbar (the rudder loop, the gain schedule) stay the truth."""

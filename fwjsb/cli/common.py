@@ -1,0 +1,101 @@
+"""What the commands share: flying a scenario with progress, its run folder, the summary and the warnings."""
+
+from __future__ import annotations
+
+import math
+import sys
+from pathlib import Path
+
+from fwjsb.cli.stop import STOP
+from fwjsb.core.errors import InputError
+
+
+def progress(label: str):
+    if not sys.stderr.isatty():
+        return None
+
+    def show(fraction: float) -> None:
+        n = int(30 * fraction)
+        sys.stderr.write(f"\r{label} [{'#' * n}{'.' * (30 - n)}] {100 * fraction:3.0f}%")
+        sys.stderr.flush()
+
+    return show
+
+def fmt(value) -> str:
+    if value is None:
+        return "-"
+    if isinstance(value, float):
+        return "nan" if math.isnan(value) else f"{value:.4g}"
+    return str(value)
+
+SUMMARY = ("cross_track_rms_m", "cross_track_max_m", "along_track_rms_m", "airspeed_rms_mps", "settling_time_s",
+           "bank_saturation_fraction", "altitude_change_m", "sim_time_s", "wall_time_s")
+
+def print_summary(flight, out: Path | None) -> None:
+    m = flight.metrics
+    sc = flight.scenario
+    status = flight.status
+    if flight.fault:
+        status = f"fault {flight.fault.name} at {flight.fault.t_s:.2f} s: {flight.fault.detail}"
+    elif flight.status == "path_complete":
+        status = f"path complete at {m['path_complete_t_s']:.2f} s (its end reached)"
+    print(f"{sc.name} ({sc.plant}, {sc.controller.label}): {status}")
+    note = " (the flight ended before then: no tracking metrics)" if m["sim_time_s"] <= m["after_s"] else ""
+    print(f"  metrics after {m['after_s']:g} s{note}: " + ", ".join(f"{k} {fmt(m.get(k))}" for k in SUMMARY))
+    if out is not None:
+        print(f"  wrote {out}")
+
+def fly(sc):
+    from fwjsb.flight.loop import run
+
+    show = progress(sc.name) if sc.guidance_steps > 2_000 else None
+    flight = run(sc, on_progress=show, should_stop=STOP)
+    if show:
+        sys.stderr.write("\r" + " " * 60 + "\r")
+    return flight
+
+def run_dirs(scenarios, out_arg) -> list[Path]:
+    """Where each flight goes, all checked before anything flies."""
+    from fwjsb.outputs.rundir import default_run_dir, normalise_out, refuse_existing
+
+    outs: list[Path] = []
+    for sc in scenarios:
+        if out_arg is None:
+            outs.append(default_run_dir(Path("runs"), sc.name, set(outs)))
+        elif len(scenarios) == 1:
+            outs.append(normalise_out(out_arg))
+        else:
+            outs.append(normalise_out(out_arg) / sc.name)
+    if len(set(outs)) < len(outs):
+        raise InputError("--out", "two scenarios with the same name would write the same directory")
+    for out in outs:
+        refuse_existing(out)
+    return outs
+
+def fly_and_keep(sc, out: Path | None, rrd: bool):
+    """Fly one scenario; with `out`, claim DIR.incomplete first and write the flight there whatever happens."""
+    from fwjsb.outputs.rundir import finish_run, start_run
+
+    tmp = start_run(out, sc) if out is not None else None
+    flight = fly(sc)
+    if tmp is not None:
+        try:
+            out = finish_run(flight, tmp, out, rrd=rrd)
+        finally:
+            rerun_sink = sys.modules.get("fwjsb.outputs.rerun")  # imported only if an .rrd was written (0.4 s of rerun)
+            if rerun_sink is not None and rerun_sink.abandoned_streams:  # a stuck writer would hang the exit
+                print_summary(flight, None)
+                STOP.abandon = True
+    return flight, out
+
+def warn_about(sc, where: str = ""):
+    """Print the warnings that do not stop a flight (valid, but maybe not what was meant); return them
+    (feasibility.Warnings)."""
+    from fwjsb.airframe.model import load_airframe
+    from fwjsb.control.references import design_airspeed_mps
+    from fwjsb.scenario.feasibility import warnings
+
+    found = warnings(sc, design_airspeed_mps(sc, load_airframe(sc.aircraft)))
+    for line in found.lines():
+        print(f"fwjsb: warning: {where or sc.name}: {line}", file=sys.stderr)
+    return found

@@ -1,0 +1,39 @@
+"""`fwjsb compare`: several laws on the same scenarios, tabulated, with overlays and one recording."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+from fwjsb.cli.common import fly
+from fwjsb.cli.stop import EXIT_FAULT, EXIT_OK, STOP
+
+
+def cmd_compare(args) -> int:
+    from fwjsb.outputs.rundir import OutputError, claim_run_dir, default_run_dir, move_into_place, normalise_out
+    from fwjsb.studies import compare
+
+    laws = compare.parse_laws(args.laws)
+    plan = compare.plan_flights(args.scenarios, laws, args.set)  # every flight validated before DIR is claimed
+    out = normalise_out(args.out) if args.out is not None else default_run_dir(Path("runs"), "compare")
+    tmp = claim_run_dir(out)  # DIR.incomplete first: a run killed mid-way leaves it, plainly marked
+    flights = compare.fly_all(args.scenarios, laws, args.set, fly=fly, should_stop=STOP, plan=plan)
+    interrupted = STOP() or any(f.status == "interrupted" for _, _, f in flights)
+    print(compare.markdown(compare.table(flights)))
+    try:
+        compare.write(tmp, flights, rrd=not args.no_rrd)
+    except OSError as e:
+        rerun_sink = sys.modules.get("fwjsb.outputs.rerun")
+        if rerun_sink is not None and rerun_sink.abandoned_streams:  # a stuck writer would hang the exit
+            STOP.abandon = True
+        raise OutputError(str(tmp), f"could not write the comparison ({e.strerror or e}); the flights' table is "
+                          "printed above") from None
+    if interrupted:
+        print(f"fwjsb: interrupted: the {len(flights)} flight(s) flown are in {tmp}", file=sys.stderr)
+        return STOP.exit_code
+    out = move_into_place(tmp, out)
+    print(f"wrote {out}")
+    faulted = [f"{f.scenario.name}/{law}: {f.fault.name}" for _, law, f in flights if f.fault]
+    if faulted:
+        print(f"fwjsb: faults: {', '.join(faulted)}", file=sys.stderr)
+    return EXIT_FAULT if faulted else EXIT_OK

@@ -1,0 +1,58 @@
+"""`fwjsb sweep`: many flights over varied keys on Dask."""
+
+from __future__ import annotations
+
+import os
+import sys
+from pathlib import Path
+
+from fwjsb.cli.stop import EXIT_FAULT, EXIT_OK, STOP
+from fwjsb.core.errors import InputError
+
+
+def cmd_sweep(args) -> int:
+    from fwjsb.outputs.rundir import default_run_dir, normalise_out
+    from fwjsb.studies import sweep, sweep_report
+
+    plan = sweep.plan_from_args(args.scenario, args.vary, args.laws, args.runs, args.seed, args.set)
+    keep = tuple(k.strip() for k in args.keep.split(",") if k.strip()) if args.keep else ()
+    bad = [k for k in keep if k not in sweep.KEEP_CHOICES]
+    if bad:
+        raise InputError("--keep", f"{bad[0]!r:.20} is not one of {', '.join(sweep.KEEP_CHOICES)}")
+    cores = os.cpu_count() or 1
+    if args.workers is not None and not 1 <= args.workers <= 8 * cores:
+        raise InputError("--workers", f"must be within 1-{8 * cores} (8 per core here), got {args.workers}")
+    if args.workers is not None and args.scheduler:
+        raise InputError("--workers", "give --workers (a local cluster) or --scheduler (an existing one), not both")
+    if args.scheduler:
+        sweep.check_scheduler_address(args.scheduler)
+    out = normalise_out(args.out) if args.out else default_run_dir(Path("runs"), "sweep")
+    if out.exists() and not args.resume:
+        raise InputError("--out", f"{out} exists; fwjsb never overwrites a sweep (--resume completes it)")
+    if args.resume and not (out / "sweep.yaml").is_file():
+        raise InputError("--resume", f"{out} holds no sweep to resume (no sweep.yaml)")
+    specs = sweep.flights(plan)  # every flight validated before the cluster starts
+    if args.resume:
+        sweep.check_resume(plan, out)
+    if keep and (out / "flights").exists() and not (out / "flights").is_dir():
+        raise InputError("--keep", f"{out / 'flights'} exists and is not a directory")
+    client = sweep.start_client(args.workers, args.scheduler, len(specs), should_stop=STOP)  # before DIR is made
+    print(f"sweep: {plan.size} flights ({', '.join(plan.laws)}) into {out}", file=sys.stderr)
+    progress = sweep.progress_printer() if sys.stderr.isatty() else None
+    try:
+        df = sweep.run_sweep(plan, out, keep=keep, resume=args.resume, should_stop=STOP, progress=progress,
+                             client=client, specs=specs)
+    finally:
+        sweep.close_client(client)
+    text = sweep_report.summary(df, plan)
+    (out / "summary.md").write_text(text)
+    figures = sweep_report.figures(df, plan, out)
+    print(text)
+    print(f"wrote {out / 'sweep.parquet'}, summary.md and {len(figures)} figure(s)")
+    lost = int(df["lost"].sum()) if "lost" in df else 0
+    if STOP() or len(df) < plan.size or lost or df.attrs.get("scheduler_lost"):
+        why = "the scheduler was lost; " if df.attrs.get("scheduler_lost") else ""
+        print(f"fwjsb: {why}{len(df) - lost} of {plan.size} flights done, {lost} lost; `--resume` completes it",
+              file=sys.stderr)
+        return STOP.exit_code if STOP() else EXIT_FAULT
+    return EXIT_OK

@@ -1,0 +1,287 @@
+"""The loop: `run(scenario) -> Flight`, a pure function of a picklable Scenario.
+
+Plant (JSBSim or the paper's point-mass model) -> ReducedState -> law -> Command -> plant, with the law at
+`controller.guidance_rate_hz` and the plant (and, on JSBSim, the inner loops) at `rate_hz`. The law is whichever
+`controller.law` names (fwjsb/control/registry.py): this file knows none of them. No global state: thousands of
+flights can run in worker processes.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from operator import itemgetter
+
+import pandas as pd
+
+from fwjsb.airframe.model import load_airframe
+from fwjsb.control import registry
+from fwjsb.control.law import LawSetup
+from fwjsb.control.references import altitude_demand_m, design_airspeed_mps
+from fwjsb.core.errors import FlightFault, TrimError
+from fwjsb.core.paths import Path, track_errors
+from fwjsb.core.states import Command
+from fwjsb.evaluation.faults import FaultMonitor
+from fwjsb.evaluation.metrics import compute_metrics
+from fwjsb.flight.recorder import COLUMNS, MEASURED_COLUMNS, Recorder, common_row
+from fwjsb.plants.factory import PLANTS, make_plant
+from fwjsb.scenario.schema import Scenario
+
+
+@dataclass(frozen=True)
+class FaultRecord:
+    name: str
+    detail: str
+    t_s: float
+
+
+@dataclass
+class Flight:
+    scenario: Scenario
+    frame: pd.DataFrame
+    metrics: dict
+    status: str  # "completed", "path_complete" (an open path's end reached), "fault" or "interrupted"
+    fault: FaultRecord | None
+    path: Path
+    airspeed_ref_mps: float
+    trim: object | None = None
+
+
+def make_sensors(sc: Scenario, dt_s: float):
+    """The sensor layer between the plant and the law (fwjsb/sensors/models.py), None when the law reads the truth. Its
+    seed is sensors.seed, or one derived from environment.seed (so a sweep's flights differ in both)."""
+    config = sc.sensors.config()
+    if config is None:
+        return None
+    from fwjsb.sensors.models import Sensors
+
+    seed = sc.sensors.seed if sc.sensors.seed is not None else sc.environment.seed + 1_000_003
+    return Sensors(config, seed, dt_s)
+
+
+def _one_line_summary(e: BaseException) -> str:
+    text = " ".join(str(e).split())
+    return f"{type(e).__name__}: {text[:300]}" if text else type(e).__name__
+
+
+class FlightLoop:
+    """One flight, one guidance step at a time: what `run` drives to the end, and what an outside controller (a
+    learned policy, a co-simulation) drives step by step.
+
+        loop = FlightLoop(scenario)            # the scenario's law decides each step
+        first = loop.reset()                   # load, trim, the first observed (true) state
+        while not loop.done:
+            loop.step()                        # or loop.step(command) with FlightLoop(sc, commands="attitude")
+        flight = loop.finish()                 # the same Flight as run(scenario), bit for bit
+
+    `commands=None`: the scenario's `controller.law` chooses every command. `commands="attitude"` (throttle, pitch,
+    bank: Command.attitude) or `"paper"` (thrust, pitch, torque, yaw rate: Command.paper): step(command) flies the
+    caller's command and the law is not built; the law's diagnostics columns are then absent. Either way the fault
+    monitor, the recorder and the metrics are those of `run`.
+    """
+
+    def __init__(self, scenario: Scenario, commands: str | None = None):
+        if commands not in (None, "paper", "attitude"):
+            raise ValueError(f"commands must be None, 'paper' or 'attitude', got {commands!r}")
+        sc = self.scenario = scenario
+        self.commands = commands
+        self.law = registry.get(sc.controller.law)
+        self.family = commands or self.law.command
+        self.status, self.fault, self.trim, self.ctl = "completed", None, None, None
+        self.path_complete_t = None
+        self.state = self.measured = None  # the last observed true state, and what the law read (sensors on)
+        self.output = None  # the law's last LawOutput (None when the caller commands)
+        self.steps_done = 0
+        self._observed = None  # the coming step's (state, measured), once observe() has read them
+        self._wall0 = time.perf_counter()
+        self._loop0 = None  # when the guidance loop started (after JSBSim's load and trim)
+        self._finished = None
+        self.airframe = load_airframe(str(sc.airframe_xml()))
+        self.path = sc.path.build()
+        self.v_ref = design_airspeed_mps(sc, self.airframe)
+        self.substeps = max(1, int(round(sc.rate_hz / sc.guidance_rate_hz)))
+        self.n_guidance = sc.guidance_steps
+        self.dt_s = self.substeps / sc.rate_hz
+        self.recorder = Recorder(self.n_guidance)  # replaced by one with the law's columns once the law is built
+
+    @property
+    def done(self) -> bool:
+        """The flight has ended: its steps flown, a fault, an open path's end, or an interruption."""
+        return self.status != "completed" or self.steps_done >= self.n_guidance
+
+    @property
+    def t_s(self) -> float:
+        return self.plant.t_s if self.state is not None else 0.0
+
+    def reset(self):
+        """Build the law, the sensors and the plant (load and trim); return the first observed true state (None if
+        the flight faulted in its set-up: see .fault)."""
+        sc, law = self.scenario, self.law
+        try:
+            if self.commands is None:
+                self.ctl = law.build(LawSetup(sc, self.airframe, self.path, self.v_ref, self.dt_s))
+            self.sensors = make_sensors(sc, self.dt_s)  # None: the law reads the truth
+            diagnostics = tuple(self.ctl.diagnostics._fields) if self.ctl is not None else ()
+            self.recorder = Recorder(self.n_guidance, COLUMNS + diagnostics
+                                     + (MEASURED_COLUMNS if self.sensors is not None else ()))
+            self._checked = itemgetter(*(Command._fields.index(f) for f in registry.COMMAND_FIELDS[self.family]))
+            self.monitor = FaultMonitor(sc.faults, self.airframe.stall_alpha_rad, self.dt_s)
+            try:
+                self.plant, self.trim = make_plant(sc, self.airframe, throttle_direct=self.family == "attitude")
+            except TrimError as e:
+                raise FlightFault("trim_failure", e.what, 0.0) from None
+            self._step_fault = PLANTS[sc.plant].step_fault
+            self._path_end = None if self.path.closed else self.path.length_m  # an open path ends; a closed one loops
+            first = self.plant.observe()
+            if self.sensors is not None:
+                self.sensors.reset(first, self.plant.wind_ned_mps())
+                first = self.sensors.measure(first, self.plant.wind_ned_mps())
+            if self.ctl is not None:
+                self.ctl.reset(first)
+            self._s_hint = None
+            self._loop0 = time.perf_counter()
+            return first
+        except FlightFault as f:
+            self.status, self.fault = "fault", FaultRecord(f.name, f.detail, f.t_s)
+        except Exception as e:  # noqa: BLE001 - a bug or a numerical failure: a named fault, what was set up kept
+            self.status, self.fault = "fault", FaultRecord("internal_error", _one_line_summary(e), 0.0)
+        return None
+
+    def step(self, command: Command | None = None):
+        """One guidance period: observe, decide (the law, or `command`), record, check the faults, advance the plant.
+        Returns the true state it observed (what the row records); ends the flight (.done) on a fault or an open
+        path's end."""
+        if self.done:
+            raise RuntimeError(f"the flight has ended ({self.status}): finish() it")
+        if (command is None) != (self.commands is None):
+            raise ValueError("step(command) needs FlightLoop(..., commands='attitude' or 'paper'); step() lets the "
+                             "scenario's law decide" if command is not None else "this loop flies your commands: "
+                             "pass step(command)")
+        plant, sensors = self.plant, self.sensors
+        try:
+            st, meas = self._observed if self._observed is not None else self.observe()
+            self._observed = None
+            if command is None:
+                out = self.output = self.ctl.step(meas)
+                cmd, gamma_ref, cross_track, path_s, diagnostics = (out.command, out.gamma_ref_rad, out.cross_track_m,
+                                                                    out.path_s_m, out.diagnostics)
+            else:
+                cmd, gamma_ref, diagnostics = command, math.nan, ()
+                path_s = self._s_hint = self.path.closest_s(st.x_m, st.y_m, s_hint=self._s_hint)
+                cross_track = self.path.frenet(path_s, st.x_m, st.y_m)[1]
+            if sensors is not None:  # the inner loops run on the same estimate and gyros as the law
+                plant.set_sensor_errors(meas.phi_rad - st.phi_rad, meas.theta_rad - st.theta_rad,
+                                        meas.p_rad_s - st.p_rad_s, meas.q_rad_s - st.q_rad_s, meas.r_rad_s - st.r_rad_s)
+            plant.apply(cmd)
+            row = (*common_row(st, cmd, plant.actuators, self.v_ref, gamma_ref, plant.power_state()), *diagnostics)
+            self.recorder.append(row if sensors is None else (*row, *meas[1:16]))
+            self.steps_done += 1
+            self.monitor.check(st, self._checked(cmd), cross_track, plant.on_ground())
+            if self._path_end is not None and path_s >= self._path_end:  # the end reached: nothing left to fly
+                self.status, self.path_complete_t = "path_complete", st.t_s
+                return st
+            if not plant.advance(self.substeps):
+                raise FlightFault(self._step_fault, "the plant refused to step", plant.t_s)
+        except FlightFault as f:
+            self.status, self.fault = "fault", FaultRecord(f.name, f.detail, f.t_s)
+        except Exception as e:  # noqa: BLE001 - a bug or a numerical failure mid-flight: a named fault, flight kept
+            self.status, self.fault = "fault", FaultRecord("internal_error", _one_line_summary(e),
+                                                           self.recorder.last_t_s())
+        return self.state
+
+    def observe(self):
+        """(true state, measured state) at the start of the coming step: what the row records and what the law (or
+        the caller deciding this step's command) reads. Observed once per step, however often it is asked."""
+        if self._observed is None:
+            st = self.plant.observe()  # the truth: recorded, and what the fault monitor judges
+            meas = self.sensors.measure(st, self.plant.wind_ned_mps()) if self.sensors is not None else st
+            self.state, self.measured = st, meas
+            self._observed = (st, meas)
+        return self._observed
+
+    def interrupt(self) -> None:
+        """End the flight here (Ctrl-C): finish() keeps what was flown, with status "interrupted"."""
+        if self.status == "completed":
+            self.status = "interrupted"
+
+    def running_metrics(self) -> dict:
+        """The common metrics of the rows flown so far (fwjsb/evaluation/metrics.py): O(rows), for occasional use."""
+        return self._metrics(self._frame(), wall=time.perf_counter() - self._wall0)
+
+    def _frame(self) -> pd.DataFrame:
+        frame = self.recorder.frame()
+        # The common tracking errors, from the recorded position and the path's geometry (the same for every law)
+        frame["path_s_m"], frame["cross_track_m"] = track_errors(self.path, frame["x_m"].to_numpy(),
+                                                                 frame["y_m"].to_numpy())
+        return frame
+
+    def _metrics(self, frame: pd.DataFrame, wall: float) -> dict:
+        sc = self.scenario
+        limits = (sc.limits.throttle_min, sc.limits.throttle_max) if PLANTS[sc.plant].has_motor else None
+        h0 = float(frame["h_m"].iloc[0]) if len(frame) else sc.initial.altitude_m
+        return compute_metrics(frame, sc.expect.after_s, math.radians(sc.limits.bank_deg),
+                               self.airframe.stall_speed_mps(), limits, wall, sc.expect.settle_band_m,
+                               last_row_flown=self.status != "path_complete",
+                               altitude_ref_m=altitude_demand_m(sc.references, h0, self.v_ref,
+                                                                frame["t_s"].to_numpy()))
+
+    def finish(self) -> Flight:
+        """The Flight: the recorded frame with its post-flight columns, and the metrics. Once per loop."""
+        if self._finished is not None:
+            return self._finished
+        sc, ctl = self.scenario, self.ctl
+        loop_wall = time.perf_counter() - self._loop0 if self._loop0 is not None else 0.0
+        frame = self._frame()
+        try:
+            for name, column in (ctl.flight_columns(frame) if ctl is not None else {}).items():
+                frame[name] = column  # in place: the recorded columns are not copied
+        except Exception as e:  # noqa: BLE001 - the flight is kept; its diagnostics are missing
+            self._late_fault(e)
+        metrics = self._metrics(frame, wall=time.perf_counter() - self._wall0)
+        own_metrics = {}
+        try:
+            own_metrics = ctl.flight_metrics(frame, metrics) if ctl is not None and len(frame) else {}
+        except Exception as e:  # noqa: BLE001 - the flight is kept; the law's own metrics are missing
+            self._late_fault(e)
+        metrics.update(own_metrics)
+        for name in (self.law.metrics if ctl is not None else ()):
+            metrics.setdefault(name, math.nan)
+        fault = self.fault
+        metrics["law"] = sc.controller.law if self.commands is None else f"external ({self.commands})"
+        metrics["fault"] = fault.name if fault else None
+        metrics["fault_detail"] = fault.detail if fault else None
+        metrics["fault_t_s"] = fault.t_s if fault else None
+        metrics["status"] = self.status
+        metrics["loop_wall_time_s"] = loop_wall  # of wall_time_s, the part spent in the loop (no load, trim, metrics)
+        metrics["airspeed_ref_mps"] = self.v_ref
+        metrics["path_complete_t_s"] = self.path_complete_t  # when the law reached an open path's end (null: never)
+        wind = sc.environment.wind_vector_ned_mps
+        metrics["wind_to_ned_mps"] = list(wind)  # where the air goes TO (JSBSim's and wind_ned_mps's convention)
+        metrics["wind_speed_mps"] = math.hypot(wind[0], wind[1])
+        metrics["wind_from_deg"] = math.degrees(math.atan2(-wind[1], -wind[0])) % 360.0 if any(wind[:2]) else None
+        self._finished = Flight(sc, frame, metrics, self.status, fault, self.path, self.v_ref, self.trim)
+        return self._finished
+
+    def _late_fault(self, e: Exception) -> None:
+        if self.fault is None:
+            self.status, self.fault = "fault", FaultRecord("internal_error", _one_line_summary(e),
+                                                           self.recorder.last_t_s())
+
+
+def run(scenario: Scenario, on_progress: Callable[[float], None] | None = None,
+        should_stop: Callable[[], bool] | None = None) -> Flight:
+    """Fly the scenario with its law. Faults end the flight early; the recorded part is returned either way."""
+    loop = FlightLoop(scenario)
+    loop.reset()
+    progress_every = max(1, loop.n_guidance // 100)
+    while not loop.done:
+        if should_stop is not None and should_stop():
+            loop.interrupt()
+            break
+        k = loop.steps_done
+        loop.step()
+        if on_progress is not None and k % progress_every == 0 and not loop.done:
+            on_progress(k / loop.n_guidance)
+    return loop.finish()

@@ -1,0 +1,212 @@
+"""`fwjsb compare`: every law on every scenario, on the same airframe, wind, turbulence seed and start.
+
+    fwjsb compare scenarios/circle-r40-calm.yaml scenarios/line-offset-30m.yaml --laws flores,l1_tecs,npfg_tecs
+
+A law other than the scenario file's own gets its own controller block (its defaults; the paper's law in its
+practical mode, the one that flies the 6-DOF airplane), keeping the file's guidance rate and inner-loop placement;
+everything else in the scenario is shared. `--set` applies to every flight after that. Writes, in DIR:
+comparison.parquet and comparison.md (one row per scenario and law), <scenario>.png (the ground tracks and the
+cross-track error against time, overlaid), flights/<scenario>/<law>.parquet (each time series) and comparison.rrd
+(one Rerun recording, one entity tree per scenario and law, on one timeline).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Callable
+from pathlib import Path
+
+import pandas as pd
+
+from fwjsb.core.errors import InputError
+
+TABLE = (  # metric, column heading, digits
+    ("cross_track_rms_m", "cross-track RMS (m)", 3), ("cross_track_max_m", "cross-track max (m)", 3),
+    ("settling_time_s", "settling (s)", 3), ("airspeed_rms_mps", "airspeed RMS (m/s)", 3),
+    ("altitude_rms_m", "altitude RMS (m)", 3), ("bank_saturation_fraction", "bank limit", 2),
+    ("throttle_variation_per_s", "throttle TV (1/s)", 3), ("aileron_variation_per_s", "aileron TV (1/s)", 3),
+    ("energy_wh", "energy (Wh)", 3),
+)
+
+
+def law_block(law: str, own) -> dict:
+    """The controller block a law flies with when the scenario file names another law."""
+    block: dict = {"law": law}
+    if law == "flores":
+        block["mode"] = "practical"
+    for key in ("guidance_rate_hz", "inner_loops"):  # the scenario's choices, kept for every law
+        if getattr(own, key) is not None:
+            block[key] = getattr(own, key)
+    return block
+
+
+def _load_for(path, law: str, overrides: list[str]):
+    from fwjsb.scenario.loader import load_scenario
+
+    own = load_scenario(path, [o for o in overrides if not o.startswith("controller.")])
+    if own.controller.law == law:
+        return load_scenario(path, overrides)
+    block = f"controller={json.dumps(law_block(law, own.controller))}"
+    try:
+        return load_scenario(path, [block, *overrides])
+    except InputError as e:
+        where = e.where.replace("--set controller", "controller")  # the block compare set, not the user's --set
+        raise InputError(f"--laws {law}", f"{where}: {e.what}") from None
+
+
+def scenario_for(path, law: str, overrides: list[str]):
+    """The scenario flown by `law`: its own controller block when the file names another law. A `--set` under
+    controller. goes to the laws whose block has that key (controller.gains.l1_period_s to l1_tecs only)."""
+    from fwjsb.control.registry import LAWS, load_entry_points
+
+    load_entry_points()
+    if law not in LAWS:
+        raise InputError("--laws", f"unknown law {law!r:.40} (registered: {', '.join(LAWS)})")
+    for o in overrides:
+        key = o.split("=", 1)[0].strip()
+        if key in ("controller", "controller.law"):
+            raise InputError(f"--set {key}", "compare chooses each flight's law (--laws); set a law's own keys "
+                             "instead, e.g. controller.gains.l1_period_s=5")
+    plain = [o for o in overrides if not o.startswith("controller.")]
+    mine = []
+    for o in (o for o in overrides if o.startswith("controller.")):
+        try:
+            _load_for(path, law, [*plain, o])
+            mine.append(o)
+        except InputError as e:
+            if "unknown key" not in e.what:
+                raise
+    return _load_for(path, law, [*plain, *mine]), mine
+
+
+def parse_laws(text: str) -> list[str]:
+    from fwjsb.control.registry import LAWS, load_entry_points
+
+    load_entry_points()
+    laws = [w.strip() for w in text.split(",")]
+    if not any(laws):
+        raise InputError("--laws", "name at least one law")
+    if not all(laws):
+        raise InputError("--laws", f"an empty name in {text!r:.60}")
+    for law in laws:
+        if law not in LAWS:
+            raise InputError("--laws", f"unknown law {law!r:.40} (registered: {', '.join(LAWS)})")
+    if len(set(laws)) < len(laws):
+        raise InputError("--laws", f"{next(w for w in laws if laws.count(w) > 1)} is named twice")
+    return laws
+
+
+def plan_flights(paths: list, laws: list[str], overrides: list[str]) -> list[tuple[object, str, object]]:
+    """(scenario file, law, scenario) for every pair, all validated before any flies."""
+    plan, used = [], set()
+    for p in paths:
+        for law in laws:
+            sc, mine = scenario_for(p, law, overrides)
+            used.update(mine)
+            plan.append((p, law, sc))
+    unused = [o for o in overrides if o.startswith("controller.") and o not in used]
+    if unused:
+        raise InputError(f"--set {unused[0].split('=', 1)[0]}", f"no law of {', '.join(laws)} has this key")
+    names = [(sc.name, law) for _, law, sc in plan]
+    if len(set(names)) < len(names):
+        dup = next(n for n in names if names.count(n) > 1)[0]
+        raise InputError("SCENARIO", f"two scenarios are named {dup} (their rows would mix)")
+    return plan
+
+
+def fly_all(paths: list, laws: list[str], overrides: list[str], fly: Callable | None = None,
+            should_stop: Callable | None = None, plan: list | None = None) -> list[tuple[object, str, object]]:
+    """(scenario file, law, flight) for every pair, in order; stops early (what was flown kept) on should_stop.
+    plan: plan_flights' result, when the caller has it already."""
+    from fwjsb.flight.loop import run
+
+    fly = fly or run
+    flown = []
+    for p, law, sc in plan if plan is not None else plan_flights(paths, laws, overrides):
+        if should_stop is not None and should_stop():
+            break
+        flown.append((p, law, fly(sc)))
+    return flown
+
+
+def table(flights) -> pd.DataFrame:
+    rows = []
+    for _, law, flight in flights:
+        m = flight.metrics
+        rows.append({"scenario": flight.scenario.name, "law": law, "label": flight.scenario.controller.label,
+                     **{k: m.get(k, math.nan) for k, _, _ in TABLE}, "status": flight.status,
+                     "fault": m["fault"] or "none", "sim_time_s": m["sim_time_s"]})
+    return pd.DataFrame(rows)
+
+
+def _cell(value, digits: int) -> str:
+    if isinstance(value, float) and math.isnan(value):
+        return "-"
+    return f"{value:.{digits}g}" if isinstance(value, float) else str(value)
+
+
+def markdown(df: pd.DataFrame) -> str:
+    head = "| scenario | law | " + " | ".join(h for _, h, _ in TABLE) + " | fault |"
+    rule = "|---|---|" + "---:|" * len(TABLE) + "---|"
+    lines = [head, rule]
+    for row in df.itertuples(index=False):
+        cells = [_cell(getattr(row, k), d) for k, _, d in TABLE]
+        lines.append(f"| {row.scenario} | {row.label} | " + " | ".join(cells) + f" | {row.fault} |")
+    return "\n".join(lines)
+
+
+def overlay_png(path: Path, scenario_flights) -> None:
+    """The ground tracks over the desired path, and the cross-track error against time, one line per law."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, (top, err) = plt.subplots(1, 2, figsize=(11, 4.5), gridspec_kw={"width_ratios": [1, 1.4]})
+    desired = scenario_flights[0][2].path.sample(800)
+    top.plot(desired[:, 1], desired[:, 0], "k--", lw=1, alpha=0.6, label="desired")
+    for _, law, flight in scenario_flights:
+        df = flight.frame
+        top.plot(df["y_m"], df["x_m"], lw=1, label=law)
+        err.plot(df["t_s"], df["cross_track_m"], lw=1, label=law)
+    top.set_xlabel("y east (m)")
+    top.set_ylabel("x north (m)")
+    top.set_aspect("equal", adjustable="datalim")
+    err.set_xlabel("t (s)")
+    err.set_ylabel("cross-track (m, > 0 right of the path)")
+    for ax in (top, err):
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=7)
+    fig.suptitle(scenario_flights[0][2].scenario.name)
+    fig.tight_layout()
+    try:
+        fig.savefig(path, dpi=100)
+    finally:
+        plt.close(fig)
+
+
+def write(out: Path, flights, rrd: bool = True) -> list[Path]:
+    """Write the comparison into out (a directory: made if missing); returns the files written."""
+    df = table(flights)
+    out.mkdir(parents=True, exist_ok=True)
+    written = [out / "comparison.parquet", out / "comparison.md"]
+    df.to_parquet(written[0], index=False)
+    written[1].write_text(markdown(df) + "\n")
+    by_scenario: dict[str, list] = {}
+    for item in flights:
+        by_scenario.setdefault(item[2].scenario.name, []).append(item)
+    for name, items in by_scenario.items():
+        overlay_png(out / f"{name}.png", items)
+        written.append(out / f"{name}.png")
+        (out / "flights" / name).mkdir(parents=True, exist_ok=True)
+        for _, law, flight in items:
+            flight.frame.to_parquet(out / "flights" / name / f"{law}.parquet", index=False, compression="zstd")
+    if rrd and flights:
+        from fwjsb.outputs.rerun import write_comparison_rrd
+
+        write_comparison_rrd(out / "comparison.rrd", {
+            (flight.scenario.name, law): (flight.frame, flight.path.sample(), flight.scenario.initial.altitude_m)
+            for _, law, flight in flights})
+        written.append(out / "comparison.rrd")
+    return written

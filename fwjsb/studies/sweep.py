@@ -1,0 +1,591 @@
+"""`fwjsb sweep`: many flights of one scenario over varied keys, on Dask (a LocalCluster, or a cluster's scheduler).
+
+    fwjsb sweep scenarios/circle-r40-calm.yaml --vary environment.wind_ned_mps.1=0:8:5 --vary environment.seed=1:10:10
+    fwjsb sweep scenarios/circle-r40-calm.yaml --vary uncertainty.drag_scale='uniform(0.8,1.2)' --runs 200
+    fwjsb sweep my-sweep.yaml --scheduler tcp://10.0.0.5:8786 --out runs/study --resume
+
+The plan: every law x every point of the grid axes (lists `0,2,4` and ranges `start:stop:count`, inclusive) x
+`runs` draws of the distribution axes (`uniform(a,b)`, `normal(mean,sd)`). The random numbers of grid point g, run r
+come from SeedSequence(seed).spawn(points x runs)[g x runs + r] (its distribution draws, then the turbulence seed
+environment.seed unless that key is varied), the same for every law: a flight's values depend on the sweep seed
+and its place in the plan only, never on the workers or the order flights finish. Every flight's scenario is
+validated before any flies: a bad spec or a drawn value out of bounds is one located line, exit 2.
+
+A key is any key `run --set` accepts, and a list element by its index (`environment.wind_ned_mps.1`, east).
+
+Output in DIR: sweep.parquet (one row per flight: index, law, the varied values, the seed, every metric, the fault,
+pass/fail against the expect block, wall time, worker), rewritten atomically as results arrive, so a killed sweep
+keeps what finished and `--resume` flies only what is missing (and what was lost); sweep.yaml (the resolved plan);
+summary.md (percentiles, pass rate, faults by name); and the figures (fwjsb/studies/sweep_report.py). A flight that
+faults
+is a row with its fault. A worker that dies has its flight retried once (Dask's allowed-failures = 1), then the row
+is recorded as lost.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import os
+import re
+import sys
+import time
+import uuid
+from dataclasses import dataclass
+from itertools import product
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+from pydantic import Field, ValidationError, field_validator
+
+from fwjsb.core import yamlio
+from fwjsb.core.errors import InputError
+from fwjsb.core.spec import Integer, Section, Text, num
+
+SEED_MAX = 2**31 - 1
+MAX_FLIGHTS = 100_000
+WRITE_EVERY_S = 2.0  # rewrite sweep.parquet at most this often while results arrive (and at the end)
+DISTRIBUTION = re.compile(r"^\s*(uniform|normal)\s*\(\s*([^,()]+)\s*,\s*([^,()]+)\s*\)\s*$")
+RANGE = re.compile(r"^\s*([^:]+):([^:]+):([^:]+)\s*$")
+KEEP_CHOICES = ("rrd", "parquet")
+
+
+# --------------------------------------------------------------------------------------------------
+# The plan
+# --------------------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class Axis:
+    key: str
+    kind: str  # "grid" or "uniform" / "normal"
+    values: tuple = ()  # grid values
+    a: float = 0.0  # uniform: low, high; normal: mean, standard deviation
+    b: float = 0.0
+
+    @property
+    def is_grid(self) -> bool:
+        return self.kind == "grid"
+
+    def draw(self, rng: np.random.Generator) -> float:
+        return float(rng.uniform(self.a, self.b) if self.kind == "uniform" else rng.normal(self.a, self.b))
+
+    def describe(self) -> str:
+        return ", ".join(map(str, self.values)) if self.is_grid else f"{self.kind}({self.a:g}, {self.b:g})"
+
+
+def _number(text: str, where: str) -> float:
+    value = yamlio.parse_value(text.strip(), where)
+    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
+        raise InputError(where, f"expected a number, got {text.strip()!r:.40}")
+    return float(value)
+
+
+def parse_axis(key: str, spec) -> Axis:
+    """A list (`0,2,4` or a YAML list), a range `start:stop:count` (inclusive), or `uniform(a,b)` / `normal(m,s)`."""
+    where = f"--vary {key}"
+    if key in ("controller", "controller.law"):
+        raise InputError(where, "the law is chosen with --laws (several laws: their product with the plan)")
+    if not re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*(\.([A-Za-z_][A-Za-z0-9_]*|\d+))*", key or ""):
+        raise InputError(where, "not a dotted key (list elements by index: environment.wind_ned_mps.1)")
+    if isinstance(spec, list):
+        if not spec:
+            raise InputError(where, "an empty list")
+        return Axis(key, "grid", tuple(spec))
+    if isinstance(spec, int | float) and not isinstance(spec, bool):  # one value (a sweep file's `key: 40`)
+        return Axis(key, "grid", (spec,))
+    if not isinstance(spec, str) or not spec.strip():
+        raise InputError(where, f"expected a list, start:stop:count or uniform(a,b) / normal(m,s), got {spec!r:.40}")
+    found = DISTRIBUTION.match(spec)
+    if found:
+        a, b = _number(found.group(2), where), _number(found.group(3), where)
+        if found.group(1) == "uniform" and not a < b:
+            raise InputError(where, f"uniform(a, b) needs a < b, got {a:g}, {b:g}")
+        if found.group(1) == "normal" and not b > 0:
+            raise InputError(where, f"normal(mean, sd) needs sd > 0, got {b:g}")
+        return Axis(key, found.group(1), a=a, b=b)
+    found = RANGE.match(spec)
+    if found:
+        start, stop, count = (_number(g, where) for g in found.groups())
+        if count != int(count) or not 1 <= count <= MAX_FLIGHTS:
+            raise InputError(where, f"start:stop:count needs a whole count of 1-{MAX_FLIGHTS}, got {count:g}")
+        values = np.linspace(start, stop, int(count))
+        ints = start == int(start) and stop == int(stop) and all(v == int(v) for v in values)
+        return Axis(key, "grid", tuple(int(v) if ints else float(v) for v in values))
+    if any(c in spec for c in "():"):
+        raise InputError(where, f"not a list (0,2,4), a range (start:stop:count) or a distribution (uniform(a,b), "
+                         f"normal(m,s)): {spec!r:.60}")
+    if any(part.strip() == "" for part in spec.split(",")):
+        raise InputError(where, f"an empty item in {spec!r:.60}")
+    items = [yamlio.parse_value(part.strip(), where) for part in spec.split(",")]
+    return Axis(key, "grid", tuple(items))
+
+
+class SweepFile(Section):
+    """A sweep as a YAML file (`fwjsb sweep my-sweep.yaml`): the same as the command's options."""
+
+    scenario: Text = Field(description="the scenario file, relative to this file")
+    vary: dict[str, Any] = num(None, doc="key -> a list, 'start:stop:count' or 'uniform(a,b)' / 'normal(m,s)'")
+    laws: list[Text] | None = num(None, doc="null: the scenario's own law")
+    runs: Integer = num(1, ge=1, le=MAX_FLIGHTS, doc="draws of the distribution axes per grid point")
+    seed: Integer = num(0, ge=0, le=SEED_MAX)
+    set: list[Text] = num([], doc="fixed overrides, as run --set")
+
+    @field_validator("vary")
+    @classmethod
+    def _axes(cls, table):
+        if not isinstance(table, dict) or not table:
+            raise InputError("", "must be a mapping of keys to specs, with at least one key")
+        for key, spec in table.items():
+            try:
+                parse_axis(key, spec)
+            except InputError as e:
+                raise InputError("", f"{key}: {e.what}") from None
+        return table
+
+
+@dataclass(frozen=True)
+class Plan:
+    scenario_file: str
+    axes: tuple[Axis, ...]
+    laws: tuple[str, ...]
+    runs: int
+    seed: int
+    overrides: tuple[str, ...]
+
+    @property
+    def grid(self) -> list[tuple]:
+        return list(product(*(a.values for a in self.axes if a.is_grid)))
+
+    @property
+    def size(self) -> int:
+        """Without building the grid (a 10^10-point product must be refused, not built)."""
+        return len(self.laws) * math.prod(len(a.values) for a in self.axes if a.is_grid) * self.runs
+
+    def describe(self) -> dict:
+        """sweep.yaml: what was asked, resolved (and what --resume compares)."""
+        return {"scenario": self.scenario_file, "laws": list(self.laws), "runs": self.runs, "seed": self.seed,
+                "set": list(self.overrides), "vary": {a.key: a.describe() for a in self.axes}, "flights": self.size}
+
+    def fingerprint(self) -> str:
+        """Of what is flown: the plan and the resolved base scenario (an edited scenario file is another sweep, the
+        same one reached by another path is not)."""
+        from fwjsb.scenario.loader import load_scenario
+
+        base = load_scenario(self.scenario_file, list(self.overrides)).to_dict()
+        what = {k: v for k, v in self.describe().items() if k != "scenario"}
+        return hashlib.sha256(json.dumps([what, base], sort_keys=True, default=str).encode()).hexdigest()[:16]
+
+
+def plan_from_args(scenario: str, vary: list[str], laws: str | None, runs: int, seed: int,
+                   overrides: list[str]) -> Plan:
+    """The plan from the command line; a sweep file (`.yaml` with a `scenario:` key) is read instead."""
+    if not vary and _is_sweep_file(scenario):
+        return plan_from_file(Path(scenario), laws, overrides)
+    axes = []
+    for item in vary:
+        if "=" not in item:
+            raise InputError("--vary", f"expected KEY=SPEC, got {item!r:.60}")
+        key, spec = item.split("=", 1)
+        axes.append(parse_axis(key.strip(), spec))
+    return _plan(scenario, axes, laws.split(",") if laws else None, runs, seed, overrides)
+
+
+def _is_sweep_file(path: str) -> bool:
+    """A YAML mapping with scenario: and vary:. A file that does not parse is reported as what it is (one located
+    line), not taken for a scenario with nothing varied."""
+    from fwjsb.scenario.loader import read_input_file
+
+    raw = read_input_file(Path(path), "sweep or scenario file")
+    try:
+        data = yamlio.parse_document(raw).data
+    except InputError as e:
+        raise InputError(f"{os.fsdecode(path)}: {e.where}" if e.where else os.fsdecode(path), e.what) from None
+    return isinstance(data, dict) and "scenario" in data and "vary" in data
+
+
+def plan_from_file(path: Path, laws: str | None, overrides: list[str]) -> Plan:
+    from fwjsb.scenario.loader import _located, read_input_file
+
+    doc = yamlio.parse_document(read_input_file(path, "sweep file"))
+    try:
+        spec = SweepFile.model_validate(doc.data)
+    except ValidationError as e:
+        located = _located(e, doc, SweepFile)
+        raise InputError(f"{path}: {located.where}", located.what) from None
+    scenario = (path.parent / spec.scenario) if not os.path.isabs(spec.scenario) else Path(spec.scenario)
+    if scenario.resolve() == path.resolve():
+        raise InputError(f"{path}: scenario", "names this sweep file itself, not a scenario")
+    if spec.laws is not None and not spec.laws:
+        raise InputError(f"{path}: laws", "an empty list (leave it out for the scenario's own law)")
+    axes = [parse_axis(k, v) for k, v in spec.vary.items()]
+    chosen = laws.split(",") if laws else spec.laws
+    return _plan(str(scenario), axes, chosen, spec.runs, spec.seed, [*spec.set, *overrides])
+
+
+def _plan(scenario: str, axes: list[Axis], laws: list[str] | None, runs: int, seed: int,
+          overrides: list[str]) -> Plan:
+    from fwjsb.scenario.loader import load_scenario
+    from fwjsb.studies.compare import parse_laws
+
+    if not axes:
+        raise InputError("--vary", "name at least one key to vary (KEY=SPEC)")
+    keys = [a.key for a in axes]
+    if len(set(keys)) < len(keys):
+        raise InputError("--vary", f"a key is varied twice: {sorted(k for k in keys if keys.count(k) > 1)[0]}")
+    if not 1 <= runs <= MAX_FLIGHTS:
+        raise InputError("--runs", f"must be within 1-{MAX_FLIGHTS}, got {runs}")
+    if not 0 <= seed <= SEED_MAX:
+        raise InputError("--seed", f"must be within 0-{SEED_MAX}, got {seed}")
+    base = load_scenario(scenario, list(overrides))
+    chosen = tuple(parse_laws(",".join(laws))) if laws else (base.controller.law,)
+    plan = Plan(os.fsdecode(scenario), tuple(axes), chosen, runs, seed, tuple(overrides))
+    if plan.size > MAX_FLIGHTS:
+        raise InputError("--vary", f"{plan.size:,} flights; at most {MAX_FLIGHTS:,} in one sweep")
+    return plan
+
+
+# --------------------------------------------------------------------------------------------------
+# Flights: their values and their scenarios
+# --------------------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class FlightSpec:
+    index: int
+    law: str
+    values: tuple[tuple[str, Any], ...]  # (key, value) of every varied key
+    seed: int  # the turbulence seed (environment.seed), from the flight's SeedSequence unless varied
+    scenario: Any  # the validated Scenario
+
+
+def flights(plan: Plan) -> list[FlightSpec]:
+    """Every flight of the plan, validated. Index order: law, then grid point, then run.
+
+    The random numbers belong to the condition, not to the law: the flights of every law at grid point g, run r
+    draw from the same stream, SeedSequence(seed).spawn(points x runs)[g x runs + r] (its distribution values, then
+    its turbulence seed), so the laws are compared on the same draws and the same air."""
+    from fwjsb.scenario.loader import load_scenario, scenario_from_data
+    from fwjsb.studies.compare import law_block
+
+    base = load_scenario(plan.scenario_file, list(plan.overrides))
+    grid, draws = plan.grid, [a for a in plan.axes if not a.is_grid]
+    grid_keys = [a.key for a in plan.axes if a.is_grid]
+    streams = np.random.SeedSequence(plan.seed).spawn(len(grid) * plan.runs)
+    conditions = []  # (values, seed) of each (grid point, run), the same for every law
+    seed_varied = "environment.seed" in [a.key for a in plan.axes]
+    for g, point in enumerate(grid):
+        for r in range(plan.runs):
+            rng = np.random.default_rng(streams[g * plan.runs + r])
+            values = list(zip(grid_keys, point, strict=True)) + [(a.key, a.draw(rng)) for a in draws]
+            seed = int(rng.integers(0, SEED_MAX)) if not seed_varied else int(dict(values)["environment.seed"])
+            conditions.append((values, seed))
+    out, index = [], 0
+    for law in plan.laws:
+        data = base.to_dict()
+        if law != base.controller.law:
+            data["controller"] = law_block(law, base.controller)
+        for values, seed in conditions:
+            flight_data = json.loads(json.dumps(data, default=list))  # a deep copy with tuples as lists
+            if not seed_varied:
+                _set_key(flight_data, "environment.seed", seed, "environment.seed")
+            for key, value in values:
+                _set_key(flight_data, key, value, f"--vary {key}")
+            try:
+                sc = scenario_from_data(flight_data)
+            except InputError as e:
+                shown = ", ".join(f"{k}={_show(v)}" for k, v in values)
+                raise InputError(f"--vary ({shown})", f"flight {index}: {e}") from None
+            out.append(FlightSpec(index, law, tuple(values), seed, sc))
+            index += 1
+    return out
+
+
+def _show(value) -> str:
+    return repr(value) if isinstance(value, float) else str(value)  # exactly: 0.1000001 must not print as 0.1
+
+
+def _set_key(data: dict, key: str, value, where: str) -> None:
+    """Set a dotted key in the scenario's data; a numeric part indexes a list (environment.wind_ned_mps.1)."""
+    parts = key.split(".")
+    node: Any = data
+    for i, part in enumerate(parts):
+        last = i == len(parts) - 1
+        if isinstance(node, list):
+            if not part.isdigit() or int(part) >= len(node):
+                raise InputError(where, f"{'.'.join(parts[:i]) or 'document'} is a list of {len(node)}: "
+                                 f"no element {part}")
+            if last:
+                node[int(part)] = value
+                return
+            node = node[int(part)]
+            continue
+        if not isinstance(node, dict):
+            raise InputError(where, f"{'.'.join(parts[:i])} is not a mapping")
+        if part.isdigit():
+            raise InputError(where, f"{'.'.join(parts[:i])} is not a list")
+        if last:
+            node[part] = value
+            return
+        if node.get(part) is None:
+            node[part] = {}
+        node = node[part]
+
+
+# --------------------------------------------------------------------------------------------------
+# One flight (runs in a worker)
+# --------------------------------------------------------------------------------------------------
+_WORKER_FLIGHTS = {"count": 0}  # flights this process has flown (what a worker's caches have seen)
+
+
+def fly_one(spec: FlightSpec, keep: tuple[str, ...] = (), keep_dir: str | None = None) -> dict:
+    """Fly one flight; its row. A fault is a row with its fault; an exception is a row with internal_error."""
+    from fwjsb.evaluation.metrics import check_expectations
+    from fwjsb.flight.loop import run
+
+    started = time.perf_counter()
+    before = _WORKER_FLIGHTS["count"]
+    _WORKER_FLIGHTS["count"] += 1
+    flight = run(spec.scenario)
+    m = flight.metrics
+    checks = check_expectations(m, m["fault"], spec.scenario.expect)
+    row = {"index": spec.index, "law": spec.law, **{k: v for k, v in spec.values}, "seed": spec.seed,
+           "status": m["status"], "fault": m["fault"] or "none", "passed": all(c[3] for c in checks),
+           "missed": ", ".join(c[0] for c in checks if not c[3]), "lost": False,
+           "worker": _worker_name(), "worker_flights_before": before,
+           "setup_wall_s": m["wall_time_s"] - m["loop_wall_time_s"], "flight_wall_s": time.perf_counter() - started,
+           "worker_peak_rss_mb": _peak_rss_mb()}
+    for name, value in m.items():
+        if name not in row and isinstance(value, int | float | type(None)) and not isinstance(value, bool):
+            row[name] = math.nan if value is None else float(value)
+    row["keep_error"] = ""
+    if keep and keep_dir:
+        from fwjsb.outputs.rundir import finish_run, start_run
+
+        out = Path(keep_dir) / f"{spec.index:06d}"
+        try:  # the flight's row is kept whatever happens to its run directory (a worker without the shared disk)
+            finish_run(flight, start_run(out, spec.scenario), out, rrd="rrd" in keep)
+        except (OSError, InputError) as e:
+            row["keep_error"] = str(e)[:300]
+    return row
+
+
+def _peak_rss_mb() -> float:
+    try:
+        import resource
+
+        return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0  # kB on Linux
+    except (ImportError, OSError):
+        return math.nan
+
+
+def _worker_name() -> str:
+    try:
+        from distributed import get_worker
+
+        return get_worker().name if isinstance(get_worker().name, str) else str(get_worker().address)
+    except (ImportError, ValueError):
+        return f"local-{os.getpid()}"
+
+
+def lost_row(spec: FlightSpec, why: str, lost: bool = True) -> dict:
+    """A flight without a result: lost (its worker died twice: --resume flies it again) or internal_error (an
+    exception in fwjsb itself: flying it again would fail again)."""
+    return {"index": spec.index, "law": spec.law, **{k: v for k, v in spec.values}, "seed": spec.seed,
+            "status": "lost" if lost else "fault", "fault": "lost" if lost else "internal_error", "passed": False,
+            "missed": why[:200], "lost": lost, "worker": "", "worker_flights_before": -1}
+
+
+# --------------------------------------------------------------------------------------------------
+# The sweep
+# --------------------------------------------------------------------------------------------------
+class Results:
+    """sweep.parquet, rewritten atomically (write to a temporary file, rename) so that it is always valid."""
+
+    def __init__(self, folder: Path, rows: list[dict]):
+        self.path = folder / "sweep.parquet"
+        self.rows = {r["index"]: r for r in rows}
+        self.written_at = 0.0
+
+    def add(self, row: dict) -> None:
+        self.rows[row["index"]] = row
+        if time.monotonic() - self.written_at > WRITE_EVERY_S:
+            self.write()
+
+    def frame(self) -> pd.DataFrame:
+        return pd.DataFrame([self.rows[i] for i in sorted(self.rows)])
+
+    def write(self) -> None:
+        tmp = self.path.with_name(self.path.name + ".tmp")
+        self.frame().to_parquet(tmp, index=False)
+        os.replace(tmp, self.path)
+        self.written_at = time.monotonic()
+
+
+SCHEDULER_ADDRESS = re.compile(r"(tcp|tls|inproc|ucx)://[^\s/:]+:(\d{1,5})")
+CONNECT_DEADLINE_S = 20.0
+
+
+def check_scheduler_address(address: str) -> None:
+    found = SCHEDULER_ADDRESS.fullmatch(address or "")
+    if not found or not 1 <= int(found.group(2)) <= 65535:
+        raise InputError("--scheduler", f"expected an address like tcp://host:8786, got {address!r:.60}")
+
+
+def start_client(workers: int | None, scheduler: str | None, flights_to_fly: int = 1, should_stop=None):
+    """A Dask client: on an existing scheduler (the multi-machine path), or on a LocalCluster of `workers`
+    single-threaded processes (JSBSim and the Python law are CPU-bound: one flight per process at a time), no
+    more of them than there are flights. Connecting to a scheduler runs in a thread with a hard deadline, polled
+    for Ctrl-C: an address that answers with something else must not hang the command."""
+    import threading
+
+    import dask
+    from distributed import Client, LocalCluster
+
+    dask.config.set({"distributed.scheduler.allowed-failures": 1,  # a dead worker's flight is retried once
+                     "distributed.worker.daemon": False})
+    if scheduler:
+        check_scheduler_address(scheduler)
+        result: dict = {}
+
+        def connect():
+            try:
+                result["client"] = Client(scheduler, timeout="10s")
+            except BaseException as e:  # noqa: BLE001 - any failure to connect is the same one line
+                result["error"] = e
+
+        thread = threading.Thread(target=connect, daemon=True)
+        thread.start()
+        deadline = time.monotonic() + CONNECT_DEADLINE_S
+        while thread.is_alive():
+            thread.join(0.2)
+            if (should_stop is not None and should_stop()) or time.monotonic() > deadline:
+                break
+        if "client" in result:
+            return result["client"]
+        why = type(result["error"]).__name__ if "error" in result else f"no answer within {CONNECT_DEADLINE_S:g} s"
+        if should_stop is not None and should_stop():
+            why = "interrupted"
+        raise InputError("--scheduler", f"no Dask scheduler answers at {scheduler} ({why})")
+    n = min(workers or os.cpu_count() or 1, max(1, flights_to_fly))
+    # the scheduler's HTTP server on a free loopback port (a fixed :8787 collides with another cluster's)
+    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address="127.0.0.1:0",
+                           silence_logs=40)
+    return Client(cluster)
+
+
+def close_client(client) -> None:
+    """Close a client and the LocalCluster it started, if any. A lost scheduler cannot be closed cleanly: that is
+    not an error here (the results are written already)."""
+    try:
+        client.close(timeout=10)
+        cluster = getattr(client, "cluster", None)
+        if cluster is not None:
+            cluster.close()
+    except Exception:  # noqa: BLE001 - see above
+        pass
+
+
+def check_resume(plan: Plan, folder: Path) -> list[dict]:
+    """The rows a --resume keeps, after checking DIR holds this sweep (its fingerprint) and readable results."""
+    plan_file = folder / "sweep.yaml"
+    try:
+        old = yamlio.parse_document(plan_file.read_bytes()).data
+    except (OSError, InputError):
+        old = None
+    if not isinstance(old, dict) or old.get("fingerprint") != plan.fingerprint():
+        raise InputError("--resume", f"{folder} holds a different sweep (its sweep.yaml differs from this plan)")
+    path = folder / "sweep.parquet"
+    if not path.exists():
+        return []
+    try:
+        df = pd.read_parquet(path)
+    except Exception as e:  # noqa: BLE001 - pyarrow raises many kinds for a damaged file
+        raise InputError("--resume", f"{path} is not readable ({type(e).__name__})") from None
+    if "index" not in df or "lost" not in df or not pd.api.types.is_integer_dtype(df["index"]):
+        raise InputError("--resume", f"{path} is not a sweep's results (no integer index and lost columns)")
+    if len(df) and not (df["index"].between(0, plan.size - 1).all() and df["index"].is_unique):
+        raise InputError("--resume", f"{path} has flight indices outside this plan's 0-{plan.size - 1}")
+    return [r for r in df.to_dict("records") if not r.get("lost")]
+
+
+def run_sweep(plan: Plan, folder: Path, workers: int | None = None, scheduler: str | None = None,
+              keep: tuple[str, ...] = (), resume: bool = False, should_stop=None, progress=None,
+              fly=None, client=None, specs: list[FlightSpec] | None = None) -> pd.DataFrame:
+    """Fly what is missing from folder/sweep.parquet; returns all the rows (interrupted: those that finished).
+    fly: the function a worker runs per flight (default fly_one; it must be importable by the workers).
+    client: a Dask client to use (else one is started from workers / scheduler, and closed at the end).
+    The returned frame's attrs["scheduler_lost"] says the scheduler went away mid-sweep. specs: flights(plan),
+    when the caller has them already."""
+    specs = specs if specs is not None else flights(plan)
+    done_rows = check_resume(plan, folder) if resume and (folder / "sweep.yaml").exists() else []
+    folder.mkdir(parents=True, exist_ok=True)
+    (folder / "sweep.yaml").write_text(yamlio.dump({**plan.describe(), "fingerprint": plan.fingerprint()}))
+    results = Results(folder, done_rows)
+    todo = [s for s in specs if s.index not in results.rows]
+    if not todo:
+        results.write()
+        return results.frame()
+    from distributed import wait
+    from distributed.client import FutureCancelledError
+    from distributed.scheduler import KilledWorker
+
+    own_client = client is None
+    client = client or start_client(workers, scheduler, len(todo), should_stop)
+    keep_dir = str(folder / "flights") if keep else None
+    token = uuid.uuid4().hex[:8]  # two sweeps of one plan on one scheduler must not share their tasks
+    lost_scheduler = False
+    try:
+        futures = {client.submit(fly or fly_one, s, keep, keep_dir, key=f"fwjsb-flight-{token}-{s.index}",
+                                 pure=False): s for s in todo}
+        failed, t0, done = 0, time.monotonic(), 0
+        remaining = set(futures)
+        while remaining:
+            if should_stop is not None and should_stop():  # polled, not only between results: a Ctrl-C while
+                for f in remaining:                         # no flight finishes (workers gone) still ends it
+                    f.cancel()
+                break
+            try:
+                finished, _ = wait(list(remaining), timeout=0.5, return_when="FIRST_COMPLETED")
+            except TimeoutError:
+                continue
+            except Exception:  # noqa: BLE001 - the scheduler went away (cancelled futures, a closed comm)
+                lost_scheduler = True
+                break
+            for future in finished:
+                remaining.discard(future)
+                spec = futures[future]
+                try:
+                    row = future.result()
+                except KilledWorker as e:
+                    row = lost_row(spec, f"lost: its worker died twice ({e})")
+                except FutureCancelledError:
+                    if not (should_stop is not None and should_stop()):
+                        lost_scheduler = True
+                    continue
+                except Exception as e:  # noqa: BLE001 - one flight's unexpected error is its row, not the sweep's
+                    row = lost_row(spec, f"{type(e).__name__}: {e}", lost=False)
+                results.add(row)
+                done += 1
+                failed += row["fault"] != "none"
+                if progress is not None:
+                    progress(done, len(todo), failed, time.monotonic() - t0)
+            if lost_scheduler:
+                break
+    finally:
+        results.write()
+        if own_client:
+            close_client(client)
+    df = results.frame()
+    df.attrs["scheduler_lost"] = lost_scheduler
+    return df
+
+
+def progress_printer(stream=sys.stderr):
+    def show(done: int, total: int, failed: int, elapsed: float) -> None:
+        left = elapsed / done * (total - done) if done else math.nan
+        stream.write(f"\rflights {done}/{total}, {failed} with a fault, {elapsed:.0f} s, ~{left:.0f} s left   ")
+        if done == total:
+            stream.write("\n")
+        stream.flush()
+
+    return show

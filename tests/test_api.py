@@ -1,0 +1,291 @@
+"""The package's face (fwjsb/__init__.py, fwjsb/api.py): docs/api.md runs as written; a user's law flies from every
+command (entry point, --plugin, a scenario's plugins:); the step-by-step loop equals run(); the Gymnasium
+environment passes gymnasium's own checker."""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import pandas as pd
+import pytest
+
+import fwjsb
+from fwjsb.control import registry
+
+ROOT = Path(__file__).resolve().parents[1]
+API_DOC = ROOT / "docs" / "api.md"
+BLOCK = re.compile(r"```python\n(.*?)```", re.S)
+
+
+def _blocks() -> list[str]:
+    return BLOCK.findall(API_DOC.read_text())
+
+
+def _pursuit_module(folder: Path) -> Path:
+    """docs/api.md's pursuit.py, written into folder."""
+    (source,) = [b for b in _blocks() if b.startswith("# file: pursuit.py")]
+    (folder / "pursuit.py").write_text(source)
+    return folder / "pursuit.py"
+
+
+@pytest.fixture()
+def clean_registry():
+    before = dict(registry.LAWS)
+    yield
+    for name in [n for n in registry.LAWS if n not in before]:
+        registry.unregister(name)
+    sys.modules.pop("pursuit", None)
+
+
+def test_docs_api_md_runs_as_written(tmp_path, monkeypatch, clean_registry, capsys):
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.syspath_prepend(str(tmp_path))
+    namespace: dict = {}
+    for block in _blocks():
+        first = block.splitlines()[0]
+        if first.startswith("# file: "):
+            (tmp_path / first[len("# file: "):].strip()).write_text(block)
+            continue
+        exec(compile(block, f"docs/api.md block {block[:40]!r}", "exec"), namespace)  # noqa: S102 - the docs' code
+    out = capsys.readouterr().out
+    assert "duration_s: must be > 0, got -5" in out
+    assert "did you mean lookahead_m" in out
+    assert (tmp_path / "runs" / "circle" / "timeseries.parquet").is_file()
+
+
+def test_the_face_names_are_documented_and_load_lazily():
+    for name in fwjsb.__all__:
+        obj = getattr(fwjsb, name)
+        assert (obj.__doc__ or "").strip(), f"fwjsb.{name} has no docstring"
+    with pytest.raises(AttributeError):
+        fwjsb.no_such_name  # noqa: B018
+
+
+def test_load_takes_a_shipped_name_a_file_and_a_dict_alike():
+    by_name = fwjsb.load("paper-circle")
+    by_file = fwjsb.load(ROOT / "scenarios" / "paper-circle.yaml")
+    by_dict = fwjsb.load(by_name.to_dict())
+    assert by_name == by_file == by_dict
+    with pytest.raises(fwjsb.InputError, match="no-such-scenario"):
+        fwjsb.load("no-such-scenario")
+
+
+def test_model_copy_with_an_update_is_validated():
+    sc = fwjsb.load("paper-circle")
+    assert sc.model_copy(update={"duration_s": 5.0}).duration_s == 5.0
+    with pytest.raises(ValueError, match="duration_s"):
+        sc.model_copy(update={"duration_s": -5.0})
+    with pytest.raises(fwjsb.InputError, match="path.radius_m: must be >= 1"):
+        fwjsb.override(sc, "path.radius_m=0")
+
+
+# --- a user's law from the command line --------------------------------------------------------------------------
+def _fwjsb(*args, cwd, env=None):
+    return subprocess.run([sys.executable, "-m", "fwjsb.cli", *args], capture_output=True, text=True, cwd=cwd,
+                          env={**os.environ, **(env or {})}, timeout=600)
+
+
+SHORT_CIRCLE = """name: pursuit-short
+duration_s: 6
+initial: {x_m: 0, y_m: -40, heading_deg: 90, s0_m: null}
+references: {gamma_deg: 0, altitude_hold_m: 100}
+path: {type: circle, radius_m: 40}
+"""
+
+
+def test_plugin_module_flies_with_run_check_compare_and_validate(tmp_path):
+    _pursuit_module(tmp_path)
+    scenario = tmp_path / "chase.yaml"
+    scenario.write_text(SHORT_CIRCLE + "controller: {law: pure_pursuit, gains: {lookahead_m: 30}}\n"
+                        "expect: {after_s: 3, max: {cross_track_max_m: 100}}\n")
+    r = _fwjsb("run", "--plugin", "pursuit", str(scenario), "--out", "run1", "--no-rrd", cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    frame = pd.read_parquet(tmp_path / "run1" / "timeseries.parquet")
+    assert "bearing_error_rad" in frame and len(frame) == 240
+    assert json.loads((tmp_path / "run1" / "metrics.json").read_text())["law"] == "pure_pursuit"
+
+    r = _fwjsb("check", "--plugin", "pursuit", str(scenario), cwd=tmp_path)
+    assert r.returncode == 0, r.stdout + r.stderr
+    r = _fwjsb("compare", "--plugin", "pursuit", str(scenario), "--laws", "pure_pursuit,npfg_tecs", "--out", "cmp",
+               "--no-rrd", cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    assert set(pd.read_parquet(tmp_path / "cmp" / "comparison.parquet")["law"]) == {"pure_pursuit", "npfg_tecs"}
+
+    typo = tmp_path / "typo.yaml"
+    typo.write_text(SHORT_CIRCLE + "controller: {law: pure_pursuit, gains: {lookahed_m: 30}}\n")
+    r = _fwjsb("validate", "--plugin", "pursuit", str(typo), cwd=tmp_path)
+    assert r.returncode == 2 and "controller.gains.lookahed_m" in r.stderr and "Traceback" not in r.stderr, r.stderr
+
+    r = _fwjsb("run", str(scenario), "--no-rrd", cwd=tmp_path)  # without the plugin the law is unknown: one line
+    assert r.returncode == 2 and "pure_pursuit" in r.stderr and len(r.stderr.strip().splitlines()) == 1, r.stderr
+
+
+def test_a_scenarios_plugins_key_is_read_by_run_and_the_pytest_plugin(tmp_path):
+    _pursuit_module(tmp_path)
+    scenario = tmp_path / "chase.yaml"
+    scenario.write_text("plugins: [pursuit]\n" + SHORT_CIRCLE + "controller: {law: pure_pursuit}\n"
+                        "expect: {after_s: 3, max: {cross_track_max_m: 100}}\n")
+    r = _fwjsb("run", str(scenario), "--no-rrd", "--out", "r", cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    r = subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", str(scenario)],
+                       capture_output=True, text=True, cwd=tmp_path, timeout=600)
+    assert "1 passed" in r.stdout, r.stdout[-2000:]
+
+    broken = tmp_path / "broken.yaml"
+    broken.write_text("plugins: [no_such_module_here]\n" + SHORT_CIRCLE)
+    r = _fwjsb("validate", str(broken), cwd=tmp_path)
+    assert r.returncode == 2 and "plugins.0: cannot import no_such_module_here" in r.stderr, r.stderr
+
+
+def test_an_installed_entry_point_law_flies_without_a_flag(tmp_path):
+    """A package declaring [project.entry-points."fwjsb.laws"]: its dist-info on the path is what pip leaves."""
+    site = tmp_path / "site"
+    site.mkdir()
+    _pursuit_module(site)
+    info = site / "pursuit_pkg-1.0.dist-info"
+    info.mkdir()
+    (info / "METADATA").write_text("Metadata-Version: 2.1\nName: pursuit-pkg\nVersion: 1.0\n")
+    (info / "entry_points.txt").write_text("[fwjsb.laws]\npure_pursuit = pursuit\n")
+    scenario = tmp_path / "chase.yaml"
+    scenario.write_text(SHORT_CIRCLE + "controller: {law: pure_pursuit}\n")
+    env = {"PYTHONPATH": os.pathsep.join([str(site), os.environ.get("PYTHONPATH", "")])}
+    r = _fwjsb("run", str(scenario), "--no-rrd", "--out", "r", cwd=tmp_path, env=env)
+    assert r.returncode == 0, r.stderr
+    r = _fwjsb("sweep", str(scenario), "--vary", "path.radius_m=35,45", "--workers", "1", "--out", "sw", cwd=tmp_path,
+               env=env)
+    assert r.returncode == 0, r.stdout + r.stderr
+    rows = pd.read_parquet(tmp_path / "sw" / "sweep.parquet")
+    assert list(rows["law"]) == ["pure_pursuit"] * 2 and not rows["lost"].any() and (rows["fault"] == "none").all()
+
+
+def test_a_broken_plugin_is_one_line(tmp_path):
+    (tmp_path / "bad.py").write_text("raise RuntimeError('boom')\n")
+    (tmp_path / "empty.py").write_text("x = 1\n")
+    for name, message in (("bad", "cannot import bad: RuntimeError: boom"), ("empty", "registered no law"),
+                          ("not a module", "must be a module name")):
+        r = _fwjsb("validate", "--plugin", name, str(ROOT / "scenarios" / "paper-circle.yaml"), cwd=tmp_path)
+        assert r.returncode == 2 and message in r.stderr and "Traceback" not in r.stderr, (name, r.stderr)
+
+
+# --- the step-level loop -----------------------------------------------------------------------------------------
+@pytest.mark.parametrize("name", ["circle-r40-calm", "line-offset-30m", "figure-eight-npfg-tecs",
+                                  "circle-r40-wind-3mps-px4-sih", "paper-sec4-reduced"])
+def test_a_flight_stepped_by_its_law_equals_run_bit_for_bit(name):
+    sc = fwjsb.load(name, ["duration_s=8"])
+    loop = fwjsb.FlightLoop(sc)
+    loop.reset()
+    while not loop.done:
+        loop.observe()
+        loop.observe()  # asked twice: observed (and measured) once
+        loop.step()
+    stepped, whole = loop.finish(), fwjsb.run(sc)
+    pd.testing.assert_frame_equal(stepped.frame, whole.frame, check_exact=True)
+    drop = ("wall_time_s", "loop_wall_time_s")
+    same = [json.dumps({k: v for k, v in m.items() if k not in drop}, sort_keys=True)
+            for m in (stepped.metrics, whole.metrics)]
+    assert same[0] == same[1]
+
+
+def test_commanding_each_step_flies_the_same_airplane_as_a_law_giving_those_commands():
+    """The autopilot baseline's own commands, replayed through step(command), fly its flight again, bit for bit."""
+    sc = fwjsb.load("line-offset-30m", ["duration_s=6", "expect.after_s=2", "controller={law: npfg_tecs}"])
+    by_law = fwjsb.FlightLoop(sc)
+    by_law.reset()
+    commands = []
+    while not by_law.done:
+        by_law.step()
+        commands.append(by_law.output.command)
+    flown = by_law.finish()
+    loop = fwjsb.FlightLoop(sc, commands="attitude")
+    loop.reset()
+    for command in commands:
+        loop.step(command)
+    replay = loop.finish()
+    assert replay.status == "completed" and replay.metrics["law"] == "external (attitude)"
+    for column in ("x_m", "y_m", "h_m", "airspeed_mps", "phi_rad", "throttle", "elevator", "aileron", "cross_track_m"):
+        assert replay.frame[column].equals(flown.frame[column]), column
+    assert replay.frame["gamma_ref_rad"].isna().all()  # the caller's command carries no law's references
+    assert loop.running_metrics()["cross_track_rms_m"] == replay.metrics["cross_track_rms_m"]
+
+
+def test_step_refuses_a_command_the_loop_was_not_built_for_and_a_step_after_the_end():
+    loop = fwjsb.FlightLoop(fwjsb.load("paper-circle", ["duration_s=0.05"]))
+    loop.reset()
+    with pytest.raises(ValueError, match="commands='attitude'"):
+        loop.step(fwjsb.Command.attitude(0.5, 0.0, 0.0))
+    while not loop.done:
+        loop.step()
+    with pytest.raises(RuntimeError, match="has ended"):
+        loop.step()
+    with pytest.raises(ValueError):
+        fwjsb.FlightLoop(fwjsb.load("paper-circle"), commands="thrust")
+
+
+def test_a_fault_in_a_stepped_flight_ends_it_with_the_flight_kept():
+    sc = fwjsb.load("paper-circle", ["duration_s=30", "initial.altitude_m=3"])
+    loop = fwjsb.FlightLoop(sc, commands="attitude")
+    loop.reset()
+    while not loop.done:
+        loop.step(fwjsb.Command.attitude(0.0, -0.5, 0.0))  # nose down, idle: into the ground
+    flight = loop.finish()
+    assert flight.status == "fault" and flight.fault.name == "ground_contact" and len(flight.frame) > 0
+
+
+# --- the Gymnasium environment ----------------------------------------------------------------------------------
+def test_the_gymnasium_environment_passes_gymnasiums_checker_and_its_episode_is_a_flight():
+    gym = pytest.importorskip("gymnasium")
+    from gymnasium.utils.env_checker import check_env
+
+    from fwjsb.envs.path_following import OBSERVATION, PathFollowingEnv
+
+    env = PathFollowingEnv(fwjsb.load("circle-r40-calm", ["duration_s=2"]))
+    check_env(env, skip_render_check=True)
+    obs, _ = env.reset(seed=3)
+    assert obs.shape == (len(OBSERVATION),) and obs.dtype.name == "float32"
+    steps, done = 0, False
+    while not done:
+        obs, reward, terminated, truncated, info = env.step(env.action_space.sample())
+        steps, done = steps + 1, terminated or truncated
+    assert truncated and not terminated and steps == 80 and len(env.flight().frame) == 80
+    assert env.observation_space.contains(obs) and isinstance(env.action_space, gym.spaces.Box)
+
+
+def test_the_environments_reward_follows_the_expect_block_and_a_fault_terminates():
+    pytest.importorskip("gymnasium")
+    from fwjsb.envs.path_following import FAULT_PENALTY, PathFollowingEnv
+
+    sc = fwjsb.load("circle-r40-calm", ["duration_s=20", "initial.altitude_m=4", "expect.after_s=0"])
+    env = PathFollowingEnv(sc)
+    env.reset()
+    terminated = truncated = False
+    while not (terminated or truncated):
+        _, reward, terminated, truncated, info = env.step([-1.0, -1.0, 0.0])  # idle, nose down
+    assert terminated and info["fault"] == "ground_contact" and reward <= FAULT_PENALTY
+    bound = sc.expect.max["cross_track_rms_m"]
+    e = env.flight().frame["cross_track_m"].iloc[-1]
+    assert reward <= FAULT_PENALTY - 0.5 * (e / bound) ** 2
+
+
+def test_a_policy_flies_as_a_law_through_compare(clean_registry):
+    pytest.importorskip("gymnasium")
+    from fwjsb.envs.path_following import policy_law
+
+    fwjsb.register_law(policy_law("level_policy", lambda obs: [0.0, 0.1, -0.5 * float(obs[0]) / 10.0]))
+    table = fwjsb.compare(["line-offset-30m"], ["level_policy", "npfg_tecs"], ["duration_s=5"])
+    assert list(table["law"]) == ["level_policy", "npfg_tecs"]
+    assert table["fault"].isna().all() or (table["fault"].fillna("none") == "none").all()
+
+
+def test_the_shipped_laws_cannot_be_replaced_and_bad_laws_are_refused(clean_registry):
+    spec = registry.get("flores").spec
+    with pytest.raises(ValueError, match="shipped law"):
+        fwjsb.register_law(fwjsb.Law("flores", spec, lambda s: None))
+    with pytest.raises(TypeError):
+        fwjsb.register_law("pure_pursuit")
+    with pytest.raises(ValueError, match="command"):
+        fwjsb.register_law(fwjsb.Law("odd", spec, lambda s: None, command="thrust"))

@@ -1,0 +1,141 @@
+"""The README's "paper's law against the autopilots" table: the whole 6-DOF scenario library flown by every law.
+
+    python -m tools.compare_library           # fly it (~40 s) and print the tables
+    python -m tools.compare_library --write   # and rewrite README.md's and docs/laws.md's blocks
+
+Each row's verdict is written from the numbers by `verdict` below: the best law by the common cross-track RMS
+(from the path's geometry, the same for every law), what separates the others, and a structural reason only
+where one is known for that kind of path (named in REASONS). The paper's law flies each file's own controller
+block (its practical mode, or the paper mode for the literal files); the autopilots fly their retuned gains.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+from pathlib import Path
+
+from fwjsb.core.resources import scenario_files
+from fwjsb.outputs.markdown import replace_block
+from fwjsb.scenario.loader import load_scenario
+from fwjsb.studies.compare import TABLE, fly_all, table
+
+ROOT = Path(__file__).resolve().parents[1]
+LAWS = ["flores", "l1_tecs", "npfg_tecs"]
+TIE = 0.15  # within 15 % of the best RMS counts as as good
+PUBLISHED_SCENARIOS = ("circle-r40-calm", "line-offset-30m", "circle-r40-wind-3mps")
+
+# Structural reasons, attached only when the numbers agree: to the best law when it wins alone, to the worst when it
+# trails alone. (path type or "paper" for a file that flies the printed law, law) -> why.
+BEST_REASONS = {
+    ("circle", "flores"): "the practical mode's cross-track integral trims out the steady offset that L1's loiter "
+                          "and NPFG (no integrator on a curve) keep",
+}
+WORST_REASONS = {
+    ("figure_eight", "l1_tecs"): "L1 has no mode for a curve: it follows the tangent line at the closest point, "
+                                 "with no curvature feed-forward, so it lags into every turn",
+    ("waypoints", "l1_tecs"): "L1 has no mode for a filleted corner: the tangent line at the closest point turns "
+                              "late into each fillet",
+    ("line", "flores"): "its cross-track integral (there for the circles' steady offset) rings after the approach; "
+                        "without it the paper's law flies the line at the autopilots' level "
+                        "(docs/practical-changes.md, the ablation table)",
+    ("paper", "flores"): "this file flies the law as printed (paper mode), which loses the airspeed and the path "
+                         "(docs/practical-changes.md); the autopilots fly the same start",
+}
+
+
+def _fmt(x: float) -> str:
+    return "-" if x is None or (isinstance(x, float) and math.isnan(x)) else f"{x:.3g}"
+
+
+def verdict(rows, path_type: str, paper_mode: bool) -> str:
+    """One line from a scenario's rows (law -> metrics dict)."""
+    faulted = {law: m["fault"] for law, m in rows.items() if m["fault"] != "none"}
+    flying = {law: m for law, m in rows.items() if law not in faulted}
+    if not flying:
+        return "every law faults: " + ", ".join(f"{law} {f}" for law, f in faulted.items())
+    ranked = sorted(flying, key=lambda law: flying[law]["cross_track_rms_m"])
+    best = ranked[0]
+    b = flying[best]["cross_track_rms_m"]
+    ties = [law for law in ranked[1:] if flying[law]["cross_track_rms_m"] <= b * (1 + TIE) + 0.005]
+    others = ", ".join(f"{law} {_fmt(flying[law]['cross_track_rms_m'])}" for law in ranked[1:])
+    text = (f"{' and '.join([best, *ties])} {'tie' if ties else 'best'} ({_fmt(b)} m RMS"
+            + (f"; {others}" if others else "") + ")")
+    if faulted:
+        text += "; " + ", ".join(f"{law} faults ({f})" for law, f in faulted.items())
+    worst = ranked[-1] if not faulted else next(iter(faulted))
+    lagging = worst != best and worst not in ties
+    if not ties and (path_type, best) in BEST_REASONS:
+        text += f": {BEST_REASONS[(path_type, best)]}"
+    elif lagging and ((("paper" if paper_mode else path_type), worst) in WORST_REASONS):
+        text += f": {WORST_REASONS[(('paper' if paper_mode else path_type), worst)]}"
+    if "flores" in flying and best != "flores" and "flores" not in ties and not paper_mode:
+        mine, theirs = flying["flores"]["altitude_rms_m"], flying[best]["altitude_rms_m"]
+        if mine > 2.0 * theirs and mine > 0.5:  # a visible part of the difference: the height loop
+            text += (f"; the paper's law holds the height less tightly ({_fmt(mine)} m RMS against {_fmt(theirs)}: "
+                     "its gamma_d comes from the height error through a fixed gain, TECS trades energy)")
+    return text
+
+
+def library():
+    files = [p for p in scenario_files()  # the paper's law's 6-DOF files (the others are its twins with a baseline)
+             if load_scenario(p).plant == "jsbsim" and load_scenario(p).controller.law == "flores"]
+    flights = fly_all(files, LAWS, [])
+    return files, flights
+
+
+def library_table(files, flights) -> str:
+    df = table(flights)
+    heads = [h for k, h, _ in TABLE if k in ("cross_track_rms_m", "cross_track_max_m", "settling_time_s",
+                                              "airspeed_rms_mps", "altitude_rms_m", "bank_saturation_fraction",
+                                              "throttle_variation_per_s", "aileron_variation_per_s", "energy_wh")]
+    keys = [k for k, _, _ in TABLE]
+    lines = ["| scenario | law | " + " | ".join(heads) + " | fault |", "|---|---|" + "---:|" * len(heads) + "---|"]
+    verdicts = []
+    for p in files:
+        sc = load_scenario(p)
+        here = df[df.scenario == sc.name]
+        for row in here.itertuples(index=False):
+            cells = " | ".join(_fmt(getattr(row, k)) for k in keys)
+            lines.append(f"| {row.scenario} | {row.label} | {cells} | {row.fault} |")
+        rows = {r.law: r._asdict() for r in here.itertuples(index=False)}
+        paper_mode = getattr(sc.controller, "mode", None) == "paper"
+        # the structural reasons were shown on the truth; on measured states no reason is claimed
+        kind = sc.path.type if sc.sensors.preset == "none" else "sensed"
+        verdicts.append(f"- **{sc.name}**: {verdict(rows, kind, paper_mode)}.")
+    return "\n".join(lines) + "\n\nVerdicts, from the numbers above (`tools.compare_library.verdict`):\n\n" + \
+        "\n".join(verdicts)
+
+
+def published_table() -> str:
+    from fwjsb.core.resources import SCENARIO_DIR
+    from fwjsb.flight.loop import run
+
+    lines = ["| scenario | law | tuning | cross-track RMS (m) | max (m) | settling (s) | bank limit | fault |",
+             "|---|---|---|---:|---:|---:|---:|---|"]
+    for name in PUBLISHED_SCENARIOS:
+        for law in LAWS[1:]:
+            for tuning in ("published", "retuned"):
+                m = run(load_scenario(SCENARIO_DIR / f"{name}.yaml",
+                                      [f"controller={{law: {law}, tuning: {tuning}}}"])).metrics
+                lines.append(f"| {name} | {law} | {tuning} | {_fmt(m['cross_track_rms_m'])} | "
+                             f"{_fmt(m['cross_track_max_m'])} | {_fmt(m['settling_time_s'])} | "
+                             f"{_fmt(m['bank_saturation_fraction'])} | {m['fault'] or 'none'} |")
+    return "\n".join(lines)
+
+
+def main(argv: list[str]) -> None:
+    files, flights = library()
+    text = library_table(files, flights)
+    published = published_table()
+    print(text)
+    print()
+    print(published)
+    if "--write" in argv:
+        for doc, name, body in ((ROOT / "README.md", "laws", text),
+                                (ROOT / "docs" / "laws.md", "published", published)):
+            print(("updated " if replace_block(doc, name, body) else "unchanged ") + str(doc))
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])
