@@ -278,7 +278,7 @@ def test_a_policy_flies_as_a_law_through_compare(clean_registry):
     fwjsb.register_law(policy_law("level_policy", lambda obs: [0.0, 0.1, -0.5 * float(obs[0]) / 10.0]))
     table = fwjsb.compare(["line-offset-30m"], ["level_policy", "npfg_tecs"], ["duration_s=5"])
     assert list(table["law"]) == ["level_policy", "npfg_tecs"]
-    assert table["fault"].isna().all() or (table["fault"].fillna("none") == "none").all()
+    assert table["fault"].isna().all()
 
 
 def test_the_shipped_laws_cannot_be_replaced_and_bad_laws_are_refused(clean_registry):

@@ -100,7 +100,8 @@ def test_fwjsb_compare_flies_three_laws_on_three_scenarios(tmp_path):
                         "--out", str(out)], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
     df = pd.read_parquet(out / "comparison.parquet")
-    assert len(df) == 9 and set(df.law) == {"flores", "l1_tecs", "npfg_tecs"} and (df.fault == "none").all()
+    assert len(df) == 9 and set(df.law) == {"flores", "l1_tecs", "npfg_tecs"}
+    assert df.fault.isna().all()  # null, as in metrics.json
     assert (out / "comparison.rrd").stat().st_size > 0 and (out / "circle-r40-calm.png").is_file()
     from rerun.chunk import RrdReader
 

@@ -182,7 +182,7 @@ def test_permission_denied_is_said(tmp_path):
 
 
 def test_an_io_error_while_reading_is_one_line(monkeypatch, tmp_path):
-    from fwjsb.scenario import loader as S
+    from fwjsb.core import yamlio as S
 
     f = tmp_path / "s.yaml"
     f.write_text(OK)

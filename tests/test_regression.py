@@ -138,11 +138,13 @@ def test_a_baseline_that_is_not_numbers_is_refused_not_trusted(user_repo, tmp_pa
     f = str(user_repo / "within.yaml")
     assert fwjsb("check", f, "--save-baseline", str(base)).returncode == 0
     stored = json.loads((base / "within.json").read_text())
-    for bad in ("0.03", True, 10**400):
+    # a string or a bool is refused by the baseline's own check; a 400-digit integer already by the hardened reader
+    for bad, message in (("0.03", "metrics.cross_track_rms_m: must be a number"),
+                         (True, "metrics.cross_track_rms_m: must be a number"), (10**400, "is too large")):
         stored["metrics"]["cross_track_rms_m"] = bad
         (base / "within.json").write_text(json.dumps(stored))
         r = fwjsb("check", f, "--baseline", str(base))
-        assert r.returncode == 2 and "metrics.cross_track_rms_m: must be a number" in r.stderr, r.stderr
+        assert r.returncode == 2 and message in r.stderr, r.stderr
     (base / "within.json").write_text(json.dumps({"metrics": {}}))
     r = fwjsb("check", f, "--baseline", str(base))
     assert r.returncode == 2 and "not a complete fwjsb baseline" in r.stderr

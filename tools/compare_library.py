@@ -50,7 +50,7 @@ def _fmt(x: float) -> str:
 
 def verdict(rows, path_type: str, paper_mode: bool) -> str:
     """One line from a scenario's rows (law -> metrics dict)."""
-    faulted = {law: m["fault"] for law, m in rows.items() if m["fault"] != "none"}
+    faulted = {law: m["fault"] for law, m in rows.items() if m["fault"] not in (None, "none")}
     flying = {law: m for law, m in rows.items() if law not in faulted}
     if not flying:
         return "every law faults: " + ", ".join(f"{law} {f}" for law, f in faulted.items())

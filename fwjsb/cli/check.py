@@ -65,7 +65,8 @@ def cmd_check(args) -> int:
     regression.check_report_paths({"--junit": args.junit, "--json": args.json}, args.scenarios,
                                   [args.baseline, args.save_baseline])
     if save_dir is not None:
-        regression.check_baseline_writable(save_dir)
+        regression.check_baseline_targets(save_dir, scenarios, args.scenarios, [o for o in outs if o is not None])
+        regression.check_baseline_writable(save_dir)  # last: it makes the folder
     if args.jobs is not None and not 1 <= args.jobs <= 256:
         raise InputError("--jobs", f"must be within 1-256, got {args.jobs}")
     jobs = args.jobs or min(len(scenarios), os.cpu_count() or 1)
@@ -87,6 +88,8 @@ def cmd_check(args) -> int:
         verdicts.append(verdict)
         for metric, bound, value, passed in verdict.bounds:
             print(f"{sc.name:32} {metric:28} {bound:>12} {fmt(value):>12}  {'pass' if passed else 'MISS'}")
+        if verdict.note:
+            print(f"{sc.name:32} ({verdict.note})")
         if baseline_dir and baseline is None:
             print(f"{sc.name:32} (no baseline in {baseline_dir}: drift not checked)")
         for d in verdict.drift:

@@ -16,7 +16,9 @@ run's scenario.yaml always loads back to the same scenario.
 
 from __future__ import annotations
 
+import os
 import re
+import stat
 from dataclasses import dataclass, field
 
 import yaml
@@ -260,3 +262,43 @@ def parse_value(text: str, where: str) -> object:
 def dump(data) -> str:
     """Plain data -> YAML text that parse_document reads back to equal data (ambiguous strings quoted)."""
     return yaml.dump(data, Dumper=_Dumper)
+
+
+def read_input_file(p: str | os.PathLike, what: str = "scenario file", max_bytes: int = MAX_FILE_BYTES) -> bytes:
+    """The bytes of a regular file, or one InputError saying why not (missing, a directory, a FIFO, no
+    permission, an I/O error, too big). Never blocks on a FIFO or a device."""
+    name = os.fsdecode(p)
+    if not name:
+        raise InputError("''", f"an empty name is not a {what}")
+    try:
+        fd = os.open(p, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_NOCTTY", 0))
+    except FileNotFoundError:
+        raise InputError(name, f"no such {what}") from None
+    except IsADirectoryError:
+        raise InputError(name, f"is a directory, not a {what}") from None
+    except PermissionError:
+        raise InputError(name, "permission denied") from None
+    except OSError as e:
+        raise InputError(name, f"cannot open: {e.strerror or e}") from None
+    try:
+        info = os.fstat(fd)
+        if stat.S_ISDIR(info.st_mode):
+            raise InputError(name, f"is a directory, not a {what}")
+        if not stat.S_ISREG(info.st_mode):
+            raise InputError(name, f"is not a regular file (a FIFO, socket or device), not a {what}")
+        if info.st_size > max_bytes:
+            raise InputError(name, f"file is {info.st_size} bytes; at most {max_bytes} are allowed")
+        chunks, total = [], 0
+        while True:
+            chunk = os.read(fd, 1 << 16)
+            if not chunk:
+                break
+            total += len(chunk)
+            if total > max_bytes:
+                raise InputError(name, f"file grew past {max_bytes} bytes while being read")
+            chunks.append(chunk)
+        return b"".join(chunks)
+    except OSError as e:
+        raise InputError(name, f"cannot read: {e.strerror or e}") from None
+    finally:
+        os.close(fd)

@@ -22,6 +22,7 @@ import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from fwjsb.core import yamlio
 from fwjsb.core.errors import InputError
 from fwjsb.evaluation.metrics import check_expectations
 
@@ -82,6 +83,7 @@ class Verdict:
     bounds: list[tuple[str, str, object, bool]]  # (metric, bound, value, passed)
     drift: list[Drift] = field(default_factory=list)
     run_dir: str | None = None
+    note: str = ""  # why bounds read nan: the flight ended before expect.after_s (check, pytest and reports say it)
 
     @property
     def bounds_passed(self) -> bool:
@@ -93,7 +95,7 @@ class Verdict:
 
     def table(self) -> str:
         """The failure message: metric, bound, value, result; then the drift rows."""
-        lines = [f"{'metric':28} {'bound':>12} {'value':>12}  result"]
+        lines = [f"{'metric':28} {'bound':>12} {'value':>12}  result"] + ([self.note] if self.note else [])
         for metric, bound, value, ok in self.bounds:
             lines.append(f"{metric:28} {bound:>12} {_fmt(value):>12}  {'pass' if ok else 'MISS'}")
         if self.drift:
@@ -117,7 +119,17 @@ def _fmt(value) -> str:
 def evaluate(sc, metrics: dict, file: str = "", baseline: dict | None = None, run_dir: str | None = None) -> Verdict:
     bounds = check_expectations(metrics, metrics["fault"], sc.expect)
     drift = drift_rows(sc, metrics, baseline) if baseline is not None else []
-    return Verdict(sc.name, file, sc.controller.law, metrics["status"], metrics["fault"], bounds, drift, run_dir)
+    return Verdict(sc.name, file, sc.controller.law, metrics["status"], metrics["fault"], bounds, drift, run_dir,
+                   no_samples_note(metrics) if bounds else "")
+
+
+def no_samples_note(metrics: dict) -> str:
+    """The reason tracking metrics are nan, when it is that the flight ended before expect.after_s."""
+    flown, after = metrics.get("sim_time_s", math.nan), metrics.get("after_s", math.nan)
+    if flown <= after:
+        return (f"the flight ended at {flown:g} s, before expect.after_s = {after:g} s: the tracking metrics have no "
+                "samples (nan) and their bounds are missed; lower expect.after_s or fly longer")
+    return ""
 
 
 def drift_rows(sc, metrics: dict, baseline: dict) -> list[Drift]:
@@ -161,6 +173,7 @@ def _number(value) -> float:
 
 
 # --- baselines -----------------------------------------------------------------------------------------
+MAX_BASELINE_BYTES = 1 << 20  # a baseline is ~2 kB of metrics
 def baseline_path(folder: Path, name: str) -> Path:
     return Path(folder) / f"{name}{BASELINE_SUFFIX}"
 
@@ -182,12 +195,15 @@ def save_baseline(folder: Path, sc, metrics: dict) -> Path:
 def load_baseline(folder: Path, name: str) -> dict | None:
     """The stored baseline of a scenario, None if there is none; an unreadable one is an InputError."""
     path = baseline_path(folder, name)
-    if not path.exists():
+    if not os.path.lexists(path):  # a link that leads nowhere is a baseline that cannot be read, not a missing one
         return None
+    # the scenarios' hardened reader: a regular file of bounded size (never a FIFO or /dev/zero), parsed as YAML (a
+    # superset of JSON) with bounded depth and numbers, so a hostile file is one line, not a traceback or a hang
+    raw = yamlio.read_input_file(path, "baseline file", max_bytes=MAX_BASELINE_BYTES)
     try:
-        data = json.loads(path.read_text())
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as e:
-        raise InputError(str(path), f"not a readable baseline ({type(e).__name__})") from None
+        data = yamlio.parse_document(raw, max_bytes=MAX_BASELINE_BYTES).data
+    except InputError as e:
+        raise InputError(str(path), f"not a readable baseline ({e})") from None
     if not isinstance(data, dict) or not isinstance(data.get("metrics"), dict):
         raise InputError(str(path), "not an fwjsb baseline (no metrics mapping)")
     metrics = {}
@@ -265,6 +281,7 @@ def json_report(verdicts: list[Verdict]) -> str:
         "name": v.name, "file": _xml_text(v.file), "law": v.law, "status": v.status, "fault": v.fault,
         "passed": v.passed,
         "run_dir": v.run_dir,
+        "note": v.note or None,
         "bounds": [{"metric": m, "bound": b, "value": value(x), "passed": ok} for m, b, x, ok in v.bounds],
         "drift": [{"metric": d.metric, "baseline": value(d.baseline), "value": value(d.value), "allowed": d.allowed,
                    "worse": d.worse, "better": d.better} for d in v.drift],
@@ -296,6 +313,23 @@ def check_report_paths(reports: dict[str, str | None], scenarios: list, baseline
         if not os.access(parent, os.W_OK) or (os.path.exists(real) and not os.access(real, os.W_OK)):
             raise InputError(option, f"{path}: permission denied")
         seen[real] = option
+
+
+def check_baseline_targets(folder: Path, scenarios: list, files: list, run_dirs: list) -> None:
+    """--save-baseline, before anything flies: no baseline file would overwrite a scenario file, and the folder is
+    not one the flights are kept in (--out): each needs a folder of its own."""
+    inputs = {os.path.realpath(os.fsdecode(f)): os.fsdecode(f) for f in files}
+    for sc in scenarios:
+        target = os.path.realpath(baseline_path(folder, sc.name))
+        if target in inputs:
+            raise InputError("--save-baseline", f"{baseline_path(folder, sc.name)} is the scenario file "
+                             f"{inputs[target]}: saving its baseline would overwrite it")
+    real = os.path.realpath(folder)
+    for out in run_dirs:
+        out_real = os.path.realpath(out)
+        if real == out_real or real.startswith(out_real + os.sep) or out_real.startswith(real + os.sep):
+            raise InputError("--save-baseline", f"{folder} and --out {out} overlap: the baselines and the kept "
+                             "flights need folders of their own")
 
 
 def check_baseline_writable(folder: Path) -> None:

@@ -11,7 +11,6 @@ from __future__ import annotations
 import difflib
 import os
 import re
-import stat
 from pathlib import Path
 from typing import Any
 
@@ -20,6 +19,7 @@ from pydantic import BaseModel, ValidationError
 from fwjsb.control import registry
 from fwjsb.core import yamlio
 from fwjsb.core.errors import InputError
+from fwjsb.core.yamlio import read_input_file
 from fwjsb.scenario.schema import PATH_TYPES, Scenario, show_value
 
 _TYPE_WORDS = {"float": "a number", "int": "an integer", "bool": "true or false", "string": "a string",
@@ -213,46 +213,6 @@ def load_plugins(names) -> None:
         raise InputError("plugins", f"must be a list of module names, got {show_value(names)}")
     for i, name in enumerate(names):
         registry.import_plugin(name, f"plugins.{i}")
-
-
-def read_input_file(p: Path, what: str = "scenario file", max_bytes: int = yamlio.MAX_FILE_BYTES) -> bytes:
-    """The bytes of a regular file, or one InputError saying why not (missing, a directory, a FIFO, no
-    permission, an I/O error, too big). Never blocks on a FIFO or a device."""
-    name = os.fsdecode(p)
-    if not name:
-        raise InputError("''", f"an empty name is not a {what}")
-    try:
-        fd = os.open(p, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_NOCTTY", 0))
-    except FileNotFoundError:
-        raise InputError(name, f"no such {what}") from None
-    except IsADirectoryError:
-        raise InputError(name, f"is a directory, not a {what}") from None
-    except PermissionError:
-        raise InputError(name, "permission denied") from None
-    except OSError as e:
-        raise InputError(name, f"cannot open: {e.strerror or e}") from None
-    try:
-        info = os.fstat(fd)
-        if stat.S_ISDIR(info.st_mode):
-            raise InputError(name, f"is a directory, not a {what}")
-        if not stat.S_ISREG(info.st_mode):
-            raise InputError(name, f"is not a regular file (a FIFO, socket or device), not a {what}")
-        if info.st_size > max_bytes:
-            raise InputError(name, f"file is {info.st_size} bytes; at most {max_bytes} are allowed")
-        chunks, total = [], 0
-        while True:
-            chunk = os.read(fd, 1 << 16)
-            if not chunk:
-                break
-            total += len(chunk)
-            if total > max_bytes:
-                raise InputError(name, f"file grew past {max_bytes} bytes while being read")
-            chunks.append(chunk)
-        return b"".join(chunks)
-    except OSError as e:
-        raise InputError(name, f"cannot read: {e.strerror or e}") from None
-    finally:
-        os.close(fd)
 
 
 def load_scenario(path: str | Path, overrides: list[str] | None = None) -> Scenario:

@@ -136,7 +136,7 @@ def table(flights) -> pd.DataFrame:
         m = flight.metrics
         rows.append({"scenario": flight.scenario.name, "law": law, "label": flight.scenario.controller.label,
                      **{k: m.get(k, math.nan) for k, _, _ in TABLE}, "status": flight.status,
-                     "fault": m["fault"] or "none", "sim_time_s": m["sim_time_s"]})
+                     "fault": m["fault"], "sim_time_s": m["sim_time_s"]})
     return pd.DataFrame(rows)
 
 
@@ -152,7 +152,7 @@ def markdown(df: pd.DataFrame) -> str:
     lines = [head, rule]
     for row in df.itertuples(index=False):
         cells = [_cell(getattr(row, k), d) for k, _, d in TABLE]
-        lines.append(f"| {row.scenario} | {row.label} | " + " | ".join(cells) + f" | {row.fault} |")
+        lines.append(f"| {row.scenario} | {row.label} | " + " | ".join(cells) + f" | {row.fault or 'none'} |")
     return "\n".join(lines)
 
 

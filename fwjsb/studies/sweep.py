@@ -102,6 +102,8 @@ def parse_axis(key: str, spec) -> Axis:
         a, b = _number(found.group(2), where), _number(found.group(3), where)
         if found.group(1) == "uniform" and not a < b:
             raise InputError(where, f"uniform(a, b) needs a < b, got {a:g}, {b:g}")
+        if not math.isfinite(b - a) or not math.isfinite(a + 6 * b):  # numpy's draw would overflow
+            raise InputError(where, f"{found.group(1)}({a:g}, {b:g}) spans more than a float holds")
         if found.group(1) == "normal" and not b > 0:
             raise InputError(where, f"normal(mean, sd) needs sd > 0, got {b:g}")
         return Axis(key, found.group(1), a=a, b=b)
@@ -110,7 +112,10 @@ def parse_axis(key: str, spec) -> Axis:
         start, stop, count = (_number(g, where) for g in found.groups())
         if count != int(count) or not 1 <= count <= MAX_FLIGHTS:
             raise InputError(where, f"start:stop:count needs a whole count of 1-{MAX_FLIGHTS}, got {count:g}")
-        values = np.linspace(start, stop, int(count))
+        with np.errstate(over="ignore", invalid="ignore"):
+            values = np.linspace(start, stop, int(count))
+        if not np.isfinite(values).all():
+            raise InputError(where, f"{start:g}:{stop:g}:{count:g} spans more than a float holds")
         ints = start == int(start) and stop == int(stop) and all(v == int(v) for v in values)
         return Axis(key, "grid", tuple(int(v) if ints else float(v) for v in values))
     if any(c in spec for c in "():"):
@@ -195,7 +200,7 @@ def plan_from_args(scenario: str, vary: list[str], laws: str | None, runs: int, 
 def _is_sweep_file(path: str) -> bool:
     """A YAML mapping with scenario: and vary:. A file that does not parse is reported as what it is (one located
     line), not taken for a scenario with nothing varied."""
-    from fwjsb.scenario.loader import read_input_file
+    from fwjsb.core.yamlio import read_input_file
 
     raw = read_input_file(Path(path), "sweep or scenario file")
     try:
@@ -206,7 +211,8 @@ def _is_sweep_file(path: str) -> bool:
 
 
 def plan_from_file(path: Path, laws: str | None, overrides: list[str]) -> Plan:
-    from fwjsb.scenario.loader import _located, read_input_file
+    from fwjsb.core.yamlio import read_input_file
+    from fwjsb.scenario.loader import _located
 
     doc = yamlio.parse_document(read_input_file(path, "sweep file"))
     try:
@@ -277,7 +283,7 @@ def flights(plan: Plan) -> list[FlightSpec]:
         for r in range(plan.runs):
             rng = np.random.default_rng(streams[g * plan.runs + r])
             values = list(zip(grid_keys, point, strict=True)) + [(a.key, a.draw(rng)) for a in draws]
-            seed = int(rng.integers(0, SEED_MAX)) if not seed_varied else int(dict(values)["environment.seed"])
+            seed = int(rng.integers(0, SEED_MAX)) if not seed_varied else None  # varied: read once validated
             conditions.append((values, seed))
     out, index = [], 0
     for law in plan.laws:
@@ -295,7 +301,7 @@ def flights(plan: Plan) -> list[FlightSpec]:
             except InputError as e:
                 shown = ", ".join(f"{k}={_show(v)}" for k, v in values)
                 raise InputError(f"--vary ({shown})", f"flight {index}: {e}") from None
-            out.append(FlightSpec(index, law, tuple(values), seed, sc))
+            out.append(FlightSpec(index, law, tuple(values), sc.environment.seed if seed is None else seed, sc))
             index += 1
     return out
 

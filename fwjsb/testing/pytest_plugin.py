@@ -67,7 +67,7 @@ def _looks_like_scenario(path: Path) -> bool:
     """A mapping with path: and expect: at the top; a file that does not load counts when its text has both keys at
     the start of a line (a scenario with a YAML mistake is a failing test, not a file silently left out)."""
     from fwjsb.core import yamlio
-    from fwjsb.scenario.loader import read_input_file
+    from fwjsb.core.yamlio import read_input_file
 
     try:
         data = yamlio.parse_document(read_input_file(path)).data
