@@ -40,6 +40,7 @@ def clean_registry():
     for name in [n for n in registry.LAWS if n not in before]:
         registry.unregister(name)
     sys.modules.pop("pursuit", None)
+    registry._PLUGINS.discard("pursuit")
 
 
 def test_docs_api_md_runs_as_written(tmp_path, monkeypatch, clean_registry, capsys):
@@ -167,7 +168,7 @@ def test_a_broken_plugin_is_one_line(tmp_path):
     (tmp_path / "bad.py").write_text("raise RuntimeError('boom')\n")
     (tmp_path / "empty.py").write_text("x = 1\n")
     for name, message in (("bad", "cannot import bad: RuntimeError: boom"), ("empty", "registered no law"),
-                          ("not a module", "must be a module name")):
+                          ("not a module", "must be a module name"), ("json", "json registered no law")):
         r = _fwjsb("validate", "--plugin", name, str(ROOT / "scenarios" / "paper-circle.yaml"), cwd=tmp_path)
         assert r.returncode == 2 and message in r.stderr and "Traceback" not in r.stderr, (name, r.stderr)
 

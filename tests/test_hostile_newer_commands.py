@@ -95,3 +95,13 @@ def test_compare_writes_no_fault_as_null_as_metrics_json_does(ok, capsys):
     df = pd.read_parquet(ok.parent / "cmp" / "comparison.parquet")
     assert df["fault"].isna().all()
     assert "| none |" in (ok.parent / "cmp" / "comparison.md").read_text()
+
+
+def test_a_wide_but_representable_uniform_is_a_valid_axis_and_a_normal_reaching_infinity_is_not():
+    from fwjsb.core.errors import InputError
+    from fwjsb.studies.sweep import parse_axis
+
+    axis = parse_axis("path.radius_m", "uniform(40,1e308)")  # its draws are values; the scenario bounds judge them
+    assert (axis.kind, axis.a, axis.b) == ("uniform", 40.0, 1e308)
+    with pytest.raises(InputError, match="spans more than a float holds"):
+        parse_axis("path.radius_m", "normal(1e308,1e308)")

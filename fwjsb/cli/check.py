@@ -16,6 +16,7 @@ def _check_one(sc, out: Path | None, rrd: bool) -> tuple[dict, str, str | None, 
     flight, out = fly_and_keep(sc, out, rrd)
     return flight.metrics, flight.status, (os.fsdecode(out) if out is not None else None), STOP.abandon
 
+
 def _fly_in_order(scenarios, outs, rrd: bool, jobs: int):
     """Yield each scenario's _check_one result in the given order; with jobs > 1 flights run in worker processes,
     still reported in order. On SIGINT/SIGTERM (the parent's flag) the workers are stopped and the flights not yet
@@ -48,6 +49,7 @@ def _fly_in_order(scenarios, outs, rrd: bool, jobs: int):
             for proc in list(getattr(pool, "_processes", {}).values()):
                 proc.terminate()
         pool.shutdown(wait=True, cancel_futures=True)
+
 
 def cmd_check(args) -> int:
     from fwjsb.evaluation import regression

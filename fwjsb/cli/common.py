@@ -2,12 +2,12 @@
 
 from __future__ import annotations
 
-import math
 import sys
 from pathlib import Path
 
 from fwjsb.cli.stop import STOP
 from fwjsb.core.errors import InputError
+from fwjsb.evaluation.regression import format_value as fmt
 
 
 def progress(label: str):
@@ -21,15 +21,10 @@ def progress(label: str):
 
     return show
 
-def fmt(value) -> str:
-    if value is None:
-        return "-"
-    if isinstance(value, float):
-        return "nan" if math.isnan(value) else f"{value:.4g}"
-    return str(value)
 
 SUMMARY = ("cross_track_rms_m", "cross_track_max_m", "along_track_rms_m", "airspeed_rms_mps", "settling_time_s",
            "bank_saturation_fraction", "altitude_change_m", "sim_time_s", "wall_time_s")
+
 
 def print_summary(flight, out: Path | None) -> None:
     m = flight.metrics
@@ -45,6 +40,7 @@ def print_summary(flight, out: Path | None) -> None:
     if out is not None:
         print(f"  wrote {out}")
 
+
 def fly(sc):
     from fwjsb.flight.loop import run
 
@@ -53,6 +49,7 @@ def fly(sc):
     if show:
         sys.stderr.write("\r" + " " * 60 + "\r")
     return flight
+
 
 def run_dirs(scenarios, out_arg) -> list[Path]:
     """Where each flight goes, all checked before anything flies."""
@@ -72,6 +69,7 @@ def run_dirs(scenarios, out_arg) -> list[Path]:
         refuse_existing(out)
     return outs
 
+
 def fly_and_keep(sc, out: Path | None, rrd: bool):
     """Fly one scenario; with `out`, claim DIR.incomplete first and write the flight there whatever happens."""
     from fwjsb.outputs.rundir import finish_run, start_run
@@ -87,6 +85,7 @@ def fly_and_keep(sc, out: Path | None, rrd: bool):
                 print_summary(flight, None)
                 STOP.abandon = True
     return flight, out
+
 
 def warn_about(sc, where: str = ""):
     """Print the warnings that do not stop a flight (valid, but maybe not what was meant); return them

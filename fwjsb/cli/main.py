@@ -22,6 +22,7 @@ class Parser(argparse.ArgumentParser):
         self.exit(EXIT_INPUT, f"fwjsb: {self.prog.removeprefix('fwjsb').strip() or 'usage'}: {message} "
                   f"(fwjsb {self.prog.removeprefix('fwjsb').strip()} --help)\n".replace("  ", " "))
 
+
 def build_parser() -> argparse.ArgumentParser:
     p = Parser(prog="fwjsb", description="Fly the Flores et al. full controller on the paper's "
                                 "point-mass model or a JSBSim 6-DOF airplane, from YAML scenarios.")
@@ -127,6 +128,7 @@ def build_parser() -> argparse.ArgumentParser:
     sch = sub.add_parser("schema", help="print the JSON Schema of scenario files (for editors)")
     sch.set_defaults(func=validate.cmd_schema)
     return p
+
 
 def main(argv: list[str] | None = None) -> int:
     STOP.install()  # first: a signal at any later point ends with 130/143, not a traceback

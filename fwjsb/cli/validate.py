@@ -23,6 +23,7 @@ def cmd_validate(args) -> int:
             bad += 1
     return EXIT_INPUT if bad else EXIT_OK
 
+
 def cmd_schema(args) -> int:
     import json
 

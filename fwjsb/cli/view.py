@@ -23,7 +23,9 @@ def _rrd_of(target: Path) -> Path:
             raise InputError(os.fsdecode(rrd), "not a Rerun recording (.rrd)")
     return rrd
 
+
 LOOPBACK = ("127.0.0.1", "localhost", "::1")
+
 
 def open_viewer(rrd: Path, web: bool = False, bind: str = "127.0.0.1", port: int | None = None) -> int:
     """Start Rerun's viewer on `rrd`. The file is passed as an absolute path, so no file name can be read as
@@ -53,6 +55,7 @@ def open_viewer(rrd: Path, web: bool = False, bind: str = "127.0.0.1", port: int
         return EXIT_INPUT
     return EXIT_OK
 
+
 def _wait_forwarding_signals(viewer) -> int:
     """Wait for the viewer; on SIGINT/SIGTERM (our flag) stop it too, and give its exit code."""
     import subprocess
@@ -72,16 +75,19 @@ def _wait_forwarding_signals(viewer) -> int:
                 break
     return code
 
+
 def _last_line(log) -> str:
     log.seek(0)
     lines = [ln.strip() for ln in log.read().splitlines() if ln.strip()]
     return lines[-1][:200] if lines else "no message"
+
 
 def _signal_group(proc, signum) -> None:
     try:
         os.killpg(proc.pid, signum)
     except (ProcessLookupError, PermissionError):
         pass
+
 
 def port_number(text: str) -> int:
     try:
@@ -91,6 +97,7 @@ def port_number(text: str) -> int:
     if not 1 <= port <= 65535:
         raise argparse.ArgumentTypeError(f"must be within 1-65535, got {port}")
     return port
+
 
 def cmd_view(args) -> int:
     if args.bind not in LOOPBACK and not args.allow_remote:

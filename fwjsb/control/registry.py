@@ -117,7 +117,7 @@ def import_plugin(name: str, where: str = "--plugin") -> None:
     A module in the current directory is found as `python -m` finds it. Importing twice is harmless."""
     if not isinstance(name, str) or not MODULE_NAME.fullmatch(name):
         raise InputError(where, f"must be a module name like mypkg.mylaw, got {name!r}")
-    if name in sys.modules:
+    if name in _PLUGINS:
         return
     cwd = os.getcwd()
     if cwd not in sys.path:
@@ -128,12 +128,18 @@ def import_plugin(name: str, where: str = "--plugin") -> None:
     except Exception as e:  # noqa: BLE001 - a user's module: any failure is one line
         sys.modules.pop(name, None)
         raise InputError(where, f"cannot import {name}: {type(e).__name__}: {e}") from None
-    if set(LAWS) == before:
+    # its laws: registered by this import, or by an earlier one of the same module (a script imported it first)
+    own = set(LAWS) != before or any(law.spec.__module__ == name for law in LAWS.values())
+    if not own:
         found = getattr(module, "FWJSB_LAWS", None)
         if found is None:
             raise InputError(where, f"{name} registered no law (call fwjsb.register_law(...) in it, or list them in "
                              "FWJSB_LAWS)")
         _register_found(found, where)
+    _PLUGINS.add(name)
+
+
+_PLUGINS: set[str] = set()  # the plug-in modules imported (and checked) in this process
 
 
 def _register_found(found, where: str) -> None:

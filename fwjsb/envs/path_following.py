@@ -99,7 +99,10 @@ class PathFollowingEnv(gym.Env):
         # what the policy reads next: the coming step's observation (the loop reuses it, so nothing is measured twice)
         state, measured = (loop.state, loop.measured) if loop.done else loop.observe()
         obs = self._observe(measured)
-        truth = observation(loop.scenario, loop.path, loop.v_ref, self._h0, self._s, state)
+        # the reward judges the truth (the measured state is the truth when the scenario has no sensors)
+        truth = obs if measured is state else observation(
+            loop.scenario, loop.path, loop.v_ref, self._h0, loop.path.closest_s(state.x_m, state.y_m, s_hint=self._s),
+            state)
         reward = 0.0
         if state.t_s >= loop.scenario.expect.after_s:
             for value, scale in zip((truth[0], truth[3], truth[4]), self._scales, strict=True):

@@ -97,18 +97,20 @@ class Verdict:
         """The failure message: metric, bound, value, result; then the drift rows."""
         lines = [f"{'metric':28} {'bound':>12} {'value':>12}  result"] + ([self.note] if self.note else [])
         for metric, bound, value, ok in self.bounds:
-            lines.append(f"{metric:28} {bound:>12} {_fmt(value):>12}  {'pass' if ok else 'MISS'}")
+            lines.append(f"{metric:28} {bound:>12} {format_value(value):>12}  {'pass' if ok else 'MISS'}")
         if self.drift:
             lines.append(f"{'drift from the baseline':28} {'baseline':>12} {'now':>12}  allowed")
             for d in self.drift:
                 mark = "WORSE" if d.worse else ("better" if d.better else "same")
-                lines.append(f"{d.metric:28} {_fmt(d.baseline):>12} {_fmt(d.value):>12}  {d.allowed}  {mark}")
+                lines.append(f"{d.metric:28} {format_value(d.baseline):>12} {format_value(d.value):>12}  "
+                             f"{d.allowed}  {mark}")
         if self.run_dir:
             lines.append(f"flight kept in {self.run_dir}")
         return "\n".join(lines)
 
 
-def _fmt(value) -> str:
+def format_value(value) -> str:
+    """A metric for a table: 4 significant digits, nan, or - for none."""
     if value is None:
         return "-"
     if isinstance(value, float):
@@ -249,10 +251,10 @@ def junit_xml(verdicts: list[Verdict]) -> str:
     root = ET.Element("testsuites", name="fwjsb check")
     for v in verdicts:
         cases = [(v.name, v.passed, _summary(v), v.table())]
-        cases += [(f"{v.name}: {metric} {bound}", ok, f"{metric} = {_fmt(value)}, bound {bound}", "")
+        cases += [(f"{v.name}: {metric} {bound}", ok, f"{metric} = {format_value(value)}, bound {bound}", "")
                   for metric, bound, value, ok in v.bounds]
-        cases += [(f"{v.name}: drift {d.metric}", d.passed, f"{d.metric}: baseline {_fmt(d.baseline)}, now "
-                   f"{_fmt(d.value)} (allowed {d.allowed})", "") for d in v.drift]
+        cases += [(f"{v.name}: drift {d.metric}", d.passed, f"{d.metric}: baseline {format_value(d.baseline)}, now "
+                   f"{format_value(d.value)} (allowed {d.allowed})", "") for d in v.drift]
         suite = ET.SubElement(root, "testsuite", name=v.name, tests=str(len(cases)),
                               failures=str(sum(not ok for _, ok, _, _ in cases)), file=_xml_text(v.file))
         for name, ok, message, text in cases:
@@ -267,8 +269,8 @@ def junit_xml(verdicts: list[Verdict]) -> str:
 
 
 def _summary(v: Verdict) -> str:
-    missed = [f"{m} {b} (measured {_fmt(x)})" for m, b, x, ok in v.bounds if not ok]
-    worse = [f"{d.metric} {_fmt(d.baseline)} -> {_fmt(d.value)}" for d in v.drift if d.worse]
+    missed = [f"{m} {b} (measured {format_value(x)})" for m, b, x, ok in v.bounds if not ok]
+    worse = [f"{d.metric} {format_value(d.baseline)} -> {format_value(d.value)}" for d in v.drift if d.worse]
     parts = ([f"missed: {'; '.join(missed)}"] if missed else []) + ([f"worse: {'; '.join(worse)}"] if worse else [])
     return ", ".join(parts) or "all bounds met"
 

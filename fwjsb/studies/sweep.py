@@ -102,7 +102,9 @@ def parse_axis(key: str, spec) -> Axis:
         a, b = _number(found.group(2), where), _number(found.group(3), where)
         if found.group(1) == "uniform" and not a < b:
             raise InputError(where, f"uniform(a, b) needs a < b, got {a:g}, {b:g}")
-        if not math.isfinite(b - a) or not math.isfinite(a + 6 * b):  # numpy's draw would overflow
+        # numpy's uniform draw overflows past a float's span; a normal's six-sigma draws would reach infinity
+        reach = (b - a,) if found.group(1) == "uniform" else (a + 6 * b, a - 6 * b)
+        if not all(map(math.isfinite, reach)):
             raise InputError(where, f"{found.group(1)}({a:g}, {b:g}) spans more than a float holds")
         if found.group(1) == "normal" and not b > 0:
             raise InputError(where, f"normal(mean, sd) needs sd > 0, got {b:g}")
