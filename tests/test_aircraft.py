@@ -14,38 +14,51 @@ from fwjsb.plants.jsbsim.plant import InitialState
 FT = 0.3048
 
 
-def test_uav3kg_loads_and_flies_in_plain_jsbsim_without_fwjsb_code():
-    """Plain JSBSim loads the shipped airplane and flies it. Its own trim does not converge with the physical rotor
-    (docs/aircraft.md), so this flight starts untrimmed, near the cruise: 5 s later it is still flying."""
+def _plain_jsbsim(airspeed_mps: float, root=PACKAGE_DIR) -> jsbsim.FGFDMExec:
+    """The shipped airplane in plain JSBSim (PACKAGE_DIR is only the folder holding aircraft/uav3kg/), at 100 m."""
     jsbsim.FGJSBBase().debug_lvl = 0
-    fdm = jsbsim.FGFDMExec(str(PACKAGE_DIR))
+    fdm = jsbsim.FGFDMExec(str(root))
     assert fdm.load_model("uav3kg"), "plain JSBSim could not load aircraft/uav3kg"
     fdm.set_dt(1 / 120)
     fdm["ic/h-sl-ft"] = 100 / FT
-    fdm["ic/vt-fps"] = 13 / FT
-    fdm["ic/alpha-deg"] = 6.0
+    fdm["ic/vt-fps"] = airspeed_mps / FT
     fdm["propulsion/set-running"] = -1
     fdm.run_ic()
-    fdm["fcs/throttle-cmd-norm"] = 0.5
+    return fdm
+
+
+@pytest.mark.parametrize("airspeed", list(range(9, 21)))
+def test_plain_jsbsim_trims_the_shipped_uav3kg_from_9_to_20_mps(airspeed):
+    """Users load the XML in JSBSim scripts and FlightGear: JSBSim's own full trim converges at every 1 m/s of the
+    envelope, in level flight, with the throttle inside its range and a positive angle of attack."""
+    fdm = _plain_jsbsim(airspeed)
+    fdm.do_trim(1)
+    assert fdm["velocities/vt-fps"] * FT == pytest.approx(airspeed, abs=0.05)
+    assert abs(fdm["flight-path/gamma-deg"]) < 0.01
+    assert 0.0 < fdm["fcs/throttle-cmd-norm"] < 1.0
+    assert 0.0 < fdm["aero/alpha-deg"] < 14.0
+
+
+def test_uav3kg_flies_in_plain_jsbsim_from_its_trim():
+    """Trimmed at 13 m/s by JSBSim and left alone, it keeps flying: 5 s later near its speed and height."""
+    fdm = _plain_jsbsim(13.0)
+    fdm.do_trim(1)
     for _ in range(600):
         assert fdm.run()
-    v = fdm["velocities/vt-fps"] * FT
-    assert 9.0 < v < 17.0, f"airspeed after 5 s in plain JSBSim: {v:.2f} m/s"
-    assert fdm["position/h-sl-ft"] * FT > 80.0
+    assert 12.0 < fdm["velocities/vt-fps"] * FT < 14.0
+    assert fdm["position/h-sl-ft"] * FT == pytest.approx(100.0, abs=5.0)
 
 
-def test_plain_jsbsims_trim_fails_with_the_physical_rotor_and_fwjsb_trims_through_the_twin():
-    """The reason for the trim twin (fwjsb/airframe/variants.py): if JSBSim's own trim ever converges on the physical
-    rotor,
-    the twin is no longer needed."""
-    jsbsim.FGJSBBase().debug_lvl = 0
-    fdm = jsbsim.FGFDMExec(str(PACKAGE_DIR))
-    fdm.load_model("uav3kg")
-    fdm.set_dt(1 / 120)
-    fdm["ic/h-sl-ft"] = 100 / FT
-    fdm["ic/vt-fps"] = 13 / FT
-    fdm["propulsion/set-running"] = -1
-    fdm.run_ic()
+def test_jsbsims_trim_fails_with_the_physical_rotor_so_fwjsb_flies_it_after_trimming_the_file():
+    """The reason the file's <ixx> is not the physical rotor (docs/aircraft.md): with <physical_ixx> in its place
+    JSBSim's trim diverges. If it ever converges, the file can carry the physical rotor alone."""
+    from fwjsb.airframe.model import aircraft_xml_path, load_airframe
+    from fwjsb.airframe.variants import variant_xml
+
+    prop = load_airframe("uav3kg").propeller
+    assert prop.ixx_kg_m2 == pytest.approx(2.5e-4) and prop.jsbsim_ixx_kg_m2 == pytest.approx(1.0e-3)
+    physical = variant_xml(aircraft_xml_path("uav3kg"), rotor_ixx_kg_m2=prop.ixx_kg_m2)
+    fdm = _plain_jsbsim(13.0, root=physical.parent.parent.parent)
     with pytest.raises(jsbsim.TrimFailureError):
         fdm.do_trim(1)
 

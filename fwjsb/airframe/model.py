@@ -62,7 +62,8 @@ RHO_SL = 1.225  # kg/m^3, ISA sea level
 @dataclass(frozen=True)
 class Propeller:
     diameter_m: float
-    ixx_kg_m2: float
+    ixx_kg_m2: float  # the physical rotor, which fwjsb flies: <physical_ixx> if the file has one, else <ixx>
+    jsbsim_ixx_kg_m2: float  # <ixx>, what plain JSBSim reads (the rotor its trim converges on, docs/aircraft.md)
     j_table: np.ndarray  # advance ratio J = V / (n D)
     ct_table: np.ndarray  # thrust coefficient, T = C_T rho n^2 D^4
     cp_table: np.ndarray  # power coefficient, P = C_P rho n^3 D^5
@@ -295,7 +296,9 @@ def load_airframe(name_or_path: str) -> Airframe:
     ct, cp = prop_table("C_THRUST"), prop_table("C_POWER")
     propeller = Propeller(
         diameter_m=_number(prop_root.find("diameter"), "propeller diameter"),
-        ixx_kg_m2=_number(prop_root.find("ixx"), "propeller ixx"),
+        ixx_kg_m2=_number(prop_root.find("physical_ixx"), "propeller physical_ixx")
+        if prop_root.find("physical_ixx") is not None else _number(prop_root.find("ixx"), "propeller ixx"),
+        jsbsim_ixx_kg_m2=_number(prop_root.find("ixx"), "propeller ixx"),
         j_table=ct[:, 0], ct_table=ct[:, 1], cp_table=np.interp(ct[:, 0], cp[:, 0], cp[:, 1]))
     motor = Motor(
         kv_rpm_per_v=_number(motor_root.find("velocityconstant"), "motor velocityconstant"),

@@ -1,14 +1,18 @@
 """Variants of a shipped airplane, made at run time: the same aircraft files with other inertias.
 
-The shipped XML is the airplane (plain JSBSim loads it as it is). A variant is a copy of its folder, written once
-per process into a temporary directory, where only numbers of the <mass_balance> inertia or the propeller's
-rotor inertia differ. Two uses:
+The shipped XML is the airplane (plain JSBSim loads it as it is, and trims it). A variant is a copy of its folder,
+written once per process into a temporary directory, where only numbers of the <mass_balance> inertia or the
+propeller's rotor inertia differ. Three uses:
 
 - `paper_inertia`: the paper's I_y = 1.0 kg m^2 (Sec. IV) with the I_x and I_z fwjsb shipped with it before it had
   a build-up (0.25 and 1.2): for like-for-like comparisons with the point-mass model, whose I_y the paper fixes.
-- the trim twin: the same airplane with a rotor of TRIM_ROTOR_IXX. JSBSim's trim does not converge with the
-  physical rotor inertia (its engine steady-state search diverges on a light electric rotor); a steady state does
-  not depend on the rotor's inertia, so the twin's trim is the airplane's trim (plants/jsbsim/plant.py).
+- the physical rotor: the propeller file's <ixx> is the rotor JSBSim's trim converges on (TRIM_ROTOR_IXX), so that
+  plain JSBSim and FlightGear trim the airplane; its <physical_ixx> is the rotor fwjsb flies, in a copy whose <ixx>
+  is that value (plants/jsbsim/plant.py).
+- the trim twin, for an aircraft whose <ixx> is lighter than TRIM_ROTOR_IXX: the same airplane with a rotor of
+  TRIM_ROTOR_IXX. JSBSim's trim does not converge on a light electric rotor (its engine steady-state search
+  marches in explicit 0.5 s steps and diverges); a steady state does not depend on the rotor's inertia, so the
+  twin's trim is the airplane's trim. The shipped uav3kg is its own twin.
 """
 
 from __future__ import annotations

@@ -40,7 +40,7 @@ def condition(aircraft: str = "uav3kg", variant: str = "realistic", airspeed_mps
     from fwjsb.plants.jsbsim.plant import InitialState, InnerLoopSettings, JSBSimPlant
 
     xml = variant_xml(variant_xml(aircraft_xml_path(aircraft), variant), rotor_ixx_kg_m2=TRIM_ROTOR_IXX)
-    plant = JSBSimPlant(str(xml), 120.0, InnerLoopSettings(where="python"))
+    plant = JSBSimPlant(str(xml), 120.0, InnerLoopSettings(where="python"), physical_rotor=False)  # JSBSim's trim
     trim = plant.reset(InitialState(airspeed_mps=airspeed_mps, gamma_rad=math.radians(gamma_deg)))
     power_w = plant.power_state()[0]
     plant.fdm["fwjsb/ap/enabled"] = 0  # the open-loop airframe (linear_modes' notes)

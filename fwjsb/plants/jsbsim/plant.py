@@ -126,9 +126,12 @@ _TWIN_TRIMS: dict[tuple, tuple] = {}  # (aircraft, dt, origin, initial, uncertai
 class JSBSimPlant:
     def __init__(self, aircraft: str = "uav3kg", rate_hz: float = 120.0,
                  inner: InnerLoopSettings | None = None, origin: GeoOrigin | None = None,
-                 environment: Environment6DOF | None = None, uncertainty: AirframeUncertainty = NOMINAL):
+                 environment: Environment6DOF | None = None, uncertainty: AirframeUncertainty = NOMINAL,
+                 physical_rotor: bool = True):
         """`uncertainty`: how the flown airplane differs from the nominal one (fwjsb/plants/uncertainty.py); the inner
-        loops keep the nominal airframe's gains and models, as the law does."""
+        loops keep the nominal airframe's gains and models, as the law does. `physical_rotor`: fly the propeller's
+        <physical_ixx> (the airplane), not the <ixx> plain JSBSim reads and trims (False: the trim twin and the
+        linearisation fly the file as written)."""
         inner = inner or InnerLoopSettings()
         origin = origin or GeoOrigin()
         environment = environment or Environment6DOF()
@@ -138,7 +141,11 @@ class JSBSimPlant:
         self.airframe: Airframe = load_airframe(str(aircraft))
         self._max_volts = self.airframe.motor.max_volts
         xml = aircraft_xml_path(str(aircraft))
-        self._xml = xml
+        self._xml = xml  # as written: what JSBSim's trim converges on (docs/aircraft.md)
+        prop = self.airframe.propeller
+        if physical_rotor and prop.ixx_kg_m2 != prop.jsbsim_ixx_kg_m2:
+            xml = variant_xml(xml, rotor_ixx_kg_m2=prop.ixx_kg_m2)
+        self._flies_physical_rotor = physical_rotor
         # JSBSim wants ROOT/<aircraft folder>/NAME/NAME.xml, with paths relative to ROOT; engines are
         # found in NAME/Engines/.
         self.fdm = jsbsim.FGFDMExec(str(xml.parent.parent.parent), None)
@@ -214,7 +221,7 @@ class JSBSimPlant:
         self.fdm.run_ic()
         if not initial.trimmed:
             trim = None
-        elif self.airframe.propeller.ixx_kg_m2 < TRIM_ROTOR_IXX:
+        elif self._flies_physical_rotor and self.airframe.propeller.ixx_kg_m2 < TRIM_ROTOR_IXX:
             trim = self._trim_with_twin(initial, alpha0)
         else:
             trim = self._trim(initial)
@@ -303,16 +310,17 @@ class JSBSimPlant:
         thrust(self._thrust_cmd)
 
     def _trim_with_twin(self, initial: InitialState, alpha0: float) -> TrimResult:
-        """Trim a light rotor's airplane through its twin with a TRIM_ROTOR_IXX rotor (fwjsb/airframe/variants.py):
-        JSBSim
-        trims the twin; its solution is this airplane's steady state too (the rotor's inertia does not enter a
-        steady state), so it is copied here (surfaces, trims, throttle, alpha, bank) and the rotor is spun up to
-        its trimmed speed at the trimmed throttle before the initial state is set again."""
+        """Trim a light rotor's airplane through its twin, the file as written when its <ixx> is at least
+        TRIM_ROTOR_IXX (the shipped uav3kg), else a copy with that rotor (fwjsb/airframe/variants.py): JSBSim trims
+        the twin; its solution is this airplane's steady state too (the rotor's inertia does not enter a steady
+        state), so it is copied here (surfaces, trims, throttle, alpha, bank) and the rotor is spun up to its
+        trimmed speed at the trimmed throttle before the initial state is set again."""
         key = (str(self._xml), self.dt, self.adapter.origin, initial, self.uncertainty)
         if key not in _TWIN_TRIMS:  # numbers only: the same condition in the same process (a sweep) trims once
-            heavy = variant_xml(self._xml, rotor_ixx_kg_m2=TRIM_ROTOR_IXX)
-            twin = JSBSimPlant(heavy, 1.0 / self.dt, InnerLoopSettings(), self.adapter.origin,
-                               uncertainty=self.uncertainty)  # the same true airplane, in still air
+            trimmable = self.airframe.propeller.jsbsim_ixx_kg_m2 >= TRIM_ROTOR_IXX
+            heavy = self._xml if trimmable else variant_xml(self._xml, rotor_ixx_kg_m2=TRIM_ROTOR_IXX)
+            twin = JSBSimPlant(str(heavy), 1.0 / self.dt, InnerLoopSettings(), self.adapter.origin,
+                               uncertainty=self.uncertainty, physical_rotor=False)  # the same airplane, still air
             twin_trim = twin.reset(replace(initial, trimmed=True))
             controls = {node: getattr(twin.nodes, node).get_double_value() for node in _TRIM_CONTROLS}
             _TWIN_TRIMS[key] = (twin_trim, controls, twin.nodes.phi.get_double_value())

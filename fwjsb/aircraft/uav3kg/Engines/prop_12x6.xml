@@ -4,8 +4,14 @@
      (static C_T ~0.10, C_P ~0.048, zero thrust near J = 0.7, peak efficiency ~0.63 near
      J = 0.5); see docs/aircraft.md. The table below is our own, not any vendor's file. -->
 <propeller name="prop_12x6">
-  <!-- blade (25 g, (1/12) m D^2 = 1.9e-4) plus motor bell (~6e-5) -->
-  <ixx unit="KG*M2"> 2.5e-4 </ixx>
+  <!-- Two rotor inertias. <ixx> is what JSBSim reads: 1.0e-3 kg m^2, the lightest rotor its trim converges on
+       (FGPropulsion's engine steady-state search marches in explicit 0.5 s steps and diverges on a lighter one), so
+       that plain JSBSim and FlightGear trim this airplane from 9 to 20 m/s. <physical_ixx> is the physical rotor,
+       blade (25 g, (1/12) m D^2 = 1.9e-4) plus motor bell (~6e-5): JSBSim ignores the element; fwjsb trims with
+       <ixx> and flies <physical_ixx> (fwjsb/airframe/variants.py, docs/aircraft.md). A steady state does not
+       depend on the rotor's inertia; only the thrust's lag behind the throttle does (0.075 s against 0.3 s). -->
+  <ixx unit="KG*M2"> 1.0e-3 </ixx>
+  <physical_ixx unit="KG*M2"> 2.5e-4 </physical_ixx>
   <diameter unit="IN"> 12 </diameter>
   <numblades> 2 </numblades>
   <constspeed> 0 </constspeed>
