@@ -56,11 +56,11 @@ def test_a_flights_values_depend_on_the_seed_and_its_index_only():
 
 def test_bad_specs_are_one_located_line_before_any_flight():
     with pytest.raises(InputError, match=r"--vary \(path.radius_m=-5\).*path.radius_m: must be >= 1"):
-        sweep.flights(plan("path.radius_m=-5,40"))
+        sweep.flights(plan("path.radius_m=-5,40")).validate()
     with pytest.raises(InputError, match="wind_ned_mps is a list of 3: no element 7"):
-        sweep.flights(plan("environment.wind_ned_mps.7=1,2"))
+        sweep.flights(plan("environment.wind_ned_mps.7=1,2")).validate()
     with pytest.raises(InputError, match="unknown key"):
-        sweep.flights(plan("path.radius=40,50"))
+        sweep.flights(plan("path.radius=40,50")).validate()
     with pytest.raises(InputError, match="a key is varied twice"):
         plan("path.radius_m=40", "path.radius_m=50")
 
@@ -178,8 +178,8 @@ def test_ctrl_c_keeps_a_valid_parquet_and_resume_completes_it(tmp_path):
             "duration_s=60", "--workers", "1", "--out", str(out)]
     proc = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     deadline = time.monotonic() + 60
-    while time.monotonic() < deadline:  # wait until some flights are written, then interrupt
-        if (out / "sweep.parquet").exists() and len(pd.read_parquet(out / "sweep.parquet")) >= 2:
+    while time.monotonic() < deadline:  # wait until some flights are written (a part, as they arrive), then interrupt
+        if sum(len(pd.read_parquet(part)) for part in (out / "sweep.parts").glob("part-*.parquet")) >= 2:
             break
         time.sleep(0.2)
     proc.send_signal(signal.SIGINT)

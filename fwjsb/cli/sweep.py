@@ -31,28 +31,47 @@ def cmd_sweep(args) -> int:
         raise InputError("--out", f"{out} exists; fwjsb never overwrites a sweep (--resume completes it)")
     if args.resume and not (out / "sweep.yaml").is_file():
         raise InputError("--resume", f"{out} holds no sweep to resume (no sweep.yaml)")
-    specs = sweep.flights(plan)  # every flight validated before the cluster starts
+    specs = sweep.flights(plan)
+    if len(specs) > 10_000:
+        print(f"sweep: checking {len(specs):,} flights before any flies", file=sys.stderr)
+    if not specs.validate(should_stop=STOP):  # every flight valid before the cluster starts
+        return _interrupted_before_flying()
     if args.resume:
         sweep.check_resume(plan, out)
     if keep and (out / "flights").exists() and not (out / "flights").is_dir():
         raise InputError("--keep", f"{out / 'flights'} exists and is not a directory")
+    sweep.quiet_dask_logs()
     client = sweep.start_client(args.workers, args.scheduler, len(specs), should_stop=STOP)  # before DIR is made
-    print(f"sweep: {plan.size} flights ({', '.join(plan.laws)}) into {out}", file=sys.stderr)
-    progress = sweep.progress_printer() if sys.stderr.isatty() else None
     try:
-        df = sweep.run_sweep(plan, out, keep=keep, resume=args.resume, should_stop=STOP, progress=progress,
-                             client=client, specs=specs)
+        if STOP():
+            return _interrupted_before_flying()
+        print(f"sweep: {plan.size:,} flights ({', '.join(plan.laws)}) into {out}", file=sys.stderr)
+        df = sweep.run_sweep(plan, out, keep=keep, resume=args.resume, should_stop=STOP,
+                             progress=sweep.progress_printer(), client=client, specs=specs,
+                             columns=sweep_report.columns_needed(plan),
+                             notice=lambda text: print(f"fwjsb: {text}", file=sys.stderr))
     finally:
         sweep.close_client(client)
+    if not len(df):
+        print(f"fwjsb: no flight finished; {out} holds the plan (sweep.yaml): `--resume` flies it", file=sys.stderr)
+        return STOP.exit_code if STOP() else EXIT_FAULT
     text = sweep_report.summary(df, plan)
     (out / "summary.md").write_text(text)
     figures = sweep_report.figures(df, plan, out)
     print(text)
     print(f"wrote {out / 'sweep.parquet'}, summary.md and {len(figures)} figure(s)")
     lost = int(df["lost"].sum()) if "lost" in df else 0
-    if STOP() or len(df) < plan.size or lost or df.attrs.get("scheduler_lost"):
-        why = "the scheduler was lost; " if df.attrs.get("scheduler_lost") else ""
-        print(f"fwjsb: {why}{len(df) - lost} of {plan.size} flights done, {lost} lost; `--resume` completes it",
+    if len(df) < plan.size or lost or df.attrs.get("scheduler_lost"):
+        why = "the scheduler was lost; " if df.attrs.get("scheduler_lost") else "interrupted; " if STOP() else ""
+        print(f"fwjsb: {why}{len(df) - lost:,} of {plan.size:,} flights done, {lost:,} lost; `--resume` completes it",
               file=sys.stderr)
         return STOP.exit_code if STOP() else EXIT_FAULT
+    if STOP():
+        print("fwjsb: interrupted after every flight had finished (the sweep is complete)", file=sys.stderr)
+        return STOP.exit_code
     return EXIT_OK
+
+
+def _interrupted_before_flying() -> int:
+    print("fwjsb: interrupted before any flight flew; nothing written", file=sys.stderr)
+    return STOP.exit_code

@@ -38,6 +38,7 @@ from fwjsb.control.npfg import NPFG, NPFGParams
 from fwjsb.control.npfg import bank_from_lateral_accel as npfg_bank
 from fwjsb.control.references import altitude_demand_m
 from fwjsb.control.tecs import TECS, TECSParams
+from fwjsb.core.memo import BoundedCache
 from fwjsb.core.paths import Circle, Line
 from fwjsb.core.spec import Number, Section, num
 from fwjsb.core.states import NAN, Command, ReducedState
@@ -126,7 +127,7 @@ def _throttle_for_thrust(airframe: Airframe, thrust_n: float, v_mps: float) -> f
     return 0.5 * (lo + hi)
 
 
-_FIGURES: dict[tuple[str, float], dict[str, float]] = {}  # (aircraft file, airspeed) -> airframe_figures, per process
+_FIGURES: dict[tuple[str, float], dict[str, float]] = BoundedCache(256)  # (aircraft file, airspeed) -> figures
 
 
 def airframe_figures(airframe: Airframe, v_mps: float) -> dict[str, float]:

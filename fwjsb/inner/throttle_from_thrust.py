@@ -10,11 +10,12 @@ from __future__ import annotations
 import numpy as np
 
 from fwjsb.airframe.model import RHO_SL, Airframe, interp_scalar
+from fwjsb.core.memo import BoundedCache
 from fwjsb.inner.pi import Integrator, clip
 
 V_GRID_MPS = np.arange(0.0, 36.0)  # airspeed rows, 1 m/s apart (feed_forward relies on the spacing)
 THROTTLE_GRID = np.linspace(0.0, 1.0, 41)
-_ROWS: dict[tuple, list[tuple[float, ...]]] = {}  # steady thrust per airspeed row, by (aircraft file, density)
+_ROWS: dict[tuple, list[tuple[float, ...]]] = BoundedCache(64)  # steady thrust per airspeed row, by (aircraft, density)
 
 
 def _thrust_rows(airframe: Airframe, rho: float) -> list[tuple[float, ...]]:

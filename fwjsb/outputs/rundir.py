@@ -135,7 +135,7 @@ def finish_run(flight, tmp: Path, out: Path, rrd: bool = True) -> Path:
         if step != "metrics.json":
             _remove_quietly(tmp / step)
         kept = [f for f in ("scenario.yaml", "metrics.json", "timeseries.parquet") if (tmp / f).is_file()]
-        reason = _reason(e)
+        reason = os_reason(e)
         raise OutputError(str(tmp), f"could not write {step} ({reason}); kept there: "
                           f"{', '.join(kept) or 'nothing'}") from None
     return move_into_place(tmp, out)
@@ -162,7 +162,7 @@ def move_into_place(tmp: Path, out: Path) -> Path:
     raise OutputError(str(tmp), f"complete, but {out} and its alternatives are all taken")
 
 
-def _reason(e: OSError) -> str:
+def os_reason(e: OSError) -> str:
     """'No space left on device', also from pyarrow, whose OSError carries the errno only in its text."""
     found = re.search(r"\[errno (\d+)\]", str(e), re.I)
     if found:

@@ -14,12 +14,16 @@ validated before any flies: a bad spec or a drawn value out of bounds is one loc
 A key is any key `run --set` accepts, and a list element by its index (`environment.wind_ned_mps.1`, east).
 
 Output in DIR: sweep.parquet (one row per flight: index, law, the varied values, the seed, every metric, the fault,
-pass/fail against the expect block, wall time, worker), rewritten atomically as results arrive, so a killed sweep
-keeps what finished and `--resume` flies only what is missing (and what was lost); sweep.yaml (the resolved plan);
-summary.md (percentiles, pass rate, faults by name); and the figures (fwjsb/studies/sweep_report.py). A flight that
-faults
-is a row with its fault. A worker that dies has its flight retried once (Dask's allowed-failures = 1), then the row
-is recorded as lost.
+pass/fail against the expect block, wall time, worker), written as results arrive (sweep.parts/ while the sweep
+flies, merged into sweep.parquet when it ends: fwjsb/studies/sweep_store.py), so a killed sweep keeps what finished
+and `--resume` flies only what is missing (and what was lost); sweep.yaml (the resolved plan); summary.md
+(percentiles, pass rate, faults by name); and the figures (fwjsb/studies/sweep_report.py). A flight that faults is a
+row with its fault. A worker that dies has its flight retried once (Dask's allowed-failures = 1), then the row is
+recorded as lost.
+
+Scale: flights are built when submitted, a few per worker thread at a time (window_for), and rows leave memory
+every few seconds, so a plan of 10^5-10^6 flights runs in the memory of a few flights (benchmarks/sweep_memory.py);
+Ctrl-C cancels the few submitted and ends within seconds.
 """
 
 from __future__ import annotations
@@ -32,6 +36,7 @@ import re
 import sys
 import time
 import uuid
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from itertools import product
 from pathlib import Path
@@ -46,8 +51,7 @@ from fwjsb.core.errors import InputError
 from fwjsb.core.spec import Integer, Section, Text, num
 
 SEED_MAX = 2**31 - 1
-MAX_FLIGHTS = 100_000
-WRITE_EVERY_S = 2.0  # rewrite sweep.parquet at most this often while results arrive (and at the end)
+MAX_FLIGHTS = 1_000_000
 DISTRIBUTION = re.compile(r"^\s*(uniform|normal)\s*\(\s*([^,()]+)\s*,\s*([^,()]+)\s*\)\s*$")
 RANGE = re.compile(r"^\s*([^:]+):([^:]+):([^:]+)\s*$")
 KEEP_CHOICES = ("rrd", "parquet")
@@ -266,46 +270,89 @@ class FlightSpec:
     scenario: Any  # the validated Scenario
 
 
-def flights(plan: Plan) -> list[FlightSpec]:
-    """Every flight of the plan, validated. Index order: law, then grid point, then run.
+class Flights(Sequence):
+    """Every flight of the plan, each built (and validated) when asked for: flights(plan)[i] costs the same for
+    any i, and nothing is kept, so a plan of a million flights takes no memory until it flies. Index order: law,
+    then grid point, then run.
 
     The random numbers belong to the condition, not to the law: the flights of every law at grid point g, run r
     draw from the same stream, SeedSequence(seed).spawn(points x runs)[g x runs + r] (its distribution values, then
-    its turbulence seed), so the laws are compared on the same draws and the same air."""
-    from fwjsb.scenario.loader import load_scenario, scenario_from_data
-    from fwjsb.studies.compare import law_block
+    its turbulence seed), so the laws are compared on the same draws and the same air. That stream is built on its
+    own, as SeedSequence(seed, spawn_key=(g x runs + r,)), which is what spawn() makes (numpy's definition)."""
 
-    base = load_scenario(plan.scenario_file, list(plan.overrides))
-    grid, draws = plan.grid, [a for a in plan.axes if not a.is_grid]
-    grid_keys = [a.key for a in plan.axes if a.is_grid]
-    streams = np.random.SeedSequence(plan.seed).spawn(len(grid) * plan.runs)
-    conditions = []  # (values, seed) of each (grid point, run), the same for every law
-    seed_varied = "environment.seed" in [a.key for a in plan.axes]
-    for g, point in enumerate(grid):
-        for r in range(plan.runs):
-            rng = np.random.default_rng(streams[g * plan.runs + r])
-            values = list(zip(grid_keys, point, strict=True)) + [(a.key, a.draw(rng)) for a in draws]
-            seed = int(rng.integers(0, SEED_MAX)) if not seed_varied else None  # varied: read once validated
-            conditions.append((values, seed))
-    out, index = [], 0
-    for law in plan.laws:
-        data = base.to_dict()
-        if law != base.controller.law:
-            data["controller"] = law_block(law, base.controller)
-        for values, seed in conditions:
-            flight_data = json.loads(json.dumps(data, default=list))  # a deep copy with tuples as lists
-            if not seed_varied:
-                _set_key(flight_data, "environment.seed", seed, "environment.seed")
-            for key, value in values:
-                _set_key(flight_data, key, value, f"--vary {key}")
-            try:
-                sc = scenario_from_data(flight_data)
-            except InputError as e:
-                shown = ", ".join(f"{k}={_show(v)}" for k, v in values)
-                raise InputError(f"--vary ({shown})", f"flight {index}: {e}") from None
-            out.append(FlightSpec(index, law, tuple(values), sc.environment.seed if seed is None else seed, sc))
-            index += 1
-    return out
+    def __init__(self, plan: Plan):
+        from fwjsb.scenario.loader import load_scenario
+        from fwjsb.studies.compare import law_block
+
+        self.plan = plan
+        base = load_scenario(plan.scenario_file, list(plan.overrides))
+        self._grid_axes = [a for a in plan.axes if a.is_grid]
+        self._draw_axes = [a for a in plan.axes if not a.is_grid]
+        self._points = math.prod(len(a.values) for a in self._grid_axes)
+        self._conditions = self._points * plan.runs
+        self._seed_varied = "environment.seed" in [a.key for a in plan.axes]
+        self.validated = False  # every flight built once (validate)
+        self._law_data = []  # the base scenario's data for each law, as JSON text (each flight parses its own copy)
+        for law in plan.laws:
+            data = base.to_dict()
+            if law != base.controller.law:
+                data["controller"] = law_block(law, base.controller)
+            self._law_data.append(json.dumps(data, default=list))
+
+    def __len__(self) -> int:
+        return len(self.plan.laws) * self._conditions
+
+    def __iter__(self) -> Iterator[FlightSpec]:
+        return (self[i] for i in range(len(self)))
+
+    def __getitem__(self, index):
+        if isinstance(index, slice):
+            return [self[i] for i in range(*index.indices(len(self)))]
+        if not 0 <= index < len(self):
+            raise IndexError(index)
+        law_index, condition = divmod(index, self._conditions)
+        point, _run = divmod(condition, self.plan.runs)
+        grid_values = []
+        for axis in reversed(self._grid_axes):  # itertools.product order: the last axis varies fastest
+            point, k = divmod(point, len(axis.values))
+            grid_values.append((axis.key, axis.values[k]))
+        rng = np.random.default_rng(np.random.SeedSequence(self.plan.seed, spawn_key=(condition,)))
+        values = grid_values[::-1] + [(a.key, a.draw(rng)) for a in self._draw_axes]
+        seed = int(rng.integers(0, SEED_MAX)) if not self._seed_varied else None  # varied: read once validated
+        flight_data = json.loads(self._law_data[law_index])  # a fresh copy, tuples as lists
+        if not self._seed_varied:
+            _set_key(flight_data, "environment.seed", seed, "environment.seed")
+        for key, value in values:
+            _set_key(flight_data, key, value, f"--vary {key}")
+        from fwjsb.scenario.loader import scenario_from_data
+
+        try:
+            sc = scenario_from_data(flight_data)
+        except InputError as e:
+            shown = ", ".join(f"{k}={_show(v)}" for k, v in values)
+            raise InputError(f"--vary ({shown})", f"flight {index}: {e}") from None
+        return FlightSpec(index, self.plan.laws[law_index], tuple(values),
+                          sc.environment.seed if seed is None else seed, sc)
+
+    def validate(self, should_stop=None, progress=None) -> bool:
+        """Build every flight once and keep none: a bad spec or a drawn value out of bounds is one located line
+        before anything flies. Polls should_stop (False: stopped before the end); progress(done, total) every 2 s."""
+        shown_at = time.monotonic()
+        for i in range(len(self)):
+            self[i]
+            if i % 256 == 0:
+                if should_stop is not None and should_stop():
+                    return False
+                if progress is not None and time.monotonic() - shown_at > 2.0:
+                    progress(i, len(self))
+                    shown_at = time.monotonic()
+        self.validated = True
+        return True
+
+
+def flights(plan: Plan) -> Flights:
+    """Every flight of the plan (a lazy sequence: see Flights)."""
+    return Flights(plan)
 
 
 def _show(value) -> str:
@@ -406,29 +453,6 @@ def lost_row(spec: FlightSpec, why: str, lost: bool = True) -> dict:
 # --------------------------------------------------------------------------------------------------
 # The sweep
 # --------------------------------------------------------------------------------------------------
-class Results:
-    """sweep.parquet, rewritten atomically (write to a temporary file, rename) so that it is always valid."""
-
-    def __init__(self, folder: Path, rows: list[dict]):
-        self.path = folder / "sweep.parquet"
-        self.rows = {r["index"]: r for r in rows}
-        self.written_at = 0.0
-
-    def add(self, row: dict) -> None:
-        self.rows[row["index"]] = row
-        if time.monotonic() - self.written_at > WRITE_EVERY_S:
-            self.write()
-
-    def frame(self) -> pd.DataFrame:
-        return pd.DataFrame([self.rows[i] for i in sorted(self.rows)])
-
-    def write(self) -> None:
-        tmp = self.path.with_name(self.path.name + ".tmp")
-        self.frame().to_parquet(tmp, index=False)
-        os.replace(tmp, self.path)
-        self.written_at = time.monotonic()
-
-
 SCHEDULER_ADDRESS = re.compile(r"(tcp|tls|inproc|ucx)://[^\s/:]+:(\d{1,5})")
 CONNECT_DEADLINE_S = 20.0
 
@@ -470,7 +494,7 @@ def start_client(workers: int | None, scheduler: str | None, flights_to_fly: int
                 break
         if "client" in result:
             return result["client"]
-        why = type(result["error"]).__name__ if "error" in result else f"no answer within {CONNECT_DEADLINE_S:g} s"
+        why = _why_not_connected(result.get("error"))
         if should_stop is not None and should_stop():
             why = "interrupted"
         raise InputError("--scheduler", f"no Dask scheduler answers at {scheduler} ({why})")
@@ -479,6 +503,42 @@ def start_client(workers: int | None, scheduler: str | None, flights_to_fly: int
     cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address="127.0.0.1:0",
                            silence_logs=40)
     return Client(cluster)
+
+
+def _why_not_connected(error: BaseException | None) -> str:
+    """In words, for one line: what answered at the address, if anything (the causes Dask chains are read too)."""
+    if error is None:
+        return f"no answer within {CONNECT_DEADLINE_S:g} s"
+    chain, seen = [], error
+    while seen is not None and len(chain) < 10:
+        chain.append(seen)
+        seen = seen.__cause__ or seen.__context__
+    names = {type(e).__name__ for e in chain}
+    text = " ".join(str(e) for e in chain).lower()
+    if "ConnectionRefusedError" in names or "refused" in text:
+        return "nothing listens there: connection refused"
+    if "CommClosedError" in names or "StreamClosedError" in names:
+        return "it closed the connection without answering as a Dask scheduler"
+    if isinstance(error, TimeoutError) or "timed out" in text:  # asyncio's TimeoutError is this one since 3.11
+        return "no answer within 10 s"
+    if isinstance(error, OSError):
+        return f"it could not be reached ({error.strerror or type(error).__name__})"
+    # a server that speaks another protocol: Dask reads its bytes as a frame length (MemoryError) or a header that
+    # does not unpack (ValueError, msgpack's errors)
+    return f"something answered, but not as a Dask scheduler ({type(error).__name__})"
+
+
+def quiet_dask_logs() -> None:
+    """Only Dask's critical messages in this process: its client logs a lost scheduler's every failed reconnection as
+    a traceback, which the command reports in one line (and keeps the rows). Dask sets a level on each of its
+    loggers when imported, so each is set here, after the import."""
+    import logging
+
+    import distributed  # noqa: F401 - configures Dask's loggers
+
+    for name in list(logging.root.manager.loggerDict):
+        if name == "distributed" or name.startswith(("distributed.", "tornado")):
+            logging.getLogger(name).setLevel(logging.CRITICAL)
 
 
 def close_client(client) -> None:
@@ -493,8 +553,8 @@ def close_client(client) -> None:
         pass
 
 
-def check_resume(plan: Plan, folder: Path) -> list[dict]:
-    """The rows a --resume keeps, after checking DIR holds this sweep (its fingerprint) and readable results."""
+def check_resume(plan: Plan, folder: Path) -> None:
+    """That DIR holds this sweep (its fingerprint); its rows are checked when the sweep claims DIR."""
     plan_file = folder / "sweep.yaml"
     try:
         old = yamlio.parse_document(plan_file.read_bytes()).data
@@ -502,98 +562,164 @@ def check_resume(plan: Plan, folder: Path) -> list[dict]:
         old = None
     if not isinstance(old, dict) or old.get("fingerprint") != plan.fingerprint():
         raise InputError("--resume", f"{folder} holds a different sweep (its sweep.yaml differs from this plan)")
-    path = folder / "sweep.parquet"
-    if not path.exists():
-        return []
-    try:
-        df = pd.read_parquet(path)
-    except Exception as e:  # noqa: BLE001 - pyarrow raises many kinds for a damaged file
-        raise InputError("--resume", f"{path} is not readable ({type(e).__name__})") from None
-    if "index" not in df or "lost" not in df or not pd.api.types.is_integer_dtype(df["index"]):
-        raise InputError("--resume", f"{path} is not a sweep's results (no integer index and lost columns)")
-    if len(df) and not (df["index"].between(0, plan.size - 1).all() and df["index"].is_unique):
-        raise InputError("--resume", f"{path} has flight indices outside this plan's 0-{plan.size - 1}")
-    return [r for r in df.to_dict("records") if not r.get("lost")]
+
+
+def window_for(threads: int) -> int:
+    """Flights submitted and not yet finished: enough to keep every worker thread busy while results travel, few
+    enough that the scheduler holds a few per thread (memory flat in the plan's size; Ctrl-C cancels them at once)."""
+    return max(8, 4 * threads)
+
+
+NO_WORKERS_NOTICE_S = 5.0  # say that the scheduler has no workers once it has had none this long
 
 
 def run_sweep(plan: Plan, folder: Path, workers: int | None = None, scheduler: str | None = None,
               keep: tuple[str, ...] = (), resume: bool = False, should_stop=None, progress=None,
-              fly=None, client=None, specs: list[FlightSpec] | None = None) -> pd.DataFrame:
-    """Fly what is missing from folder/sweep.parquet; returns all the rows (interrupted: those that finished).
-    fly: the function a worker runs per flight (default fly_one; it must be importable by the workers).
-    client: a Dask client to use (else one is started from workers / scheduler, and closed at the end).
-    The returned frame's attrs["scheduler_lost"] says the scheduler went away mid-sweep. specs: flights(plan),
-    when the caller has them already."""
+              fly=None, client=None, specs: Flights | None = None, columns: list[str] | None = None,
+              notice=None) -> pd.DataFrame:
+    """Fly what is missing from DIR (its sweep.parquet and parts); returns the rows, sorted by index (interrupted:
+    those that finished), `columns` only if given.
+
+    DIR is claimed first (sweep_store.FolderClaim): a second sweep into it is refused; without resume DIR must not
+    hold a sweep already. Flights are built as they are submitted, in windows (window_for), and their rows written as
+    they arrive (sweep_store.RowWriter), so memory does not grow with the plan. fly: the function a worker runs per
+    flight (default fly_one; importable by the workers). client: a Dask client to use (else one is started from
+    workers / scheduler, and closed at the end). specs: flights(plan), if the caller has it. notice(text): a line for
+    the user (no workers on the scheduler). The returned frame's attrs["scheduler_lost"] says the scheduler went away
+    mid-sweep."""
+    from fwjsb.studies import sweep_store as store
+
     specs = specs if specs is not None else flights(plan)
-    done_rows = check_resume(plan, folder) if resume and (folder / "sweep.yaml").exists() else []
-    folder.mkdir(parents=True, exist_ok=True)
-    (folder / "sweep.yaml").write_text(yamlio.dump({**plan.describe(), "fingerprint": plan.fingerprint()}))
-    results = Results(folder, done_rows)
-    todo = [s for s in specs if s.index not in results.rows]
-    if not todo:
-        results.write()
-        return results.frame()
+    if not specs.validated and not specs.validate(should_stop):
+        return store.read_rows(folder, columns) if (folder / "sweep.parquet").exists() else pd.DataFrame()
+    claim = store.FolderClaim(folder)
+    own_client = client is None
+    lost_scheduler, ours = False, False
+    try:
+        if resume and (folder / "sweep.yaml").exists():
+            check_resume(plan, folder)
+            store.remove_leftovers(folder)
+            store.merge(folder, drop_lost=True)  # the rows of a sweep killed outright, and no lost ones
+        elif (folder / "sweep.yaml").exists() or store.has_rows(folder):
+            raise InputError("--out", f"{folder} holds a sweep already; --resume completes it")
+        ours = True  # from here on DIR is this sweep's: whatever happens, what arrived is merged
+        store.remove_leftovers(folder)
+        try:
+            (folder / "sweep.yaml").write_text(yamlio.dump({**plan.describe(), "fingerprint": plan.fingerprint()}))
+        except OSError as e:
+            raise store.SweepWriteError(str(folder / "sweep.yaml"), f"could not be written ({store._reason(e)})") \
+                from None
+        done = store.done_flights(folder, plan.size)
+        todo = np.flatnonzero(~done)
+        if len(todo) and not (should_stop is not None and should_stop()):
+            client = client or start_client(workers, scheduler, len(todo), should_stop)
+            lost_scheduler = _fly(client, specs, todo, store.RowWriter(folder), folder, keep, should_stop, progress,
+                                  fly or fly_one, scheduler, notice)
+    finally:
+        try:
+            if ours:
+                store.merge(folder)
+        finally:
+            claim.release()
+            if own_client and client is not None:
+                close_client(client)
+    df = store.read_rows(folder, columns)
+    df.attrs["scheduler_lost"] = lost_scheduler
+    return df
+
+
+def _fly(client, specs: Flights, todo: np.ndarray, writer, folder: Path, keep, should_stop, progress, fly,
+         scheduler, notice) -> bool:
+    """Submit the flights of `todo` in windows, write their rows as they finish. Returns whether the scheduler was
+    lost. Always writes what arrived (a full disk: the part that failed is named, with how to go on)."""
     from distributed import wait
     from distributed.client import FutureCancelledError
     from distributed.scheduler import KilledWorker
 
-    own_client = client is None
-    client = client or start_client(workers, scheduler, len(todo), should_stop)
     keep_dir = str(folder / "flights") if keep else None
     token = uuid.uuid4().hex[:8]  # two sweeps of one plan on one scheduler must not share their tasks
-    lost_scheduler = False
+    pending: dict = {}
+    next_todo, failed, done_count, t0 = 0, 0, 0, time.monotonic()
+    threads, threads_at, idle_since, told = 0, -math.inf, time.monotonic(), False
+    stopped = lambda: should_stop is not None and should_stop()  # noqa: E731
     try:
-        futures = {client.submit(fly or fly_one, s, keep, keep_dir, key=f"fwjsb-flight-{token}-{s.index}",
-                                 pure=False): s for s in todo}
-        failed, t0, done = 0, time.monotonic(), 0
-        remaining = set(futures)
-        while remaining:
-            if should_stop is not None and should_stop():  # polled, not only between results: a Ctrl-C while
-                for f in remaining:                         # no flight finishes (workers gone) still ends it
-                    f.cancel()
+        while next_todo < len(todo) or pending:
+            if stopped():  # polled, not only between results: a Ctrl-C while no flight finishes still ends it
                 break
+            if time.monotonic() - threads_at > 2.0:  # workers come and go on a cluster
+                try:
+                    threads = sum(client.nthreads().values())
+                except Exception:  # noqa: BLE001 - the scheduler went away
+                    return True
+                threads_at = time.monotonic()
+                if threads:
+                    idle_since = time.monotonic()
+                elif not told and time.monotonic() - idle_since > NO_WORKERS_NOTICE_S and notice is not None:
+                    where = getattr(getattr(client, "scheduler", None), "address", None) or scheduler
+                    notice(f"the scheduler at {where} has no workers: waiting for one "
+                           "(Ctrl-C stops the sweep; --resume continues it)")
+                    told = True
+            while next_todo < len(todo) and len(pending) < window_for(threads):
+                spec = specs[int(todo[next_todo])]
+                pending[client.submit(fly, spec, keep, keep_dir, key=f"fwjsb-flight-{token}-{spec.index}",
+                                      pure=False)] = spec
+                next_todo += 1
             try:
-                finished, _ = wait(list(remaining), timeout=0.5, return_when="FIRST_COMPLETED")
+                finished, _ = wait(list(pending), timeout=0.5, return_when="FIRST_COMPLETED")
             except TimeoutError:
                 continue
             except Exception:  # noqa: BLE001 - the scheduler went away (cancelled futures, a closed comm)
-                lost_scheduler = True
-                break
+                return True
             for future in finished:
-                remaining.discard(future)
-                spec = futures[future]
+                spec = pending.pop(future)
                 try:
                     row = future.result()
                 except KilledWorker as e:
                     row = lost_row(spec, f"lost: its worker died twice ({e})")
                 except FutureCancelledError:
-                    if not (should_stop is not None and should_stop()):
-                        lost_scheduler = True
+                    if not stopped():
+                        return True
                     continue
                 except Exception as e:  # noqa: BLE001 - one flight's unexpected error is its row, not the sweep's
                     row = lost_row(spec, f"{type(e).__name__}: {e}", lost=False)
-                results.add(row)
-                done += 1
+                writer.add(row)
+                done_count += 1
                 failed += row["fault"] != "none"
                 if progress is not None:
-                    progress(done, len(todo), failed, time.monotonic() - t0)
-            if lost_scheduler:
-                break
+                    progress(done_count, len(todo), failed, time.monotonic() - t0)
+        return False
     finally:
-        results.write()
-        if own_client:
-            close_client(client)
-    df = results.frame()
-    df.attrs["scheduler_lost"] = lost_scheduler
-    return df
+        for future in pending:
+            future.cancel()
+        writer.flush()
 
 
-def progress_printer(stream=sys.stderr):
+def progress_printer(stream=sys.stderr, every_s: float | None = None):
+    """Flights done, their rate and the time left: on a terminal a line rewritten in place, elsewhere (a log) a
+    line every 30 s."""
+    every_s = every_s if every_s is not None else (0.0 if stream.isatty() else 30.0)
+    shown = {"at": -math.inf}
+
     def show(done: int, total: int, failed: int, elapsed: float) -> None:
-        left = elapsed / done * (total - done) if done else math.nan
-        stream.write(f"\rflights {done}/{total}, {failed} with a fault, {elapsed:.0f} s, ~{left:.0f} s left   ")
-        if done == total:
-            stream.write("\n")
+        if done < total and time.monotonic() - shown["at"] < every_s:
+            return
+        shown["at"] = time.monotonic()
+        rate = done / elapsed if elapsed > 0 else math.nan
+        left = (total - done) / rate if rate > 0 else math.nan
+        text = (f"flights {done:,}/{total:,}, {failed:,} with a fault, {rate:.2f}/s, {_duration(elapsed)} flown, "
+                f"~{_duration(left)} left")
+        if every_s == 0.0:
+            stream.write("\r" + text + "   " + ("\n" if done == total else ""))
+        else:
+            stream.write(text + "\n")
         stream.flush()
 
     return show
+
+
+def _duration(seconds: float) -> str:
+    if not math.isfinite(seconds):
+        return "?"
+    seconds = int(round(seconds))
+    h, rest = divmod(seconds, 3600)
+    return f"{h}h{rest // 60:02d}m" if h else (f"{rest // 60}m{rest % 60:02d}s" if rest >= 60 else f"{rest}s")

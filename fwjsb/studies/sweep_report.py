@@ -31,10 +31,17 @@ def _fmt(x: float) -> str:
     return "-" if x is None or (isinstance(x, float) and math.isnan(x)) else f"{x:.3g}"
 
 
+def columns_needed(plan) -> list[str]:
+    """The columns summary() and figures() read (a sweep of 10^6 flights need not load every metric)."""
+    return ["law", "fault", "passed", "lost", "missed", *HEADLINE, *(a.key for a in plan.axes)]
+
+
 def summary(df: pd.DataFrame, plan) -> str:
     lines = [f"# Sweep of {Path(plan.scenario_file).name}: {len(df)} of {plan.size} flights", "",
              "Varied: " + "; ".join(f"`{a.key}` = {a.describe()}" for a in plan.axes)
              + f". Runs per grid point: {plan.runs}; seed {plan.seed}.", ""]
+    if not len(df) or "law" not in df:
+        return "\n".join([*lines, "No flight finished."]) + "\n"
     lines += ["Percentiles are of the flights without a fault.", ""]
     lines += ["| law | flights | met expect | lost | " + " | ".join(f"{m} p5 / p50 / p95" for m in HEADLINE) + " |",
               "|---|---:|---:|---:|" + "---|" * len(HEADLINE)]
@@ -82,6 +89,8 @@ def figures(df: pd.DataFrame, plan, folder: Path, metrics=("cross_track_rms_m", 
     import matplotlib.pyplot as plt
 
     written = []
+    if not len(df) or "law" not in df:
+        return written
     envelope_df = df  # the envelope counts every flight (a fault is a failure); the metric figures, complete ones
     df = df[df["fault"] == "none"] if "fault" in df else df
     numeric = [a for a in plan.axes if a.key in df and pd.to_numeric(df[a.key], errors="coerce").notna().all()] \

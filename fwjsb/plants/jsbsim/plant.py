@@ -19,6 +19,7 @@ from fwjsb.airframe.model import G0, RHO_SL, Airframe, aircraft_xml_path, load_a
 from fwjsb.airframe.properties import PropertyNodes
 from fwjsb.airframe.variants import TRIM_ROTOR_IXX, variant_xml
 from fwjsb.core.errors import InputError, TrimError
+from fwjsb.core.memo import BoundedCache
 from fwjsb.core.states import Command, ReducedState
 from fwjsb.inner.aileron_from_bank import AileronFromBank
 from fwjsb.inner.bank_from_yaw_rate import bank_from_yaw_rate
@@ -119,7 +120,7 @@ class Environment6DOF:
 
 
 _TRIM_CONTROLS = ("pitch_trim", "roll_trim", "yaw_trim", "throttle_cmd", "elevator_cmd", "aileron_cmd", "rudder_cmd")
-_TWIN_TRIMS: dict[tuple, tuple] = {}  # (aircraft, dt, origin, initial, uncertainty) -> the twin's trim: plain numbers,
+_TWIN_TRIMS: dict[tuple, tuple] = BoundedCache(256)  # (aircraft, dt, origin, initial, uncertainty) -> the twin's trim,
 # per process
 
 

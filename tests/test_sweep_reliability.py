@@ -1,0 +1,282 @@
+"""Sweeps under hostile conditions (issue 22): a plan of a million flights, signals before the first flight, two sweeps
+into one folder, a scheduler with no workers, one that is lost, one that speaks another protocol, and a full disk.
+Each ends with its promised result: one line, the right exit code, what was flown kept, never a traceback or a hang."""
+
+from __future__ import annotations
+
+import errno
+import io
+import os
+import shutil
+import signal
+import socket
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+import pandas as pd
+import pytest
+
+from fwjsb.core.errors import InputError
+from fwjsb.core.resources import SCENARIO_DIR
+from fwjsb.studies import sweep, sweep_store
+
+CIRCLE = str(SCENARIO_DIR / "circle-r40-calm.yaml")
+SHORT = ["duration_s=3", "expect.after_s=1"]
+
+
+def plan(*vary, runs=1, seed=0, sets=SHORT):
+    return sweep.plan_from_args(CIRCLE, list(vary), None, runs, seed, list(sets))
+
+
+def _cli(*args, **kw):
+    return subprocess.Popen([sys.executable, "-m", "fwjsb.cli", "sweep", CIRCLE, *args], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, **kw)
+
+
+def test_a_plan_of_a_million_flights_is_built_flight_by_flight():
+    """Counted, indexed and built one at a time: flight 999,999 costs what flight 0 does, nothing else is built."""
+    big = plan("path.radius_m=uniform(40,50)", runs=1_000_000)
+    specs = sweep.flights(big)
+    assert len(specs) == 1_000_000
+    last = specs[999_999]
+    assert last.index == 999_999 and 40 <= last.scenario.path.radius_m <= 50
+    small = sweep.flights(plan("path.radius_m=uniform(40,50)", runs=4))
+    assert [f.values for f in small] == [specs[i].values for i in range(4)]  # a flight's draw: its place, not the plan
+    with pytest.raises(InputError, match="1,000,002 flights; at most 1,000,000"):
+        plan("path.radius_m=uniform(40,50)", "environment.seed=1,2", runs=500_001)
+
+
+class CountingClient:
+    """A Dask client that records how many flights were submitted and unfinished at each submission."""
+
+    def __init__(self, client):
+        self.client, self.outstanding, self.submitted = client, [], []
+
+    def submit(self, *args, **kw):
+        self.outstanding.append(sum(not f.done() for f in self.submitted))
+        future = self.client.submit(*args, **kw)
+        self.submitted.append(future)
+        return future
+
+    def __getattr__(self, name):
+        return getattr(self.client, name)
+
+
+def test_flights_are_submitted_in_windows_and_rows_written_as_they_come(tmp_path, monkeypatch):
+    monkeypatch.setattr(sweep_store, "WRITE_EVERY_S", 0.0)  # a part per row
+    monkeypatch.setattr(sweep, "window_for", lambda threads: 2)
+    p = plan("path.radius_m=uniform(40,50)", runs=8)
+    client = sweep.start_client(1, None, 8)
+    try:
+        counting = CountingClient(client)
+        df = sweep.run_sweep(p, tmp_path / "w", client=counting)
+    finally:
+        sweep.close_client(client)
+    assert sorted(df["index"]) == list(range(8)) and (df["fault"] == "none").all()
+    assert max(counting.outstanding) <= 2  # never more than the window in flight
+    assert not (tmp_path / "w" / "sweep.parts").exists()  # merged at the end
+    assert list(df.columns[:2]) == ["index", "law"] and df["index"].is_monotonic_increasing
+
+
+def test_a_sweep_killed_outright_keeps_its_parts_and_resume_merges_them(tmp_path):
+    """SIGKILL: no merge ran. --resume counts the parts' rows as flown (and ignores a half-written part)."""
+    out = tmp_path / "k"
+    proc = _cli("--vary", "environment.seed=1:40:40", "--set", "duration_s=20", "--workers", "1", "--out", str(out))
+    deadline = time.monotonic() + 90
+    while time.monotonic() < deadline and not list((out / "sweep.parts").glob("part-*.parquet")):
+        time.sleep(0.2)
+    proc.kill()
+    proc.communicate()
+    parts = list((out / "sweep.parts").glob("part-*.parquet"))
+    assert parts and not (out / "sweep.parquet").exists()
+    kept = pd.concat([pd.read_parquet(p) for p in parts])
+    (out / "sweep.parts" / "part-999999.parquet.tmp").write_bytes(b"half a file")  # killed while writing a part
+    done = _cli("--vary", "environment.seed=1:40:40", "--set", "duration_s=20", "--workers", "1", "--out", str(out),
+                "--resume")
+    _, err = done.communicate(timeout=300)
+    assert done.returncode == 0, err
+    final = pd.read_parquet(out / "sweep.parquet")
+    assert sorted(final["index"]) == list(range(40)) and not (out / "sweep.parts").exists()
+    again = final.set_index("index").loc[kept["index"], "worker_flights_before"]
+    assert again.tolist() == kept["worker_flights_before"].tolist()  # the killed sweep's rows, not flown again
+
+
+@pytest.mark.parametrize("when", ["after 1.5 s", "at the sweep: line"])
+def test_a_signal_before_the_first_flight_ends_with_130_and_one_line(tmp_path, when):
+    """The issue's two moments: while the cluster starts, and right after the command says it starts flying."""
+    out = tmp_path / "s"
+    proc = _cli("--vary", "environment.seed=1:20:20", "--workers", "2", "--out", str(out))
+    if when == "after 1.5 s":
+        time.sleep(1.5)
+        head = ""
+    else:
+        head = proc.stderr.readline()
+        assert head.startswith("sweep: 20 flights"), head
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130, head + err
+    assert "Traceback" not in err and "KeyError" not in err, err
+    assert len(err.strip().splitlines()) <= 3, err  # the line it stopped at, and the progress it had
+
+
+def test_run_sweep_stopped_at_once_writes_the_plan_and_no_rows(tmp_path):
+    from fwjsb.studies import sweep_report
+
+    p = plan("environment.seed=1,2")
+    df = sweep.run_sweep(p, tmp_path / "x", workers=1, should_stop=lambda: True)
+    assert len(df) == 0
+    assert "No flight finished." in sweep_report.summary(df, p) and sweep_report.figures(df, p, tmp_path) == []
+
+
+def test_a_folder_is_claimed_by_one_sweep_at_a_time(tmp_path):
+    p = plan("environment.seed=1,2")
+    folder = tmp_path / "one"
+    claim = sweep_store.FolderClaim(folder)  # another sweep writing here
+    try:
+        with pytest.raises(InputError, match="is being written by another sweep"):
+            sweep.run_sweep(p, folder, workers=1)
+    finally:
+        claim.release()
+    sweep.run_sweep(p, folder, workers=1)
+    with pytest.raises(InputError, match="holds a sweep already; --resume completes it"):
+        sweep.run_sweep(plan("environment.seed=3,4"), folder, workers=1)
+
+
+def test_two_sweeps_started_together_into_one_folder_one_is_refused(tmp_path):
+    out = tmp_path / "both"
+    procs = [_cli("--vary", "environment.seed=1:6:6", "--seed", str(seed), "--workers", "1", "--out", str(out))
+             for seed in (1, 2)]
+    results = [(proc.wait(timeout=300), proc.communicate()[1]) for proc in procs]
+    codes = sorted(code for code, _ in results)
+    assert codes == [0, 2], results
+    refused = next(err for code, err in results if code == 2)
+    assert "another sweep" in refused or "exists" in refused or "holds a sweep" in refused
+    assert len(pd.read_parquet(out / "sweep.parquet")) == 6
+
+
+def test_a_scheduler_with_no_workers_is_said_and_ctrl_c_ends_it(tmp_path, monkeypatch):
+    from distributed import Client, LocalCluster
+
+    monkeypatch.setattr(sweep, "NO_WORKERS_NOTICE_S", 0.5)
+    notices, t0 = [], time.monotonic()
+    with LocalCluster(n_workers=0, processes=False, dashboard_address=None) as cluster, Client(cluster) as client:
+        df = sweep.run_sweep(plan("environment.seed=1,2"), tmp_path / "idle", client=client, notice=notices.append,
+                             should_stop=lambda: time.monotonic() - t0 > 4.0)
+    assert len(df) == 0 and len(notices) == 1 and "has no workers: waiting for one" in notices[0]
+
+
+class FakeScheduler:
+    """A TCP server on loopback that is not a Dask scheduler: it sends bytes, closes, or says nothing."""
+
+    def __init__(self, mode: str):
+        self.server = socket.create_server(("127.0.0.1", 0))
+        self.address = f"tcp://127.0.0.1:{self.server.getsockname()[1]}"
+        self.mode = mode
+        threading.Thread(target=self._serve, daemon=True).start()
+
+    def _serve(self):
+        while True:
+            try:
+                conn, _ = self.server.accept()
+            except OSError:
+                return
+            if self.mode == "junk":
+                conn.sendall(os.urandom(4096))
+            elif self.mode == "http":
+                conn.sendall(b"HTTP/1.1 400 Bad Request\r\nContent-Length: 0\r\n\r\n")
+            conn.close()
+
+    def close(self):
+        self.server.close()
+
+
+@pytest.mark.parametrize("mode, expected", [
+    ("junk", "something answered, but not as a Dask scheduler"),
+    ("http", "something answered, but not as a Dask scheduler"),
+    ("close", "it closed the connection without answering as a Dask scheduler"),
+])
+def test_a_scheduler_that_is_not_dask_is_named_as_such(mode, expected):
+    fake = FakeScheduler(mode)
+    try:
+        with pytest.raises(InputError, match=expected) as e:
+            sweep.start_client(None, fake.address)
+        assert "MemoryError" not in str(e.value).split("(")[1][:12] or mode == "junk"
+    finally:
+        fake.close()
+
+
+def test_nothing_listening_is_a_refused_connection():
+    with socket.create_server(("127.0.0.1", 0)) as s:
+        port = s.getsockname()[1]  # closed when the block ends: nothing listens there afterwards
+    with pytest.raises(InputError, match="nothing listens there: connection refused"):
+        sweep.start_client(None, f"tcp://127.0.0.1:{port}")
+
+
+def test_a_lost_scheduler_is_one_line_and_keeps_the_rows(tmp_path):
+    dask = shutil.which("dask") or str(Path(sys.executable).parent / "dask")
+    with socket.create_server(("127.0.0.1", 0)) as s:
+        port = s.getsockname()[1]
+    address = f"tcp://127.0.0.1:{port}"
+    scheduler = subprocess.Popen([dask, "scheduler", "--host", "127.0.0.1", "--port", str(port), "--dashboard-address",
+                                  ":0"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+    worker = None
+    try:
+        time.sleep(2.0)
+        worker = subprocess.Popen([dask, "worker", address, "--nthreads", "1", "--no-dashboard"],
+                                  stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+        out = tmp_path / "lost"
+        proc = _cli("--vary", "environment.seed=1:200:200", "--set", "duration_s=5", "--scheduler", address,
+                    "--out", str(out))
+        deadline = time.monotonic() + 90
+        while time.monotonic() < deadline and not list((out / "sweep.parts").glob("part-*.parquet")):
+            time.sleep(0.2)
+        os.killpg(scheduler.pid, signal.SIGKILL)
+        _, err = proc.communicate(timeout=120)
+    finally:
+        for p in (scheduler, worker):
+            if p is not None:
+                try:
+                    os.killpg(p.pid, signal.SIGKILL)
+                except ProcessLookupError:
+                    pass
+                p.wait(timeout=30)
+    assert proc.returncode == 3, err
+    assert "Traceback" not in err and "CommClosedError" not in err, err
+    assert "the scheduler was lost" in err and "--resume" in err
+    assert len(pd.read_parquet(out / "sweep.parquet")) >= 1
+
+
+def test_a_full_disk_mid_sweep_names_the_file_says_resume_and_leaves_no_temporary(tmp_path, monkeypatch):
+    monkeypatch.setattr(sweep_store, "WRITE_EVERY_S", 0.0)  # a part per row
+    real, calls = pd.DataFrame.to_parquet, {"n": 0}
+
+    def fills_up(self, path, *args, **kw):
+        calls["n"] += 1
+        if calls["n"] > 2:  # the third part meets a full disk
+            Path(path).write_bytes(b"partial")
+            raise OSError(errno.ENOSPC, "No space left on device")
+        return real(self, path, *args, **kw)
+
+    monkeypatch.setattr(pd.DataFrame, "to_parquet", fills_up)
+    p = plan("environment.seed=1:6:6")
+    folder = tmp_path / "full"
+    with pytest.raises(sweep_store.SweepWriteError) as e:
+        sweep.run_sweep(p, folder, workers=1)
+    message = str(e.value)
+    assert "part-000002.parquet: could not be written (No space left on device)" in message
+    assert "--resume" in message and "\n" not in message
+    assert not list(folder.rglob("*.tmp"))
+    assert len(pd.read_parquet(folder / "sweep.parquet")) == 2  # the two rows written before
+    monkeypatch.setattr(pd.DataFrame, "to_parquet", real)
+    done = sweep.run_sweep(p, folder, workers=1, resume=True)
+    assert sorted(done["index"]) == list(range(6))
+
+
+def test_progress_says_rate_and_time_left():
+    stream = io.StringIO()
+    show = sweep.progress_printer(stream, every_s=0.0001)
+    show(250, 1000, 3, 50.0)
+    assert "flights 250/1,000, 3 with a fault, 5.00/s, 50s flown, ~2m30s left" in stream.getvalue()
