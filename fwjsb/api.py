@@ -120,7 +120,9 @@ def sweep(scenario: str | os.PathLike, vary: Mapping[str, str] | Sequence[str], 
           workers: int | None = None, scheduler: str | None = None) -> pd.DataFrame:
     """A Monte Carlo sweep as `fwjsb sweep` flies it, on Dask (a LocalCluster of `workers` processes, or the
     scheduler at `scheduler`): vary maps keys to specs ({"path.radius_m": "30:60:4", "environment.wind_ned_mps.1":
-    "uniform(-5,5)"}); rows stream to out/sweep.parquet; returns every row (one per flight)."""
+    "uniform(-5,5)"}); rows stream to out/sweep.parts/ as flights finish and are merged into out/sweep.parquet at the
+    end (docs/sweeps.md); returns every row (one per flight), sorted by index. Every flight is validated before any
+    flies; out is claimed by this sweep (another sweep writing there is refused)."""
     from fwjsb.studies import sweep as study
 
     items = [f"{k}={v}" for k, v in vary.items()] if isinstance(vary, Mapping) else list(vary)

@@ -427,6 +427,55 @@ def test_view_stops_its_viewer_on_sigterm_and_checks_the_port(a_run):
     assert proc.returncode == 143, err
 
 
+def _free_port() -> int:
+    import socket
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def test_two_web_viewers_side_by_side_and_a_port_in_use_is_one_line(a_run):
+    """Each viewer's page on its --port and its gRPC server on a free port of its own (Rerun's default 9876 would
+    collide); a third asking for a port in use is refused before Rerun starts, in one line without colour codes."""
+    ports = [_free_port(), _free_port()]
+    procs = [subprocess.Popen([sys.executable, "-m", "fwjsb.cli", "view", str(a_run), "--serve-web", "--port",
+                               str(port)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+             for port in ports]
+    try:
+        time.sleep(4.0)
+        assert [proc.poll() for proc in procs] == [None, None], [proc.communicate()[1] for proc in procs]
+        r = fwjsb("view", str(a_run), "--serve-web", "--port", str(ports[0]))
+        assert_one_line_exit_2(r)
+        assert f"--port: cannot listen on port {ports[0]} on 127.0.0.1" in r.stderr and "\x1b" not in r.stderr
+    finally:
+        for proc in procs:
+            proc.send_signal(signal.SIGTERM)
+        outs = [proc.communicate(timeout=30) for proc in procs]
+    assert [proc.returncode for proc in procs] == [143, 143], outs
+    assert f"open http://127.0.0.1:{ports[0]}" in outs[0][0]
+
+
+@pytest.mark.parametrize("bind, expected", [
+    ("999.1.1.1", "is not an address or a host name this machine resolves"),
+    ("no-such-host.invalid", "is not an address or a host name this machine resolves"),
+    ("192.0.2.1", "cannot listen on 192.0.2.1"),  # a valid address (TEST-NET-1) that is not this machine's
+])
+def test_view_on_an_address_it_cannot_listen_on_is_one_line(a_run, bind, expected):
+    r = fwjsb("view", str(a_run), "--serve-web", "--bind", bind, "--allow-remote")
+    assert_one_line_exit_2(r)
+    assert expected in r.stderr and "--help" not in r.stderr
+
+
+def test_the_viewers_last_words_lose_their_colour_codes():
+    import io
+
+    from fwjsb.cli.view import _last_line
+
+    log = io.StringIO("starting\n\x1b[31mError:\x1b[0m address in use\n\n")
+    assert _last_line(log) == "Error: address in use"
+
+
 # --- round trip, zero-step flights, check without expect --------------------------------------------------
 @pytest.mark.parametrize("name", ["1e3", "yes", "null", "2020-01-01", "0x1F", "1_000", "12.5", "on"])
 def test_a_runs_scenario_yaml_loads_back_to_the_same_scenario(tmp_path, name):

@@ -238,17 +238,204 @@ def table(examples: int) -> str:
     return "\n".join(lines)
 
 
+# --- sweeps and baselines (issue 22) ------------------------------------------------------------------------
+CIRCLE = str(ROOT / "fwjsb" / "scenarios" / "circle-r40-calm.yaml")
+
+
+def fuzz_studies(examples: int) -> dict[str, dict]:
+    """The sweep-spec, sweep-file and baseline-file fuzzers (tests/support/fuzz_studies.py) through their oracles."""
+    from support.fuzz_studies import (
+        baseline_files,
+        check_baseline,
+        check_sweep,
+        check_sweep_file,
+        sweep_files,
+        sweep_specs,
+    )
+
+    out = {}
+    with tempfile.TemporaryDirectory() as d:
+        for name, strategy, check in (
+                ("sweep specs", sweep_specs(), check_sweep),
+                ("sweep files", sweep_files(), lambda raw: check_sweep_file(raw, Path(d))),
+                ("baseline files", baseline_files(), lambda raw: check_baseline(raw, Path(d)))):
+            counts = {"valid": 0, "rejected": 0, "defect": 0}
+
+            @settings(max_examples=examples, deadline=None, database=None, suppress_health_check=list(HealthCheck))
+            @given(strategy)
+            def one(value, check=check, counts=counts):
+                try:
+                    counts[check(value)[0]] += 1
+                except Exception:  # noqa: BLE001 - the oracle: anything but one InputError line is a defect
+                    counts["defect"] += 1
+
+            one()
+            out[name] = counts
+    return out
+
+
+def _sweep(folder: Path, *args: str) -> subprocess.Popen:
+    return subprocess.Popen([sys.executable, "-m", "fwjsb.cli", "sweep", CIRCLE, *args, "--out", str(folder)],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+
+
+def _rows(folder: Path) -> int:
+    files = [folder / "sweep.parquet", *sorted((folder / "sweep.parts").glob("part-*.parquet"))]
+    return sum(len(pd.read_parquet(f, columns=["index"])) for f in files if f.exists())
+
+
+def _wait_for_rows(folder: Path, proc, at_least: int = 1, timeout_s: float = 120) -> None:
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline and proc.poll() is None:
+        if (folder / "sweep.parts").is_dir() and _rows(folder) >= at_least:
+            return
+        time.sleep(0.2)
+
+
+def sweep_signals() -> list[tuple[str, str, bool]]:
+    """A signal at every phase of a sweep: (when, what happened, as promised)."""
+    plan = ["--vary", "environment.seed=1:400:400", "--set", "duration_s=20", "--workers", "2"]
+    rows = []
+    phases = [("SIGINT 0.1 s after start (modules importing)", signal.SIGINT, 130, "import"),
+              ("SIGINT while 10^5 flights are checked", signal.SIGINT, 130, "checking"),
+              ("SIGINT at the `sweep:` line (cluster up, nothing flown)", signal.SIGINT, 130, "line"),
+              ("SIGINT mid-sweep", signal.SIGINT, 130, "flying"),
+              ("SIGTERM mid-sweep", signal.SIGTERM, 143, "flying"),
+              ("SIGKILL mid-sweep, then --resume", signal.SIGKILL, -9, "flying")]
+    for name, sig, code, when in phases:
+        with tempfile.TemporaryDirectory() as d:
+            out = Path(d) / "sw"
+            args = plan if when != "checking" else ["--vary", "path.radius_m=uniform(40,50)", "--runs", "100000"]
+            proc = _sweep(out, *args)
+            if when == "import":
+                time.sleep(0.1)
+            elif when == "checking":
+                proc.stderr.readline()  # "sweep: checking 100,000 flights before any flies"
+                time.sleep(2.0)
+            elif when == "line":
+                while not proc.stderr.readline().startswith("sweep:"):
+                    pass
+            else:
+                _wait_for_rows(out, proc, 2)
+            t0 = time.monotonic()
+            proc.send_signal(sig)
+            _, err = proc.communicate(timeout=300)
+            latency = time.monotonic() - t0
+            clean = proc.returncode == code and "Traceback" not in err
+            if when != "flying":
+                rows.append((name, f"exit {proc.returncode} in {latency:.1f} s, nothing flown", clean))
+                continue
+            kept = _rows(out)
+            if sig == signal.SIGKILL:
+                done = _sweep(out, *plan, "--resume")
+                done.communicate(timeout=900)
+                total = len(pd.read_parquet(out / "sweep.parquet", columns=["index"]))
+                rows.append((name, f"exit -9: {kept} rows kept in sweep.parts/; --resume flew the other "
+                             f"{total - kept} (exit {done.returncode}), {total} of 400", clean and total == 400))
+                continue
+            rows.append((name, f"exit {proc.returncode} in {latency:.1f} s; {kept} rows kept in sweep.parquet, "
+                         "`--resume` named", clean and "--resume" in err and (out / "sweep.parquet").exists()))
+    return rows
+
+
+def two_sweeps_one_folder() -> tuple[str, bool]:
+    with tempfile.TemporaryDirectory() as d:
+        out = Path(d) / "both"
+        procs = [_sweep(out, "--vary", "environment.seed=1:6:6", "--seed", str(s), "--workers", "1") for s in (1, 2)]
+        results = [(p.wait(timeout=300), p.communicate()[1]) for p in procs]
+        codes = sorted(c for c, _ in results)
+        rows = len(pd.read_parquet(out / "sweep.parquet", columns=["index"]))
+        ok = codes == [0, 2] and rows == 6
+        said = next((e.strip().splitlines()[-1] for c, e in results if c == 2), "")
+        return f"exits {codes[0]} and {codes[1]}; the second says: {said.split(': ', 2)[-1]}; {rows} rows, all one " \
+               "sweep's", ok
+
+
+def big_plan(fly_s: float = 40.0) -> tuple[str, bool]:
+    """A plan of 10^5 flights: its check, the driver's memory while flying (after 10 s and at the end), Ctrl-C."""
+    def _rss_mb(pid: int) -> float:
+        with open(f"/proc/{pid}/status") as f:
+            return next(int(line.split()[1]) / 1024 for line in f if line.startswith("VmRSS:"))
+
+    with tempfile.TemporaryDirectory() as d:
+        out = Path(d) / "big"
+        t0 = time.monotonic()
+        proc = _sweep(out, "--vary", "path.radius_m=uniform(40,50)", "--runs", "100000", "--set", "duration_s=1",
+                      "--workers", "2")
+        while not proc.stderr.readline().startswith("sweep: 100,000"):
+            pass
+        checked = time.monotonic() - t0
+        time.sleep(10.0)
+        early = _rss_mb(proc.pid)
+        time.sleep(fly_s - 10.0)
+        late = _rss_mb(proc.pid)
+        t1 = time.monotonic()
+        proc.send_signal(signal.SIGINT)
+        _, err = proc.communicate(timeout=300)
+        latency = time.monotonic() - t1
+        kept = len(pd.read_parquet(out / "sweep.parquet", columns=["index"]))
+        ok = proc.returncode == 130 and "Traceback" not in err and latency < 10 and late < early * 1.15 + 20
+        return (f"every flight checked in {checked:.0f} s; driver {early:.0f} MB after 10 s of flying, {late:.0f} MB "
+                f"after {fly_s:.0f} s ({kept:,} rows); Ctrl-C: exit {proc.returncode} in {latency:.1f} s "
+                "(benchmarks/sweep_memory.py flies all 10^5)"), ok
+
+
+def hostile_baselines() -> tuple[int, int]:
+    """The issue's hostile baseline files through `fwjsb check --baseline`: one line, exit 2, never a hang."""
+    import os
+
+    makers = [lambda b: b.write_text("[" * 100_000),
+              lambda b: b.write_text('{"metrics": {"fault": null, "cross_track_rms_m": ' + "9" * 5001 + "}}"),
+              lambda b: os.mkfifo(b), lambda b: os.symlink("/dev/zero", b),
+              lambda b: os.symlink(b.parent / "nowhere.json", b), lambda b: os.symlink(b, b),
+              lambda b: b.write_bytes(os.urandom(3000)), lambda b: b.write_text('{"metrics": []}')]
+    clean = 0
+    with tempfile.TemporaryDirectory() as d:
+        d = Path(d)
+        (d / "s.yaml").write_text("name: base\nduration_s: 2\npath: {type: circle, radius_m: 40}\n")
+        for k, make in enumerate(makers):
+            folder = d / f"b{k}"
+            folder.mkdir()
+            make(folder / "base.json")
+            clean += _clean(_fwjsb("check", str(d / "s.yaml"), "--baseline", str(folder), timeout=60), 2)
+    return len(makers), clean
+
+
+def studies_table(examples: int) -> str:
+    fz = fuzz_studies(examples)
+    lines = ["| check | figure |", "|---|---|"]
+    described = {"sweep specs": "`--vary`/`--runs`/`--seed`/`--laws` (unknown keys, indices past the end, numbers "
+                                "beyond a float, NaN/inf, swapped bounds, odd YAML, plans of billions)",
+                 "sweep files": "sweep files (scenario:, vary:, runs:, seed:, laws:, set: with hostile values)",
+                 "baseline files": "baseline files (mutated baselines, deep nesting, 10^5-digit numbers, binary "
+                                   "junk, YAML, other documents)"}
+    for name, c in fz.items():
+        lines.append(f"| fuzzed: {described[name]} | {sum(c.values())}: {c['valid']} valid, {c['rejected']} "
+                     f"rejected with one line, {c['defect']} other outcomes |")
+    for name, what, ok in sweep_signals():
+        lines.append(f"| sweep: {name} | {what}{'' if ok else ' FAILED'} |")
+    what, ok = two_sweeps_one_folder()
+    lines.append(f"| sweep: two sweeps started together into one --out | {what}{'' if ok else ' FAILED'} |")
+    what, ok = big_plan()
+    lines.append(f"| sweep: a plan of 10^5 flights | {what}{'' if ok else ' FAILED'} |")
+    n, clean = hostile_baselines()
+    lines.append(f"| `check --baseline` on hostile files (100,000 `[`, a 5001-digit number, a FIFO, /dev/zero, a "
+                 f"dangling link, a link loop, random bytes, no metrics) | {clean} of {n} refused with one line, "
+                 "exit 2 |")
+    return "\n".join(lines)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--examples", type=int, default=10000)
+    ap.add_argument("--studies", action="store_true", help="only the sweeps' and baselines' table")
     ap.add_argument("--print", action="store_true")
     args = ap.parse_args()
-    body = table(args.examples)
-    if args.print:
-        print(body)
-    else:
-        replace_block(ROOT / "README.md", "reliability", body)
-        print(body)
+    block, body = ("reliability-studies", studies_table(args.examples // 10)) if args.studies else \
+        ("reliability", table(args.examples))
+    if not args.print:
+        replace_block(ROOT / "README.md", block, body)
+    print(body)
 
 
 if __name__ == "__main__":

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import re
 import signal
 import sys
 from pathlib import Path
@@ -36,10 +37,15 @@ def open_viewer(rrd: Path, web: bool = False, bind: str = "127.0.0.1", port: int
 
     target = os.path.abspath(rrd)
     if web or not os.environ.get("DISPLAY") and not os.environ.get("WAYLAND_DISPLAY"):
-        command = [sys.executable, "-m", "rerun", "--serve-web", "--bind", bind]
-        if port is not None:
-            command += ["--web-viewer-port", str(port)]
-        print(f"no display: serving the web viewer for {target} on {bind} (Ctrl-C to stop)")
+        # Two ports: the page (--port, else a free one) and Rerun's gRPC server, which serves the recording to the
+        # page (its default, 9876, is taken by any other viewer: always a free one). Both are tried on `bind` first,
+        # so a bad address or a port in use is one line here, not Rerun's usage text.
+        web_port = _free_port(bind, "--port" if port is not None else "--bind", port or 0)
+        grpc_port = _free_port(bind, "--bind", 0)
+        command = [sys.executable, "-m", "rerun", "--serve-web", "--bind", bind, "--web-viewer-port", str(web_port),
+                   "--port", str(grpc_port)]
+        host = f"[{bind}]" if ":" in bind else bind
+        print(f"serving the web viewer for {target}: open http://{host}:{web_port} (Ctrl-C to stop)")
         # the viewer's log goes to a file, not a pipe: a pipe nobody reads fills up and blocks the viewer
         with tempfile.TemporaryFile("w+", errors="backslashreplace") as log:
             code = _wait_forwarding_signals(subprocess.Popen([*command, target], stderr=log,
@@ -76,9 +82,31 @@ def _wait_forwarding_signals(viewer) -> int:
     return code
 
 
+def _free_port(bind: str, option: str, port: int = 0) -> int:
+    """`port` (0: any free one) if it can be listened on at `bind`; else one line naming the option."""
+    import socket
+
+    try:
+        family = socket.getaddrinfo(bind, None, type=socket.SOCK_STREAM)[0][0]
+    except (OSError, UnicodeError):
+        raise InputError("--bind", f"{bind!r:.60} is not an address or a host name this machine resolves") from None
+    with socket.socket(family, socket.SOCK_STREAM) as s:
+        try:
+            s.bind((bind, port))
+        except OSError as e:
+            what = f"port {port} on {bind}" if port else bind
+            raise InputError(option, f"cannot listen on {what} ({e.strerror or e})") from None
+        return s.getsockname()[1]
+
+
+ANSI_CODE = re.compile(r"\x1b\[[0-9;?]*[A-Za-z]")
+
+
 def _last_line(log) -> str:
+    """The viewer's last words, without its terminal colour codes."""
     log.seek(0)
-    lines = [ln.strip() for ln in log.read().splitlines() if ln.strip()]
+    lines = [ANSI_CODE.sub("", ln).strip() for ln in log.read().splitlines()]
+    lines = [ln for ln in lines if ln]
     return lines[-1][:200] if lines else "no message"
 
 
