@@ -72,13 +72,15 @@ def memory_run(flights: int, folder: Path) -> dict:
     import pandas as pd
 
     rows = pd.read_parquet(folder / "sweep" / "sweep.parquet", columns=["index", "fault", "flight_wall_s"])
-    flying = [s for s in samples if s[2] > 0]  # once the workers are up
+    peak_workers = max(s[2] for s in samples)
+    flying = [s for s in samples if s[2] > 0.5 * peak_workers]  # the workers up (before and after: start, report)
     n = max(1, len(flying) // 10)
     return {"flights": flights, "rows": len(rows), "faults": int((rows.fault != "none").sum()), "wall_s": wall,
             "exit": proc.returncode, "worker_flight_s": float(rows.flight_wall_s.median()),
             "driver_first_mb": max(s[1] for s in flying[:n]), "driver_last_mb": max(s[1] for s in flying[-n:]),
-            "driver_peak_mb": max(s[1] for s in samples), "workers_first_mb": max(s[2] for s in flying[:n]),
-            "workers_last_mb": max(s[2] for s in flying[-n:]), "workers_peak_mb": max(s[2] for s in samples),
+            "driver_peak_mb": max(s[1] for s in flying), "workers_first_mb": max(s[2] for s in flying[:n]),
+            "driver_after_mb": max(s[1] for s in samples),
+            "workers_last_mb": max(s[2] for s in flying[-n:]), "workers_peak_mb": peak_workers,
             "parquet_mb": (folder / "sweep" / "sweep.parquet").stat().st_size / 1e6,
             "samples": samples[:: max(1, len(samples) // 60)]}
 
@@ -110,7 +112,8 @@ def report(m: dict, c: dict) -> str:
         f"{1000 * per_flight_core_s:.0f} ms of a core per flight ({1000 * m['worker_flight_s']:.0f} ms of it the "
         "flight itself), exit " + str(m["exit"]),
         f"  driver (plan, scheduler, rows) RSS: {m['driver_first_mb']:.0f} MB in the first tenth of the flying, "
-        f"{m['driver_last_mb']:.0f} MB in the last, peak {m['driver_peak_mb']:.0f} MB",
+        f"{m['driver_last_mb']:.0f} MB in the last, peak {m['driver_peak_mb']:.0f} MB while flying, "
+        f"{m['driver_after_mb']:.0f} MB writing the summary and figures",
         f"  workers (2 + nannies) RSS: {m['workers_first_mb']:.0f} MB first tenth, {m['workers_last_mb']:.0f} MB last, "
         f"peak {m['workers_peak_mb']:.0f} MB",
         f"  memory flat in the flights flown: {'yes' if flat else 'NO'} (last tenth within 10 % + 20/40 MB of the "

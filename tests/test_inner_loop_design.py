@@ -95,3 +95,34 @@ def test_the_realistic_pitch_loop_is_faster_than_the_papers():
     slow = _step("paper_inertia", pitch_step_deg=3.0, seconds=3.0)
     band = math.radians(0.3)
     assert _entered_band(fast[1], fast[3], fast[4], band) < _entered_band(slow[1], slow[3], slow[4], band)
+
+
+@pytest.mark.parametrize("tau_s", [None, 0.4, 0.5])
+def test_a_roll_time_constant_designs_the_bank_loop_for_it(tau_s):
+    """controller.roll_time_constant_s (ArduPlane's RLL2SRV_TCONST 0.5 s, PX4's FW_R_TC 0.4 s; None: fwjsb's 0.316 s):
+    a small bank step reaches 63 % of itself within 25 % of that time constant (the loop is second order, 2 zeta / w =
+    tau, with ROLL_DAMPING kept), and slower loops are slower."""
+    from fwjsb.inner.design import ROLL_DAMPING, ROLL_FREQUENCY_RAD_S
+
+    plant = JSBSimPlant(xml_of("realistic"), 120.0, InnerLoopSettings(where="jsbsim", roll_time_constant_s=tau_s))
+    trim = plant.reset(InitialState(airspeed_mps=13.0))
+    target = math.radians(5.0)
+    plant.apply(Command(trim.thrust_n, trim.theta_rad, 0.0, 9.80665 * math.tan(target) / 13.0))
+    t, phi = [], []
+    for _ in range(240):
+        plant.advance(1)
+        st = plant.observe()
+        t.append(st.t_s)
+        phi.append(st.phi_rad)
+    designed = tau_s if tau_s is not None else 2 * ROLL_DAMPING / ROLL_FREQUENCY_RAD_S
+    rise = next(ti for ti, p in zip(t, phi, strict=True) if p >= 0.632 * target)
+    assert plant.gains.roll.frequency_rad_s == pytest.approx(2 * ROLL_DAMPING / designed)
+    assert rise == pytest.approx(designed, rel=0.25), (rise, designed)
+
+
+def test_a_roll_time_constant_is_refused_where_there_is_no_bank_loop():
+    from fwjsb.core.errors import InputError
+
+    with pytest.raises(InputError, match="controller.roll_time_constant_s: the reduced plant has no bank loop"):
+        scenario_from_data({"name": "a", "plant": "reduced", "path": {"type": "circle"},
+                            "controller": {"roll_time_constant_s": 0.5}})

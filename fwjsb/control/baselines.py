@@ -158,13 +158,14 @@ def airframe_figures_uncached(airframe: Airframe, v_mps: float) -> dict[str, flo
             "sink_min_mps": sink}
 
 
-def roll_time_constant_s() -> float:
+def roll_time_constant_s(designed_for_s: float | None = None) -> float:
     """NPFG_ROLL_TC for this airframe: the bank loop's equivalent first-order time constant 2 zeta / w (the sum of
-    the second order's two time constants; fwjsb/inner/design.py: w = 7.98 rad/s, zeta = 1.26: 0.316 s). Its slow
-    pole alone (0.254 s) is optimistic: a flown small bank step fits 0.30-0.35 s."""
-    from fwjsb.inner.design import ROLL_DAMPING, ROLL_FREQUENCY_RAD_S
+    the second order's two time constants; fwjsb/inner/design.py: w = 7.98 rad/s, zeta = 1.26: 0.316 s; or the
+    time constant the scenario's controller.roll_time_constant_s designs it for). Its slow pole alone (0.254 s) is
+    optimistic: a flown small bank step fits 0.30-0.35 s."""
+    from fwjsb.inner.design import ROLL_DAMPING, roll_frequency_rad_s
 
-    return 2.0 * ROLL_DAMPING / ROLL_FREQUENCY_RAD_S
+    return 2.0 * ROLL_DAMPING / roll_frequency_rad_s(designed_for_s)
 
 
 def tecs_params(sc, airframe: Airframe, v_ref: float) -> TECSParams:
@@ -341,7 +342,8 @@ def npfg_params(sc, airframe: Airframe, v_ref: float) -> NPFGParams:
     g = sc.controller.gains
     p = NPFGParams()
     if sc.controller.tuning == "retuned":
-        p = replace(p, period_s=RETUNED_NPFG_PERIOD_S, roll_time_constant_s=roll_time_constant_s(),
+        p = replace(p, period_s=RETUNED_NPFG_PERIOD_S,
+                    roll_time_constant_s=roll_time_constant_s(sc.controller.roll_time_constant_s),
                     airspeed_max_mps=max(20.0, 1.6 * v_ref))
     overrides = {name: getattr(g, f"npfg_{name}") for name in ("period_s", "damping", "roll_time_constant_s")
                  if getattr(g, f"npfg_{name}") is not None}

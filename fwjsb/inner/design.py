@@ -73,13 +73,21 @@ class InnerLoopGains:
     pitch: AxisModel
 
 
-def design(airframe: Airframe, qbar_ref_pa: float) -> InnerLoopGains:
+def roll_frequency_rad_s(time_constant_s: float | None) -> float:
+    """The bank loop's natural frequency for a first-order time constant tau = 2 zeta / w (the sum of the second
+    order's two time constants; ROLL_DAMPING kept): None is fwjsb's own, ROLL_FREQUENCY_RAD_S (tau 0.316 s). An
+    autopilot's roll time constant (ArduPlane's RLL2SRV_TCONST, PX4's FW_R_TC) is the first-order response its
+    roll controller is designed for: the desired roll rate is the bank error over it."""
+    return ROLL_FREQUENCY_RAD_S if time_constant_s is None else 2.0 * ROLL_DAMPING / time_constant_s
+
+
+def design(airframe: Airframe, qbar_ref_pa: float, roll_time_constant_s: float | None = None) -> InnerLoopGains:
     af = airframe
     v = math.sqrt(2.0 * qbar_ref_pa / RHO_SL)
     qs = qbar_ref_pa * af.wing_area_m2
     l_a = qs * af.span_m * abs(af.cl_da) * af.aileron_max_rad / af.ixx_kg_m2
     l_p = qs * af.span_m * af.cl_p * (af.span_m / (2.0 * v)) / af.ixx_kg_m2  # < 0
-    w_roll = ROLL_FREQUENCY_RAD_S
+    w_roll = roll_frequency_rad_s(roll_time_constant_s)
     k_phi = w_roll * w_roll / l_a
     k_p = max(0.0, (2.0 * ROLL_DAMPING * w_roll + l_p) / l_a)
     a1 = qs * af.chord_m * abs(af.cm_q) * (af.chord_m / (2.0 * v)) / af.iyy_kg_m2

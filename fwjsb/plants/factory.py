@@ -68,7 +68,8 @@ def make_plant(sc, airframe: Airframe, throttle_direct: bool = False):
     inner = InnerLoopSettings(bank_limit_rad=math.radians(lim.bank_deg), elevator_mode=sc.controller.elevator_mode,
                               throttle_min=lim.throttle_min, throttle_max=lim.throttle_max,
                               pitch_limit_rad=math.radians(lim.pitch_deg), where=sc.inner_loops,
-                              throttle_direct=throttle_direct)
+                              throttle_direct=throttle_direct,
+                              roll_time_constant_s=sc.controller.roll_time_constant_s)
     env = sc.environment
     severity, wind20 = TURBULENCE[env.turbulence]
     gust = None if env.gust is None else CosineGust(env.gust.amplitude_mps, env.gust.to_ned, env.gust.start_s,

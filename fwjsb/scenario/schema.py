@@ -520,6 +520,8 @@ def _check_consistency(sc: Scenario) -> None:
         raise InputError("limits.alpha_min_deg", f"must be below limits.alpha_max_deg ({lim.alpha_min_deg:g} >= "
                          f"{lim.alpha_max_deg:g})")
     ctl = sc.controller
+    if not kind.has_inner_loops and ctl.roll_time_constant_s is not None:
+        raise InputError("controller.roll_time_constant_s", f"the {sc.plant} plant has no bank loop to design")
     if kind.has_inner_loops and ctl.elevator_mode == "tau" and ctl.inner_loops == "jsbsim":
         raise InputError("controller.inner_loops", "jsbsim runs the theta elevator loop only; with elevator: tau use "
                          "inner_loops: python (or null)")

@@ -463,6 +463,17 @@ def check_scheduler_address(address: str) -> None:
         raise InputError("--scheduler", f"expected an address like tcp://host:8786, got {address!r:.60}")
 
 
+LOCAL_CLUSTER_CONFIG = {
+    "distributed.scheduler.allowed-failures": 1,  # a dead worker's flight is retried once
+    "distributed.worker.daemon": False,
+    # A worker samples its own stack every 10 ms and keeps an hour of those profiles, and an hour of system-monitor
+    # samples: 100+ MB per worker that grows for the first hour of a sweep (measured: +7 MB a minute each), and CPU
+    # taken from the flights. Nobody reads them here (the dashboard's profile page would).
+    "distributed.worker.profile.enabled": False,
+    "distributed.admin.system-monitor.log-length": 120,
+}
+
+
 def start_client(workers: int | None, scheduler: str | None, flights_to_fly: int = 1, should_stop=None):
     """A Dask client: on an existing scheduler (the multi-machine path), or on a LocalCluster of `workers`
     single-threaded processes (JSBSim and the Python law are CPU-bound: one flight per process at a time), no
@@ -473,8 +484,7 @@ def start_client(workers: int | None, scheduler: str | None, flights_to_fly: int
     import dask
     from distributed import Client, LocalCluster
 
-    dask.config.set({"distributed.scheduler.allowed-failures": 1,  # a dead worker's flight is retried once
-                     "distributed.worker.daemon": False})
+    dask.config.set(LOCAL_CLUSTER_CONFIG)
     if scheduler:
         check_scheduler_address(scheduler)
         result: dict = {}

@@ -71,6 +71,8 @@ class InnerLoopSettings:
     # True for the autopilots' laws (Command.throttle set): the throttle goes straight to the motor, the thrust loop
     # (feed-forward from the thrust model + integral on measured thrust) is off.
     throttle_direct: bool = False
+    # the bank loop's first-order time constant (fwjsb/inner/design.py roll_frequency_rad_s); None: fwjsb's own
+    roll_time_constant_s: float | None = None
 
 
 @dataclass(frozen=True)
@@ -167,7 +169,7 @@ class JSBSimPlant:
         cruise_cl = float(af.cl_static(af.best_lift_to_drag_alpha_rad()))
         qbar_ref = 0.5 * RHO_SL * af.level_flight_airspeed_mps(cruise_cl) ** 2
         # gains from the airframe (inertias, control derivatives, natural dynamics): fwjsb/inner/design.py
-        self.gains = design_inner_loops(af, qbar_ref)
+        self.gains = design_inner_loops(af, qbar_ref, inner.roll_time_constant_s)
         self._aileron = AileronFromBank(self.dt, qbar_ref, **self.gains.aileron)
         self._rudder = RudderFromSideslip(self.dt, qbar_ref, **self.gains.rudder)
         self._pitch = ElevatorFromPitch(self.dt, qbar_ref, **self.gains.elevator)
