@@ -36,6 +36,7 @@ import re
 import sys
 import time
 import uuid
+from collections import deque
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from itertools import product
@@ -574,10 +575,43 @@ def check_resume(plan: Plan, folder: Path) -> None:
         raise InputError("--resume", f"{folder} holds a different sweep (its sweep.yaml differs from this plan)")
 
 
+# Dask costs ~10 ms of scheduling per task on this 2-core machine (benchmarks/sweep_memory.py's control), as much
+# as a short flight: flights go to the workers in batches sized so that a task lasts about TASK_S, from the flights'
+# own measured times (one flight per task until some have finished).
+TASK_S = 1.0
+MAX_BATCH = 64
+MAX_PENDING_FLIGHTS = 10_000  # the driver's window on a large cluster (each flight's scenario is ~20 kB in memory)
+
+
 def window_for(threads: int) -> int:
-    """Flights submitted and not yet finished: enough to keep every worker thread busy while results travel, few
+    """Tasks submitted and not yet finished: enough to keep every worker thread busy while results travel, few
     enough that the scheduler holds a few per thread (memory flat in the plan's size; Ctrl-C cancels them at once)."""
     return max(8, 4 * threads)
+
+
+def batch_for(flight_s: list[float], window: int) -> int:
+    """Flights per task: about TASK_S of them at the median flight time seen, within 1..MAX_BATCH and the driver's
+    window of MAX_PENDING_FLIGHTS."""
+    if not flight_s:
+        return 1
+    by_time = int(TASK_S / max(float(np.median(flight_s)), 1e-3))
+    return max(1, min(MAX_BATCH, MAX_PENDING_FLIGHTS // max(1, window), by_time))
+
+
+def fly_batch(plan_flights: Flights, indices: list[int], keep: tuple[str, ...], keep_dir: str | None,
+              fly=None) -> list[dict]:
+    """A task: several flights of the plan in a row on one worker, a row each. The worker builds each flight from
+    its index (the plan travels with the task, a few kB, not each flight's scenario: the driver then holds nothing
+    per flight, and a message stays small). An unexpected exception in one flight is that flight's internal_error
+    row; the others still fly."""
+    rows = []
+    for index in indices:
+        spec = plan_flights[index]
+        try:
+            rows.append((fly or fly_one)(spec, keep, keep_dir))
+        except Exception as e:  # noqa: BLE001 - a bug in one flight is its row, not the batch's
+            rows.append(lost_row(spec, f"{type(e).__name__}: {e}", lost=False))
+    return rows
 
 
 NO_WORKERS_NOTICE_S = 5.0  # say that the scheduler has no workers once it has had none this long
@@ -652,6 +686,7 @@ def _fly(client, specs: Flights, todo: np.ndarray, writer, folder: Path, keep, s
     next_todo, failed, done_count, t0 = 0, 0, 0, time.monotonic()
     threads, threads_at, idle_since, told = 0, -math.inf, time.monotonic(), False
     stopped = lambda: should_stop is not None and should_stop()  # noqa: E731
+    recent_s: deque = deque(maxlen=64)  # the last flights' wall times, for the batch size
     try:
         while next_todo < len(todo) or pending:
             if stopped():  # polled, not only between results: a Ctrl-C while no flight finishes still ends it
@@ -669,11 +704,12 @@ def _fly(client, specs: Flights, todo: np.ndarray, writer, folder: Path, keep, s
                     notice(f"the scheduler at {where} has no workers: waiting for one "
                            "(Ctrl-C stops the sweep; --resume continues it)")
                     told = True
-            while next_todo < len(todo) and len(pending) < window_for(threads):
-                spec = specs[int(todo[next_todo])]
-                pending[client.submit(fly, spec, keep, keep_dir, key=f"fwjsb-flight-{token}-{spec.index}",
-                                      pure=False)] = spec
-                next_todo += 1
+            window = window_for(threads)
+            while next_todo < len(todo) and len(pending) < window:
+                batch = [int(i) for i in todo[next_todo:next_todo + batch_for(recent_s, window)]]
+                pending[client.submit(fly_batch, specs, batch, keep, keep_dir, fly, pure=False,
+                                      key=f"fwjsb-flights-{token}-{batch[0]}")] = batch
+                next_todo += len(batch)
             try:
                 finished, _ = wait(list(pending), timeout=0.5, return_when="FIRST_COMPLETED")
             except TimeoutError:
@@ -681,20 +717,23 @@ def _fly(client, specs: Flights, todo: np.ndarray, writer, folder: Path, keep, s
             except Exception:  # noqa: BLE001 - the scheduler went away (cancelled futures, a closed comm)
                 return True
             for future in finished:
-                spec = pending.pop(future)
+                batch = pending.pop(future)
                 try:
-                    row = future.result()
+                    rows = future.result()
                 except KilledWorker as e:
-                    row = lost_row(spec, f"lost: its worker died twice ({e})")
+                    rows = [lost_row(specs[i], f"lost: its worker died twice ({e})") for i in batch]
                 except FutureCancelledError:
                     if not stopped():
                         return True
                     continue
-                except Exception as e:  # noqa: BLE001 - one flight's unexpected error is its row, not the sweep's
-                    row = lost_row(spec, f"{type(e).__name__}: {e}", lost=False)
-                writer.add(row)
-                done_count += 1
-                failed += row["fault"] != "none"
+                except Exception as e:  # noqa: BLE001 - the task's unexpected error is its flights' rows
+                    rows = [lost_row(specs[i], f"{type(e).__name__}: {e}", lost=False) for i in batch]
+                for row in rows:
+                    writer.add(row)
+                    failed += row["fault"] != "none"
+                    if "flight_wall_s" in row:
+                        recent_s.append(row["flight_wall_s"])
+                done_count += len(rows)
                 if progress is not None:
                     progress(done_count, len(todo), failed, time.monotonic() - t0)
         return False
