@@ -158,7 +158,8 @@ def report(m: dict, r: dict, c: dict, control: dict) -> str:
         f"  workers (2 + nannies) RSS: {m['workers_first_mb']:.0f} MB in the first tenth of the flying, "
         f"{m['workers_last_mb']:.0f} MB in the last (peak {m['workers_peak_mb']:.0f})",
         f"  driver (plan, scheduler, rows) RSS: {m['driver_first_mb']:.0f} MB in the first tenth, "
-        f"{m['driver_last_mb']:.0f} MB in the last (+{grew:.0f} MB, {1024 * grew / (0.9 * m['rows']):.2f} kB a flight), "
+        f"{m['driver_last_mb']:.0f} MB in the last (+{grew:.0f} MB, {1024 * grew / (0.9 * m['rows']):.2f} kB a "
+        "flight), "
         f"{m['driver_after_mb']:.0f} MB writing the summary and figures",
         f"  the control, Dask alone ({control['tasks']:,} trivial tasks in the same windows, no fwjsb): its driver "
         f"{control['first_tenth_mb']:.0f} -> {control['end_mb']:.0f} MB (+{dask_grew:.0f} MB, "
