@@ -21,9 +21,10 @@ and `--resume` flies only what is missing (and what was lost); sweep.yaml (the r
 row with its fault. A worker that dies has its flight retried once (Dask's allowed-failures = 1), then the row is
 recorded as lost.
 
-Scale: flights are built when submitted, a few per worker thread at a time (window_for), and rows leave memory
-every few seconds, so a plan of 10^5-10^6 flights runs in the memory of a few flights (benchmarks/sweep_memory.py);
-Ctrl-C cancels the few submitted and ends within seconds.
+Scale: a flight is built from its index by the worker that flies it, in tasks of about 1 s (batch_for), a few tasks
+per worker thread at a time (window_for), and rows leave memory every few seconds, so a plan of 10^5-10^6 flights
+runs in the memory of a few flights (benchmarks/sweep_memory.py); Ctrl-C cancels the few submitted and ends within
+seconds.
 """
 
 from __future__ import annotations
