@@ -259,19 +259,23 @@ def fuzz_studies(examples: int) -> dict[str, dict]:
                 ("sweep specs", sweep_specs(), check_sweep),
                 ("sweep files", sweep_files(), lambda raw: check_sweep_file(raw, Path(d))),
                 ("baseline files", baseline_files(), lambda raw: check_baseline(raw, Path(d)))):
-            counts = {"valid": 0, "rejected": 0, "defect": 0}
-
-            @settings(max_examples=examples, deadline=None, database=None, suppress_health_check=list(HealthCheck))
-            @given(strategy)
-            def one(value, check=check, counts=counts):
-                try:
-                    counts[check(value)[0]] += 1
-                except Exception:  # noqa: BLE001 - the oracle: anything but one InputError line is a defect
-                    counts["defect"] += 1
-
-            one()
-            out[name] = counts
+            out[name] = _count_outcomes(strategy, check, examples)
     return out
+
+
+def _count_outcomes(strategy, check, examples: int) -> dict:
+    counts = {"valid": 0, "rejected": 0, "defect": 0}
+
+    @settings(max_examples=examples, deadline=None, database=None, suppress_health_check=list(HealthCheck))
+    @given(strategy)
+    def one(value):
+        try:
+            counts[check(value)[0]] += 1
+        except Exception:  # noqa: BLE001 - the oracle: anything but one InputError line is a defect
+            counts["defect"] += 1
+
+    one()
+    return counts
 
 
 def _sweep(folder: Path, *args: str) -> subprocess.Popen:

@@ -489,6 +489,7 @@ def start_client(workers: int | None, scheduler: str | None, flights_to_fly: int
     dask.config.set(LOCAL_CLUSTER_CONFIG)
     if scheduler:
         check_scheduler_address(scheduler)
+        _probe(scheduler)
         result: dict = {}
 
         def connect():
@@ -515,6 +516,24 @@ def start_client(workers: int | None, scheduler: str | None, flights_to_fly: int
     cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address="127.0.0.1:0",
                            silence_logs=40)
     return Client(cluster)
+
+
+def _probe(address: str) -> None:
+    """A plain TCP connection first: nothing listening is said at once (Dask would retry it for 10 s and, on a busy
+    machine, report only its timeout)."""
+    import socket
+
+    found = SCHEDULER_ADDRESS.fullmatch(address)
+    if found.group(1) != "tcp":
+        return
+    host, port = address.split("://", 1)[1].rsplit(":", 1)
+    try:
+        socket.create_connection((host, int(port)), timeout=5).close()
+    except ConnectionRefusedError:
+        raise InputError("--scheduler", f"no Dask scheduler answers at {address} (nothing listens there: connection "
+                         "refused)") from None
+    except OSError:
+        pass  # unreachable or slow: Dask's own attempt says which, within its deadline
 
 
 def _why_not_connected(error: BaseException | None) -> str:
