@@ -280,3 +280,18 @@ def test_progress_says_rate_and_time_left():
     show = sweep.progress_printer(stream, every_s=0.0001)
     show(250, 1000, 3, 50.0)
     assert "flights 250/1,000, 3 with a fault, 5.00/s, 50s flown, ~2m30s left" in stream.getvalue()
+
+
+def test_parts_with_different_columns_and_kinds_merge_into_one_table(tmp_path):
+    """A lost flight has no metrics, a law its own columns, a varied key may be 1 in one part and 'a' in another:
+    the merge takes the union of the columns, promotes mixed kinds (to text) and fills what is absent with null."""
+    parts = tmp_path / sweep_store.PARTS
+    parts.mkdir()
+    pd.DataFrame([{"index": 0, "lost": False, "k": 1, "m": None}]).to_parquet(parts / "part-000000.parquet")
+    pd.DataFrame([{"index": 1, "lost": False, "k": "a", "m": 2.5, "x": 1}]).to_parquet(parts / "part-000001.parquet")
+    pd.DataFrame([{"index": 2, "lost": True, "k": 2.5}]).to_parquet(parts / "part-000002.parquet")
+    sweep_store.merge(tmp_path)
+    rows = sweep_store.read_rows(tmp_path)
+    assert rows["k"].tolist() == ["1", "a", "2.5"] and rows["m"].tolist()[1] == 2.5 and rows["x"].isna().tolist() == [
+        True, False, True]
+    assert not parts.exists() and sweep_store.done_flights(tmp_path, 3).tolist() == [True, True, False]

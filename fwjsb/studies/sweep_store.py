@@ -217,10 +217,11 @@ def _conform(table, schema):
             columns.append(pa.nulls(len(table), field.type))
             continue
         column = table.column(field.name)
-        if column.type != field.type:
-            column = pc.cast(column, field.type) if not pa.types.is_string(field.type) or pa.types.is_null(
-                column.type) else pa.array([None if v is None else str(v) for v in column.to_pylist()],
-                                           type=pa.string())
+        if column.type != field.type and pa.types.is_string(field.type) and not pa.types.is_null(column.type):
+            # mixed kinds promoted to text (a varied key given as 1 in one part and 'a' in another): each value's str
+            column = pa.array([None if v is None else str(v) for v in column.to_pylist()], type=pa.string())
+        elif column.type != field.type:
+            column = pc.cast(column, field.type)  # null -> any, integer -> float
         columns.append(column)
     return pa.Table.from_arrays(columns, schema=schema)
 
