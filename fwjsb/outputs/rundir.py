@@ -133,7 +133,7 @@ def finish_run(flight, tmp: Path, out: Path, rrd: bool = True) -> Path:
                       flight.scenario.initial.altitude_m)
     except OSError as e:  # disk full, I/O error, the directory removed under us
         if step != "metrics.json":
-            _remove_quietly(tmp / step)
+            remove_quietly(tmp / step)
         kept = [f for f in ("scenario.yaml", "metrics.json", "timeseries.parquet") if (tmp / f).is_file()]
         reason = os_reason(e)
         raise OutputError(str(tmp), f"could not write {step} ({reason}); kept there: "
@@ -170,7 +170,7 @@ def os_reason(e: OSError) -> str:
     return e.strerror or " ".join(str(e).split())[:120]
 
 
-def _remove_quietly(path: Path) -> None:
+def remove_quietly(path: Path) -> None:
     try:
         path.unlink()
     except OSError:

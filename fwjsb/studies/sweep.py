@@ -671,8 +671,9 @@ def run_sweep(plan: Plan, folder: Path, workers: int | None = None, scheduler: s
         try:
             (folder / "sweep.yaml").write_text(yamlio.dump({**plan.describe(), "fingerprint": plan.fingerprint()}))
         except OSError as e:
-            raise store.SweepWriteError(str(folder / "sweep.yaml"), f"could not be written ({store._reason(e)})") \
-                from None
+            from fwjsb.outputs.rundir import os_reason
+
+            raise store.SweepWriteError(str(folder / "sweep.yaml"), f"could not be written ({os_reason(e)})") from None
         done = store.done_flights(folder, plan.size)
         todo = np.flatnonzero(~done)
         if len(todo) and not (should_stop is not None and should_stop()):

@@ -26,6 +26,7 @@ import pandas as pd
 
 from fwjsb.core.errors import InputError
 from fwjsb.outputs.rundir import os_reason as _reason
+from fwjsb.outputs.rundir import remove_quietly
 
 WRITE_EVERY_S = 5.0  # a part at most this often: a sweep killed outright loses at most the last few seconds
 ROWS_PER_PART = 5_000  # and at least this often on a fast cluster
@@ -115,7 +116,7 @@ def _write_atomically(frame: pd.DataFrame, path: Path, n_rows: int, folder: Path
         frame.to_parquet(tmp, index=False)
         os.replace(tmp, path)
     except OSError as e:
-        _remove_quietly(tmp)
+        remove_quietly(tmp)
         raise SweepWriteError(str(path), f"could not be written ({_reason(e)}); {n_rows} row(s) not kept, "
                               f"{_kept(folder)}") from None
 
@@ -123,13 +124,6 @@ def _write_atomically(frame: pd.DataFrame, path: Path, n_rows: int, folder: Path
 def _kept(folder: Path) -> str:
     return f"the flights written before are kept in {folder}; free space, then the same command with --resume flies " \
         "the rest"
-
-
-def _remove_quietly(path: Path) -> None:
-    try:
-        path.unlink()
-    except OSError:
-        pass
 
 
 def merge(folder: Path, drop_lost: bool = False) -> None:
@@ -157,12 +151,12 @@ def merge(folder: Path, drop_lost: bool = False) -> None:
                     writer.write_table(_conform(table, schema))
         os.replace(tmp, target)
     except OSError as e:
-        _remove_quietly(tmp)
+        remove_quietly(tmp)
         raise SweepWriteError(str(target), f"could not be written ({_reason(e)}); the rows are kept in "
                               f"{folder / PARTS} and any earlier {RESULTS}; free space, then the same command with "
                               "--resume merges them") from None
     for part in parts:
-        _remove_quietly(part)
+        remove_quietly(part)
     try:
         (folder / PARTS).rmdir()
     except OSError:
@@ -180,7 +174,7 @@ def _has_lost(path: Path) -> bool:
 def remove_leftovers(folder: Path) -> None:
     """Temporary files of a sweep killed while writing (a part, or the merge): never whole, so never read."""
     for tmp in [folder / f"{RESULTS}.tmp", *((folder / PARTS).glob("*.tmp") if (folder / PARTS).is_dir() else [])]:
-        _remove_quietly(tmp)
+        remove_quietly(tmp)
 
 
 def _union_schema(schemas):
