@@ -174,8 +174,9 @@ def test_a_sweep_file_is_validated_like_a_scenario(tmp_path):
 
 def test_ctrl_c_keeps_a_valid_parquet_and_resume_completes_it(tmp_path):
     out = tmp_path / "int"
-    args = [sys.executable, "-m", "fwjsb.cli", "sweep", CIRCLE, "--vary", "environment.seed=1:24:24", "--set",
-            "duration_s=60", "--workers", "1", "--out", str(out)]
+    # 12 flights of 300 s: ~10 s on an idle machine, so that the first part (written after 5 s) arrives mid-sweep
+    args = [sys.executable, "-m", "fwjsb.cli", "sweep", CIRCLE, "--vary", "environment.seed=1:12:12", "--set",
+            "duration_s=300", "--workers", "1", "--out", str(out)]
     proc = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     deadline = time.monotonic() + 60
     while time.monotonic() < deadline:  # wait until some flights are written (a part, as they arrive), then interrupt
@@ -186,11 +187,11 @@ def test_ctrl_c_keeps_a_valid_parquet_and_resume_completes_it(tmp_path):
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == 130, err
     kept = pd.read_parquet(out / "sweep.parquet")
-    assert 2 <= len(kept) < 24 and "--resume" in err
+    assert 2 <= len(kept) < 12 and "--resume" in err
     done = subprocess.run([*args, "--resume"], capture_output=True, text=True)
     assert done.returncode == 0, done.stderr
     final = pd.read_parquet(out / "sweep.parquet")
-    assert sorted(final["index"]) == list(range(24))
+    assert sorted(final["index"]) == list(range(12))
     kept_rows = final.set_index("index").loc[kept["index"], "cross_track_rms_m"]
     assert kept_rows.tolist() == kept["cross_track_rms_m"].tolist()  # what finished was kept, not flown again
 

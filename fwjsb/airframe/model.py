@@ -57,6 +57,20 @@ def interp_pair(x: float, xs: tuple[float, ...], ys: tuple[float, ...], zs: tupl
 
 
 RHO_SL = 1.225  # kg/m^3, ISA sea level
+ISA_T_SL_K = 288.15  # ISA sea-level temperature
+ISA_LAPSE_K_PER_M = 0.0065  # ISA troposphere lapse rate
+ISA_DENSITY_EXPONENT = 4.25588  # g / (R lapse) - 1 in the troposphere's density law
+
+
+def isa_density_kg_m3(h_m: float) -> float:
+    """The ISA troposphere's air density at altitude h (JSBSim's standard atmosphere, below 11 km)."""
+    return RHO_SL * (1.0 - ISA_LAPSE_K_PER_M * h_m / ISA_T_SL_K) ** ISA_DENSITY_EXPONENT
+
+
+def eas2tas(h_m: float) -> float:
+    """True over equivalent airspeed at altitude h in the ISA: sqrt(rho_SL / rho) (AP_Baro::get_EAS2TAS from the
+    ISA density; 1.0048 at 100 m)."""
+    return math.sqrt(RHO_SL / isa_density_kg_m3(h_m))
 
 
 @dataclass(frozen=True)

@@ -49,6 +49,8 @@ THRUST = Property("propulsion/engine/thrust-lbs", "lbf", "propeller thrust")
 PROP_RPM = Property("propulsion/engine/propeller-rpm", "rpm", "propeller speed")
 MOTOR_CURRENT = Property("propulsion/engine/current-amperes", "A", "motor current (JSBSim's brushless DC motor)")
 LOAD_FACTOR = Property("forces/load-factor", "-", "load factor: lift over weight")
+SPECIFIC_FORCE_X = Property("accelerations/Nx", "g",
+                            "specific force along body x at the CG (fbx-total over the mass): an accelerometer there")
 SET_RUNNING = Property("propulsion/set-running", "-", "start engines (-1 = all)", writable=True)
 
 # --- aerodynamics (read by tests that check fwjsb's own aero model against JSBSim) ---------------------

@@ -214,6 +214,19 @@ class ArduPlaneMission:
         self.next_wp_crosstrack = False  # auto_state.next_wp_crosstrack; Mode::enter clears it
         self.turn_angle_deg = UNKNOWN_TURN_DEG  # auto_state.next_turn_angle
 
+    def start_on_leg(self, index: int) -> None:
+        """Begin mid-mission, on the leg from waypoint index - 1 to waypoint index, cross-tracking: the state AUTO is
+        in just after completing waypoint index - 1 (set_next_WP with next_wp_crosstrack set). l1_tecs starts every
+        path this way, so that a flight begins on the path's first leg instead of flying to its start point
+        (which entering AUTO would do, `update` without this)."""
+        if not 1 <= index < len(self.waypoints):
+            raise ValueError(f"index: must be in 1..{len(self.waypoints) - 1}, got {index}")
+        self.reset()
+        self.started = True
+        self.next_wp_ne = self.waypoints[index - 1]
+        self.next_wp_crosstrack = True
+        self._set_next_wp(index, self.next_wp_ne)
+
     def _following_index(self, index: int) -> int | None:
         # AP_Mission::get_next_nav_cmd(current + 1): the next waypoint, through the DO_JUMP when looping
         if index + 1 < len(self.waypoints):

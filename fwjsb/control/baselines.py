@@ -1,19 +1,32 @@
-"""The autopilots' own guidance and energy control as laws: `l1_tecs` (ArduPlane) and `npfg_tecs` (PX4's NPFG).
+"""The autopilots' guidance and energy control as laws, assembled as each autopilot flies them.
 
-Both wire an autopilot's loops the way the autopilot does: lateral guidance gives a lateral acceleration, turned
-into a bank command (fwjsb/control/l1.py, npfg.py); TECS (fwjsb/control/tecs.py, ArduPilot's AP_TECS) gives
-throttle and pitch from the height and airspeed demands. Bank goes to the roll loop, pitch to the pitch loop,
-throttle straight to the motor: the same inner loops, limits and airframe as the paper's law (Command's attitude
-family, fwjsb/core/states.py).
+`l1_tecs` is ArduPlane (AUTO mode):
+- paths: a circle is a loiter (AP_L1_Control::update_loiter) at the radius AP_L1_Control::loiter_radius makes of it
+  (the radius scaled by EAS2TAS^2: 40.39 m for 40 m at 100 m altitude); every other path is a waypoint mission
+  (fwjsb/control/ardupilot_mission.py: ArduPlane's waypoint switching, AP_L1_Control::update_waypoint on each leg).
+  A line is its two ends; any other path (figure-eight, filleted polyline, a user's curve) is cut into legs of at
+  most 1.5 L1 distances (mission_waypoints, where the rule is argued), looping on a closed path. The flight starts
+  on the first leg, from the closest point, cross-tracking (ArduPlaneMission.start_on_leg);
+- rates: navigation and TECS's pitch and throttle (AP_TECS::update_pitch_throttle, called from Plane::update_alt)
+  run at 10 Hz, as in Plane::scheduler_tasks; bank, pitch and throttle are held in between;
+- TECS (fwjsb/control/tecs.py, AP_TECS) reads the speed rate from the accelerometer, as AP_TECS::_update_speed
+  does: body-x specific force - g sin(theta).
+`npfg_tecs` is PX4 (FixedwingPositionControl in auto mode):
+- paths: NPFG (fwjsb/control/npfg.py) on every path, with its closest point, tangent and curvature;
+- PX4's TECS (fwjsb/control/px4_tecs.py), fed, as FixedwingPositionControl::tecs_update_pitch_throttle does, an
+  airspeed rate of 0 and the load factor of the roll setpoint;
+- the roll setpoint slewed at FW_PN_R_SLEW_MAX (90 deg/s) and the airspeed setpoint (NPFG's, raised for the
+  minimum ground speed) clamped and slewed at 1 m/s^2 (adapt_airspeed_setpoint);
+- rate: every guidance step (PX4 runs its position controller on each local-position update, 50-100 Hz; fwjsb's
+  guidance step is 40 Hz by default).
+Both: bank goes to the roll loop, pitch to the pitch loop (with the turn's pitch-rate offset that both autopilots'
+pitch controllers add), throttle straight to the motor: the same inner loops, limits and airframe as the paper's
+law (Command's attitude family, fwjsb/core/states.py). The autopilots' own attitude controllers (AP_RollController,
+PX4's FW rate controllers) are not flown; the roll-loop study (tools/roll_loop_study.py, docs/laws.md) flies
+fwjsb's loop designed to their time constants instead.
 
-Paths:
-- l1_tecs flies a circle with AP_L1_Control::update_loiter and a line with update_waypoint (A = the line's start,
-  B = its end). ArduPlane has no mode for a figure-eight or a filleted polyline: there L1 tracks the local tangent
-  line at the path's closest point (update_waypoint with A = the closest point, B = A + the tangent), which turns
-  late into a curve (L1 has no curvature feed-forward).
-- npfg_tecs flies every path natively: NPFG takes the closest point, the tangent and the curvature there.
-The closest point is followed from the previous one (fwjsb.core.paths.Path.follow_s), so a figure-eight's crossing does
-not make it jump to the other lobe.
+The closest point (for the recorded track error and NPFG's geometry) is followed from the previous one
+(fwjsb.core.paths.Path.follow_s), so a figure-eight's crossing does not make it jump to the other lobe.
 
 Gains: `tuning: published` is every parameter at the autopilot's published default. `tuning: retuned` (the
 default) first sets the parameters that describe the airframe as the tuning guides say to measure them (cruise
@@ -30,16 +43,24 @@ from typing import Literal, NamedTuple
 
 from pydantic import Field
 
-from fwjsb.airframe.model import G0, RHO_SL, Airframe
+from fwjsb.airframe.model import G0, RHO_SL, Airframe, eas2tas
+from fwjsb.control.ardupilot_mission import (
+    WP_RADIUS_DEFAULT_M,
+    ArduPlaneMission,
+    l1_distance_m,
+    loiter_radius_m,
+    mission_waypoints,
+)
 from fwjsb.control.l1 import L1Guidance, L1Params
 from fwjsb.control.l1 import bank_from_lateral_accel as l1_bank
 from fwjsb.control.law import LawOutput, LawSetup, LawSpec
 from fwjsb.control.npfg import NPFG, NPFGParams
 from fwjsb.control.npfg import bank_from_lateral_accel as npfg_bank
+from fwjsb.control.px4_tecs import PX4TECS, PX4AirspeedSetpoint, PX4SlewRate, PX4TECSParams
 from fwjsb.control.references import altitude_demand_m
 from fwjsb.control.tecs import TECS, TECSParams
 from fwjsb.core.memo import BoundedCache
-from fwjsb.core.paths import Circle, Line
+from fwjsb.core.paths import Circle
 from fwjsb.core.spec import Number, Section, num
 from fwjsb.core.states import NAN, Command, ReducedState
 
@@ -49,12 +70,17 @@ METRICS: tuple[str, ...] = ()  # the common metrics say it all; the diagnostics 
 RETUNED_L1_PERIOD_S = 6.0  # published NAVL1_PERIOD: 17
 RETUNED_NPFG_PERIOD_S = 6.0  # published NPFG_PERIOD: 10
 
+# Plane::scheduler_tasks: navigate (L1 and the mission) and update_alt (TECS update_pitch_throttle) at 10 Hz
+ARDUPLANE_NAV_PERIOD_S = 0.1
+# FixedwingPositionControl: FW_PN_R_SLEW_MAX, the roll setpoint's slew rate (deg/s)
+PX4_ROLL_SLEW_DEG_S = 90.0
+
 
 # --------------------------------------------------------------------------------------------------
 # The scenario's controller blocks
 # --------------------------------------------------------------------------------------------------
 class TecsGainsSpec(Section):
-    """TECS parameters (ArduPilot AP_TECS names); null: the tuning's value."""
+    """ArduPilot's TECS parameters (AP_TECS names); null: the tuning's value."""
 
     tecs_time_const_s: Number | None = num(None, ge=0.5, le=60.0, doc="TECS_TIME_CONST")
     tecs_thr_damp: Number | None = num(None, ge=0.0, le=10.0, doc="TECS_THR_DAMP")
@@ -73,9 +99,31 @@ class L1TecsGainsSpec(TecsGainsSpec):
     l1_period_s: Number | None = num(None, ge=1.0, le=60.0, doc="NAVL1_PERIOD")
     l1_damping: Number | None = num(None, ge=0.3, le=1.5, doc="NAVL1_DAMPING")
     l1_xtrack_i: Number | None = num(None, ge=0.0, le=0.1, doc="NAVL1_XTRACK_I")
+    wp_radius_m: Number | None = num(None, ge=0.0, le=1000.0, doc="WP_RADIUS (acceptance: min(WP_RADIUS, L1))")
 
 
-class NpfgTecsGainsSpec(TecsGainsSpec):
+class Px4TecsGainsSpec(Section):
+    """PX4's TECS parameters (src/lib/tecs, FW_T_* names); null: the tuning's value."""
+
+    tecs_alt_time_const_s: Number | None = num(None, ge=0.1, le=60.0, doc="FW_T_ALT_TC")
+    tecs_tas_time_const_s: Number | None = num(None, ge=0.1, le=60.0, doc="FW_T_TAS_TC")
+    tecs_hrate_ff: Number | None = num(None, ge=0.0, le=1.0, doc="FW_T_HRATE_FF")
+    tecs_thr_damping: Number | None = num(None, ge=0.0, le=2.0, doc="FW_T_THR_DAMPING")
+    tecs_thr_integ: Number | None = num(None, ge=0.0, le=2.0, doc="FW_T_THR_INTEG")
+    tecs_pitch_integ: Number | None = num(None, ge=0.0, le=2.0, doc="FW_T_I_GAIN_PIT")
+    tecs_ptch_damp: Number | None = num(None, ge=0.0, le=10.0, doc="FW_T_PTCH_DAMP")
+    tecs_rll2thr: Number | None = num(None, ge=0.0, le=100.0, doc="FW_T_RLL2THR")
+    tecs_spd_weight: Number | None = num(None, ge=0.0, le=2.0, doc="FW_T_SPDWEIGHT")
+    tecs_climb_max_mps: Number | None = num(None, gt=0.0, le=30.0, doc="FW_T_CLMB_MAX")
+    tecs_sink_min_mps: Number | None = num(None, gt=0.0, le=30.0, doc="FW_T_SINK_MIN")
+    tecs_sink_max_mps: Number | None = num(None, gt=0.0, le=30.0, doc="FW_T_SINK_MAX")
+    tecs_vert_acc_mps2: Number | None = num(None, gt=0.0, le=50.0, doc="FW_T_VERT_ACC")
+    tecs_ste_rate_time_const_s: Number | None = num(None, ge=0.0, le=10.0, doc="FW_T_STE_R_TC")
+    tecs_seb_rate_ff: Number | None = num(None, ge=0.0, le=2.0, doc="FW_T_SEB_R_FF")
+    tecs_throttle_trim: Number | None = num(None, ge=0.0, le=1.0, doc="FW_THR_TRIM")
+
+
+class NpfgTecsGainsSpec(Px4TecsGainsSpec):
     npfg_period_s: Number | None = num(None, ge=1.0, le=100.0, doc="NPFG_PERIOD")
     npfg_damping: Number | None = num(None, gt=0.0, le=1.0, doc="NPFG_DAMPING")
     npfg_roll_time_constant_s: Number | None = num(None, ge=0.0, le=5.0, doc="NPFG_ROLL_TC")
@@ -92,17 +140,22 @@ class _AutopilotSpec(LawSpec):
 
 
 class L1TecsSpec(_AutopilotSpec):
-    """controller.law: l1_tecs, ArduPlane's L1 guidance and TECS."""
+    """controller.law: l1_tecs, ArduPlane in AUTO: L1 guidance on loiters and waypoint missions, and AP_TECS."""
 
     law: Literal["l1_tecs"] = "l1_tecs"
     gains: L1TecsGainsSpec = Field(default_factory=L1TecsGainsSpec)
 
 
 class NpfgTecsSpec(_AutopilotSpec):
-    """controller.law: npfg_tecs, PX4's NPFG guidance and ArduPilot's TECS."""
+    """controller.law: npfg_tecs, PX4 in auto mode: NPFG guidance and PX4's TECS, with PX4's setpoint slews."""
 
     law: Literal["npfg_tecs"] = "npfg_tecs"
     gains: NpfgTecsGainsSpec = Field(default_factory=NpfgTecsGainsSpec)
+
+
+def _overrides(gains: Section, prefix: str, names) -> dict:
+    """{name: value} for the gains `prefix + name` the scenario set."""
+    return {name: value for name in names if (value := getattr(gains, prefix + name)) is not None}
 
 
 # --------------------------------------------------------------------------------------------------
@@ -168,22 +221,46 @@ def roll_time_constant_s(designed_for_s: float | None = None) -> float:
     return 2.0 * ROLL_DAMPING / roll_frequency_rad_s(designed_for_s)
 
 
+def _retuned_airspeeds(airframe: Airframe, v_ref: float) -> tuple[float, float, float]:
+    """(min, cruise, max) airspeed of the retuned autopilots. The minimum is 1.2 V_stall (underspeed protection acts
+    a little below it, still above the stall); a reference below it is flown at it, as both autopilots clamp their
+    airspeed setpoint."""
+    v_min = 1.2 * airframe.stall_speed_mps()
+    return v_min, max(v_ref, v_min + 0.5), max(22.0, 1.6 * v_ref, v_min + 1.0)
+
+
 def tecs_params(sc, airframe: Airframe, v_ref: float) -> TECSParams:
+    """ArduPilot's TECS for l1_tecs."""
     lim = sc.limits
     p = TECSParams(throttle_min=lim.throttle_min, throttle_max=lim.throttle_max)
     if sc.controller.tuning == "retuned":
         fig = airframe_figures(airframe, v_ref)
-        # AIRSPEED_MIN 1.2 V_stall (underspeed protection then acts at 0.9 of it, still above the stall); a
-        # reference below it is flown at it, as ArduPlane clamps its airspeed demand
-        v_min = 1.2 * airframe.stall_speed_mps()
+        v_min, v_cruise, v_max = _retuned_airspeeds(airframe, v_ref)
         p = replace(p, throttle_cruise=fig["throttle_cruise"], climb_max_mps=fig["climb_max_mps"],
-                    sink_min_mps=fig["sink_min_mps"], airspeed_min_mps=v_min,
-                    airspeed_cruise_mps=max(v_ref, v_min + 0.5), airspeed_max_mps=max(22.0, 1.6 * v_ref, v_min + 1.0))
-    g = sc.controller.gains
-    overrides = {name: getattr(g, f"tecs_{name}") for name in (
+                    sink_min_mps=fig["sink_min_mps"], airspeed_min_mps=v_min, airspeed_cruise_mps=v_cruise,
+                    airspeed_max_mps=v_max)
+    return replace(p, **_overrides(sc.controller.gains, "tecs_", (
         "time_const_s", "thr_damp", "integ_gain", "ptch_damp", "spd_weight", "rll2thr", "climb_max_mps",
-        "sink_min_mps", "sink_max_mps", "vert_acc_mps2", "throttle_cruise") if getattr(g, f"tecs_{name}") is not None}
-    return replace(p, **overrides)
+        "sink_min_mps", "sink_max_mps", "vert_acc_mps2", "throttle_cruise")))
+
+
+def px4_tecs_params(sc, airframe: Airframe, v_ref: float) -> PX4TECSParams:
+    """PX4's TECS for npfg_tecs: published, PX4's defaults (FW_THR_TRIM 0.6 clamped into the scenario's throttle
+    limits, as PerformanceModel::getTrimThrottle clamps it; airspeeds 10 / 15 / 20 m/s); retuned, the same airframe
+    figures as ArduPilot's retuned TECS (trim throttle, full-throttle climb, idle sink, airspeed limits)."""
+    lim = sc.limits
+    p = PX4TECSParams(throttle_min=lim.throttle_min, throttle_max=lim.throttle_max,
+                      throttle_trim=min(max(PX4TECSParams.throttle_trim, lim.throttle_min), lim.throttle_max))
+    if sc.controller.tuning == "retuned":
+        fig = airframe_figures(airframe, v_ref)
+        v_min, v_trim, v_max = _retuned_airspeeds(airframe, v_ref)
+        p = replace(p, throttle_trim=fig["throttle_cruise"], climb_max_mps=fig["climb_max_mps"],
+                    sink_min_mps=fig["sink_min_mps"], airspeed_min_mps=v_min, airspeed_trim_mps=v_trim,
+                    airspeed_max_mps=v_max)
+    return replace(p, **_overrides(sc.controller.gains, "tecs_", (
+        "alt_time_const_s", "tas_time_const_s", "hrate_ff", "thr_damping", "thr_integ", "pitch_integ", "ptch_damp",
+        "rll2thr", "spd_weight", "climb_max_mps", "sink_min_mps", "sink_max_mps", "vert_acc_mps2",
+        "ste_rate_time_const_s", "seb_rate_ff", "throttle_trim")))
 
 
 # --------------------------------------------------------------------------------------------------
@@ -206,43 +283,63 @@ def air_velocity_ne(st: ReducedState) -> tuple[float, float]:
     return north, east
 
 
-_TECS_COLUMNS = [("height_demand_m", float), ("climb_rate_demand_mps", float), ("airspeed_demand_mps", float),
-                 ("ste_error_j_per_kg", float), ("seb_rate_demand_w_per_kg", float), ("throttle_demand", float),
-                 ("throttle_integrator", float), ("pitch_integrator_rad", float), ("underspeed", float)]
-L1TecsDiagnostics = NamedTuple("L1TecsDiagnostics", [  # noqa: UP014 - the TECS fields are shared with NPFG's
+_ARDUPILOT_TECS_COLUMNS = [
+    ("height_demand_m", float), ("climb_rate_demand_mps", float), ("airspeed_demand_mps", float),
+    ("ste_error_j_per_kg", float), ("seb_rate_demand_w_per_kg", float), ("throttle_demand", float),
+    ("throttle_integrator", float), ("pitch_integrator_rad", float), ("underspeed", float)]
+L1TecsDiagnostics = NamedTuple("L1TecsDiagnostics", [  # noqa: UP014 - the TECS fields are a shared list
     ("closest_s_m", float), ("track_error_m", float), ("lateral_accel_cmd_mps2", float), ("l1_nu_rad", float),
-    ("l1_distance_m", float), ("l1_integrator_rad", float), ("l1_mode", float), *_TECS_COLUMNS])
+    ("l1_distance_m", float), ("l1_integrator_rad", float), ("l1_mode", float), ("waypoint_index", float),
+    ("loiter_radius_m", float), *_ARDUPILOT_TECS_COLUMNS])
 NpfgTecsDiagnostics = NamedTuple("NpfgTecsDiagnostics", [  # noqa: UP014
-    ("closest_s_m", float), ("track_error_m", float), ("lateral_accel_cmd_mps2", float), ("bearing_rad", float),
-    ("track_error_bound_m", float), ("lookahead_angle_rad", float), ("feasibility", float),
-    ("npfg_period_s", float), *_TECS_COLUMNS])
+    ("closest_s_m", float), ("track_error_m", float), ("lateral_accel_cmd_mps2", float), ("bank_demand_rad", float),
+    ("bearing_rad", float), ("track_error_bound_m", float), ("lookahead_angle_rad", float), ("feasibility", float),
+    ("npfg_period_s", float), ("airspeed_setpoint_mps", float), ("altitude_reference_m", float),
+    ("height_rate_setpoint_mps", float), ("ste_rate_setpoint_w_per_kg", float), ("ste_rate_estimate_w_per_kg", float),
+    ("seb_rate_setpoint_w_per_kg", float), ("seb_rate_estimate_w_per_kg", float), ("throttle_demand", float),
+    ("throttle_integrator", float), ("pitch_integrator_rad", float), ("underspeed_ratio", float)])
+
+
+class _Demands(NamedTuple):
+    """What an autopilot's navigation step decides, held until its next step."""
+
+    bank_rad: float
+    pitch_rad: float
+    throttle: float
+    climb_rate_demand_mps: float
+    diagnostics: tuple  # the law's own diagnostics after closest_s_m and track_error_m
 
 
 class _AutopilotLaw:
-    """Lateral guidance -> bank; TECS -> throttle and pitch. Subclasses give `_lateral`."""
+    """Guidance -> bank; TECS -> throttle and pitch, every `every` guidance steps. Subclasses give `_navigate`."""
 
     diagnostics: type
 
-    def __init__(self, setup: LawSetup, tecs: TECSParams):
+    def __init__(self, setup: LawSetup, period_s: float | None):
         sc = setup.scenario
         self.airframe = setup.airframe
         self.path = setup.path
         self.v_ref = setup.airspeed_ref_mps
         self.references = sc.references
         self.bank_limit_rad = math.radians(sc.limits.bank_deg)
-        self.tecs = TECS(tecs, setup.dt_s)
+        # the autopilot's own rate, in whole guidance steps (at least one): 10 Hz is 4 steps at 40 Hz
+        self.every = 1 if period_s is None else max(1, round(period_s / setup.dt_s))
+        self.period_s = self.every * setup.dt_s
         self.s = 0.0
         self.h0_m = sc.initial.altitude_m
         self.steps = 0
+        self._held: _Demands | None = None
 
     def reset(self, st: ReducedState) -> None:
         self.s = self.path.closest_s(st.x_m, st.y_m)
         self.h0_m = st.h_m
         self.steps = 0
-        # TECS starts from the throttle the airplane flies with now (the one whose steady thrust is the measured one)
-        p = self.tecs.params
-        throttle = min(max(_throttle_for_thrust(self.airframe, st.thrust_n, st.v_mps), p.throttle_min), p.throttle_max)
-        self.tecs.reset(st.h_m, st.v_mps, st.theta_rad, throttle)
+        self._held = None
+
+    def _start_throttle(self, st: ReducedState, lo: float, hi: float) -> float:
+        """The throttle the airplane flies with now (the one whose steady thrust is the measured one): TECS starts
+        from it."""
+        return min(max(_throttle_for_thrust(self.airframe, st.thrust_n, st.v_mps), lo), hi)
 
     def _closest_s(self, st: ReducedState) -> float:
         """Follow the closest point from the last one (cheap); twice a second at 40 Hz also search the path around
@@ -254,26 +351,28 @@ class _AutopilotLaw:
                 s = searched
         return s
 
+    @staticmethod
+    def _ground_velocity(st: ReducedState) -> tuple[float, float]:
+        return st.ground_speed_mps * math.cos(st.course_rad), st.ground_speed_mps * math.sin(st.course_rad)
+
+    def _height_demand(self, st: ReducedState) -> tuple[float, float]:
+        """(height demand, climb rate): gamma is the inertial flight-path angle."""
+        h_dem = altitude_demand_m(self.references, self.h0_m, self.v_ref, st.t_s)
+        return h_dem, st.ground_speed_mps * math.tan(st.gamma_rad)
+
     def step(self, st: ReducedState) -> LawOutput:
         self.s = s = self._closest_s(st)
+        track_error = self.path.frenet(s, st.x_m, st.y_m)[1]
+        if self.steps % self.every == 0:
+            self._held = self._navigate(st, s)
         self.steps += 1
-        pos = (st.x_m, st.y_m)
-        vg = (st.ground_speed_mps * math.cos(st.course_rad), st.ground_speed_mps * math.sin(st.course_rad))
-        # the horizontal wind, as an autopilot's EKF estimates it: ground velocity minus air velocity
-        wind = (vg[0] - (va := air_velocity_ne(st))[0], vg[1] - va[1])
-        bank, track_error, lateral, airspeed_demand = self._lateral(st, s, pos, vg, wind)
-        h_dem = altitude_demand_m(self.references, self.h0_m, self.v_ref, st.t_s)
-        climb_rate = st.ground_speed_mps * math.tan(st.gamma_rad)  # gamma is the inertial flight-path angle
-        t = self.tecs.update(st.h_m, climb_rate, st.v_mps, h_dem, airspeed_demand, st.phi_rad)
+        bank, pitch, throttle, climb_rate_demand, lateral = self._held
         # the pitch-rate a level turn needs, as ArduPlane's AP_PitchController::_get_coordination_rate_offset adds
-        # (PX4's pitch controller does the same): g / V tan(phi) sin(phi) cos(theta)
+        # (PX4's pitch controller does the same): g / V tan(phi) sin(phi) cos(theta), at the attitude loops' rate
         q_turn = G0 / max(st.v_mps, 1.0) * math.tan(st.phi_rad) * math.sin(st.phi_rad) * math.cos(st.theta_rad)
-        command = Command._make((NAN, t.pitch_rad, NAN, NAN, q_turn, None, t.throttle, bank))
-        gamma_ref = math.asin(max(-1.0, min(1.0, t.climb_rate_demand_mps / max(st.v_mps, 1.0))))
-        diagnostics = self.diagnostics._make((s, track_error, *lateral, t.height_demand_m, t.climb_rate_demand_mps,
-                                              t.airspeed_demand_mps, t.ste_error_j_per_kg,
-                                              t.seb_rate_demand_w_per_kg, t.throttle, t.throttle_integrator,
-                                              t.pitch_integrator, float(t.underspeed)))
+        command = Command._make((NAN, pitch, NAN, NAN, q_turn, None, throttle, bank))
+        gamma_ref = math.asin(max(-1.0, min(1.0, climb_rate_demand / max(st.v_mps, 1.0))))
+        diagnostics = self.diagnostics._make((s, track_error, *lateral))
         return LawOutput._make((command, gamma_ref, track_error, s, diagnostics))
 
     def flight_columns(self, frame) -> dict:
@@ -284,85 +383,134 @@ class _AutopilotLaw:
 
 
 class L1TecsLaw(_AutopilotLaw):
+    """ArduPlane in AUTO (module docstring): a loiter or a waypoint mission flown with L1, and AP_TECS, at 10 Hz."""
+
     diagnostics = L1TecsDiagnostics
 
-    def __init__(self, setup: LawSetup, l1: L1Params, tecs: TECSParams):
-        super().__init__(setup, tecs)
-        self.l1 = L1Guidance(l1, setup.dt_s)
+    def __init__(self, setup: LawSetup, l1: L1Params, tecs: TECSParams, wp_radius_m: float):
+        super().__init__(setup, ARDUPLANE_NAV_PERIOD_S)
+        self.l1_params = l1
+        self.l1 = L1Guidance(l1, self.period_s)
+        self.tecs = TECS(tecs, self.period_s)
+        self.wp_radius_m = wp_radius_m
+        self.mission: ArduPlaneMission | None = None
 
     def reset(self, st: ReducedState) -> None:
         super().reset(st)
         self.l1.reset()
+        p = self.tecs.params
+        self.tecs.reset(st.h_m, st.v_mps, st.theta_rad, self._start_throttle(st, p.throttle_min, p.throttle_max))
+        if not isinstance(self.path, Circle):
+            self.mission = self._plan_mission(st)
 
-    def _lateral(self, st, s, pos, vg, wind):
+    def _plan_mission(self, st: ReducedState) -> ArduPlaneMission:
+        """The waypoints a user would upload for this path (mission_waypoints: legs of <= 1.5 L1 at the reference
+        airspeed, a line as its ends), from the closest point on; the flight starts on the first leg."""
+        points = mission_waypoints(self.path, l1_distance_m(self.l1_params, self.v_ref), s_start_m=self.s)
+        mission = ArduPlaneMission(points, self.l1_params, self.wp_radius_m, loop=self.path.closed,
+                                   eas2tas=eas2tas(st.h_m))
+        mission.start_on_leg(1)
+        return mission
+
+    def _navigate(self, st: ReducedState, s: float) -> _Demands:
+        pos, vg = (st.x_m, st.y_m), self._ground_velocity(st)
         path = self.path
-        if isinstance(path, Circle):  # AP_L1_Control::update_loiter
-            out = self.l1.loiter(pos, vg, (path.centre_x_m, path.centre_y_m), path.radius_m, path.clockwise,
+        if isinstance(path, Circle):  # AP_L1_Control::update_loiter, at the radius loiter_radius makes of R
+            radius = loiter_radius_m(path.radius_m, eas2tas(st.h_m))
+            out = self.l1.loiter(pos, vg, (path.centre_x_m, path.centre_y_m), radius, path.clockwise,
                                  heading_rad=st.psi_rad)
-        else:
-            if isinstance(path, Line):  # AP_L1_Control::update_waypoint on the line's two ends
-                a, b = path.point(0.0), path.point(path.length_m)
-            else:  # no ArduPlane mode for this path: the tangent line at the closest point
-                a = path.point(s)
-                psi_f = path.tangent_angle(s)
-                b = (a[0] + math.cos(psi_f), a[1] + math.sin(psi_f))
-            out = self.l1.waypoint(pos, vg, a, b, heading_rad=st.psi_rad)
-        track_error = path.frenet(s, st.x_m, st.y_m)[1]
+            target = NAN
+        else:  # Plane::verify_nav_wp: update_waypoint on the current leg, then the switch check
+            leg = self.mission.update(pos, vg)
+            out = self.l1.waypoint(pos, vg, leg.a_ne, leg.b_ne, heading_rad=st.psi_rad)
+            radius, target = NAN, float(leg.target_index)
         bank = l1_bank(out.lateral_accel_mps2, st.theta_rad, self.bank_limit_rad)
-        lateral = (out.lateral_accel_mps2, out.nu_rad, out.l1_distance_m, out.integrator_rad, float(out.mode))
-        return bank, track_error, lateral, self.v_ref
+
+        h_dem, climb_rate = self._height_demand(st)
+        # AP_TECS::_update_speed: the speed rate from the accelerometer, specific force x - g sin(theta)
+        speed_rate = st.accel_x_mps2 - G0 * math.sin(st.theta_rad)
+        t = self.tecs.update(st.h_m, climb_rate, st.v_mps, h_dem, self.v_ref, st.phi_rad, accel_x_mps2=speed_rate)
+        lateral = (out.lateral_accel_mps2, out.nu_rad, out.l1_distance_m, out.integrator_rad, float(out.mode),
+                   target, radius, t.height_demand_m, t.climb_rate_demand_mps, t.airspeed_demand_mps,
+                   t.ste_error_j_per_kg, t.seb_rate_demand_w_per_kg, t.throttle, t.throttle_integrator,
+                   t.pitch_integrator, float(t.underspeed))
+        return _Demands(bank, t.pitch_rad, t.throttle, t.climb_rate_demand_mps, lateral)
 
 
 class NpfgTecsLaw(_AutopilotLaw):
+    """PX4 in auto mode (module docstring): NPFG, PX4's TECS and the setpoint slews, every guidance step."""
+
     diagnostics = NpfgTecsDiagnostics
 
-    def __init__(self, setup: LawSetup, npfg: NPFGParams, tecs: TECSParams):
-        super().__init__(setup, tecs)
+    def __init__(self, setup: LawSetup, npfg: NPFGParams, tecs: PX4TECSParams):
+        super().__init__(setup, None)
         self.npfg = NPFG(npfg)
+        self.tecs = PX4TECS(tecs, self.period_s)
+        self.roll_slew = PX4SlewRate(math.radians(PX4_ROLL_SLEW_DEG_S))
+        self.airspeed_setpoint = PX4AirspeedSetpoint(tecs)
 
-    def _lateral(self, st, s, pos, vg, wind):
+    def reset(self, st: ReducedState) -> None:
+        super().reset(st)
+        p = self.tecs.params
+        climb_rate = st.ground_speed_mps * math.tan(st.gamma_rad)
+        self.tecs.reset(st.h_m, climb_rate, st.v_mps, st.theta_rad,
+                        self._start_throttle(st, p.throttle_min, p.throttle_max), st.phi_rad)
+        self.roll_slew.set(st.phi_rad)
+        self.airspeed_setpoint.reset(st.v_mps)
+
+    def _navigate(self, st: ReducedState, s: float) -> _Demands:
+        pos, vg = (st.x_m, st.y_m), self._ground_velocity(st)
+        # the horizontal wind, as an autopilot's EKF estimates it: ground velocity minus air velocity
+        va = air_velocity_ne(st)
+        wind = (vg[0] - va[0], vg[1] - va[1])
         x, y, psi_f, curvature = self.path.geometry(s)
         out = self.npfg.guide(pos, vg, wind, self.v_ref, (x, y), (math.cos(psi_f), math.sin(psi_f)), curvature)
-        bank = npfg_bank(out.lateral_accel_mps2, self.bank_limit_rad)
-        lateral = (out.lateral_accel_mps2, out.bearing_rad, out.track_error_bound_m, out.lookahead_angle_rad,
-                   out.feasibility, out.period_s)
-        # PX4 raises the airspeed setpoint where the minimum ground speed needs it (adapt_airspeed_setpoint)
-        return bank, out.track_error_m, lateral, out.airspeed_ref_mps
+        bank_demand = npfg_bank(out.lateral_accel_mps2, self.bank_limit_rad)
+        bank = self.roll_slew.update(bank_demand, self.period_s)
+        # adapt_airspeed_setpoint: NPFG's setpoint (raised where the minimum ground speed needs it), clamped, slewed
+        airspeed_sp = self.airspeed_setpoint.update(out.airspeed_ref_mps, self.period_s)
+
+        h_dem, climb_rate = self._height_demand(st)
+        # tecs_update_pitch_throttle: airspeed rate 0 (PX4's 'HOTFIX'), the load factor of the roll setpoint
+        t = self.tecs.update(st.h_m, climb_rate, st.v_mps, h_dem, airspeed_sp, bank, 0.0)
+        lateral = (out.lateral_accel_mps2, bank_demand, out.bearing_rad, out.track_error_bound_m,
+                   out.lookahead_angle_rad, out.feasibility, out.period_s, airspeed_sp, t.altitude_reference_m,
+                   t.height_rate_setpoint_mps, t.ste_rate_setpoint, t.ste_rate_estimate, t.seb_rate_setpoint,
+                   t.seb_rate_estimate, t.throttle, t.throttle_integrator, t.pitch_integrator_rad,
+                   t.underspeed_ratio)
+        return _Demands(bank, t.pitch_rad, t.throttle, t.height_rate_setpoint_mps, lateral)
 
 
 def l1_params(sc) -> L1Params:
-    g = sc.controller.gains
     p = L1Params() if sc.controller.tuning == "published" else replace(L1Params(), period_s=RETUNED_L1_PERIOD_S)
-    overrides = {name: getattr(g, f"l1_{name}") for name in ("period_s", "damping", "xtrack_i")
-                 if getattr(g, f"l1_{name}") is not None}
-    return replace(p, **overrides)
+    return replace(p, **_overrides(sc.controller.gains, "l1_", ("period_s", "damping", "xtrack_i")))
 
 
 def npfg_params(sc, airframe: Airframe, v_ref: float) -> NPFGParams:
-    g = sc.controller.gains
     p = NPFGParams()
     if sc.controller.tuning == "retuned":
         p = replace(p, period_s=RETUNED_NPFG_PERIOD_S,
                     roll_time_constant_s=roll_time_constant_s(sc.controller.roll_time_constant_s),
-                    airspeed_max_mps=max(20.0, 1.6 * v_ref))
-    overrides = {name: getattr(g, f"npfg_{name}") for name in ("period_s", "damping", "roll_time_constant_s")
-                 if getattr(g, f"npfg_{name}") is not None}
-    return replace(p, **overrides)
+                    airspeed_max_mps=_retuned_airspeeds(airframe, v_ref)[2])
+    return replace(p, **_overrides(sc.controller.gains, "npfg_", ("period_s", "damping", "roll_time_constant_s")))
 
 
 def build_l1_tecs(setup: LawSetup) -> L1TecsLaw:
     sc = setup.scenario
-    return L1TecsLaw(setup, l1_params(sc), tecs_params(sc, setup.airframe, setup.airspeed_ref_mps))
+    wp_radius = sc.controller.gains.wp_radius_m
+    return L1TecsLaw(setup, l1_params(sc), tecs_params(sc, setup.airframe, setup.airspeed_ref_mps),
+                     WP_RADIUS_DEFAULT_M if wp_radius is None else wp_radius)
 
 
 def build_npfg_tecs(setup: LawSetup) -> NpfgTecsLaw:
     sc = setup.scenario
     return NpfgTecsLaw(setup, npfg_params(sc, setup.airframe, setup.airspeed_ref_mps),
-                       tecs_params(sc, setup.airframe, setup.airspeed_ref_mps))
+                       px4_tecs_params(sc, setup.airframe, setup.airspeed_ref_mps))
 
 
 def check(sc) -> None:
-    """The parameters as the flight will build them (TECSParams, L1Params and NPFGParams check their ranges)."""
+    """The parameters as the flight will build them (TECSParams, PX4TECSParams, L1Params and NPFGParams check their
+    ranges)."""
     from fwjsb.airframe.model import load_airframe
     from fwjsb.control.references import design_airspeed_mps
     from fwjsb.core.errors import InputError
@@ -370,8 +518,12 @@ def check(sc) -> None:
     try:
         airframe = load_airframe(str(sc.airframe_xml()))
         v_ref = design_airspeed_mps(sc, airframe)
-        tecs_params(sc, airframe, v_ref)
-        l1_params(sc) if sc.controller.law == "l1_tecs" else npfg_params(sc, airframe, v_ref)
+        if sc.controller.law == "l1_tecs":
+            tecs_params(sc, airframe, v_ref)
+            l1_params(sc)
+        else:
+            px4_tecs_params(sc, airframe, v_ref)
+            npfg_params(sc, airframe, v_ref)
     except ValueError as e:
         key = "limits.throttle_max" if str(e).startswith("throttle") else "controller.gains"
         raise InputError(key, str(e)) from None

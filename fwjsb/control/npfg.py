@@ -24,9 +24,10 @@ three: point(s), (cos psi_f, sin psi_f), Cc(s)). PX4's own wrappers reduce to th
 DirectionalGuidance.cpp (followed here) adapts the period first and uses it in the same step.
 
 Left out: the waypoint-specific "fly to A first" logic and the loiter/line wrappers; roll slew-rate limiting
-(FW_PN_R_SLEW_MAX); wind-excess regulation (NPFG_WIND_REG: the branch of NPFG::refAirVelocity that raises the
-airspeed to hold the bearing when only airspeed_max can; newer PX4 dropped it), so an infeasible bearing at the
-reference airspeed goes straight to the mitigation law; EAS/TAS conversions (all speeds here are true).
+(FW_PN_R_SLEW_MAX: fwjsb/control/baselines.py applies it after NPFG, as FixedwingPositionControl does); wind-excess
+regulation (NPFG_WIND_REG: the branch of NPFG::refAirVelocity that raises the airspeed to hold the bearing when only
+airspeed_max can; newer PX4 dropped it), so an infeasible bearing at the reference airspeed goes straight to the
+mitigation law; EAS/TAS conversions (all speeds here are true).
 """
 
 from __future__ import annotations

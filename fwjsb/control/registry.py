@@ -168,10 +168,11 @@ def _built_in() -> dict[str, Law]:
         Law("flores", modes.FloresSpec, modes.build, "paper", metrics=modes.METRICS, check=modes.check,
             description="the paper's full controller (Flores, Flores, Montes de Oca)"),
         Law("l1_tecs", baselines.L1TecsSpec, baselines.build_l1_tecs, "attitude", plants=("jsbsim",),
-            metrics=baselines.METRICS, check=baselines.check, description="ArduPlane's L1 guidance and TECS"),
+            metrics=baselines.METRICS, check=baselines.check,
+            description="ArduPlane in AUTO: L1 on loiters and waypoint missions, AP_TECS, 10 Hz"),
         Law("npfg_tecs", baselines.NpfgTecsSpec, baselines.build_npfg_tecs, "attitude", plants=("jsbsim",),
             metrics=baselines.METRICS, check=baselines.check,
-            description="PX4's NPFG guidance and ArduPilot's TECS"),
+            description="PX4 in auto mode: NPFG guidance, PX4's TECS, roll and airspeed setpoint slews"),
     )}
 
 

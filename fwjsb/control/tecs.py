@@ -21,8 +21,10 @@ rate demand. Airspeed and its rate come from a second-order complementary filter
 body-x acceleration when it is given (`accel_x_mps2`), otherwise run on the airspeed alone (then the filter's own
 integrator state is the airspeed-rate estimate).
 
-All airspeeds are true airspeeds (ArduPilot's EAS2TAS conversion is left out: 1 at the low altitudes we fly).
-One call interval, the fixed `dt_s`, serves both of ArduPilot's loops (update_50hz and update_pitch_throttle).
+All airspeeds are true airspeeds (ArduPilot's EAS2TAS conversion is left out: 1.005 at the 100 m we fly).
+One call interval, the fixed `dt_s`, serves both of ArduPilot's loops (update_50hz and update_pitch_throttle):
+update_50hz's only task, the height complementary filter, is left out (below), so l1_tecs calls `update` at
+ArduPlane's 10 Hz (update_pitch_throttle's rate), with the accelerometer's speed rate.
 
 Left out on purpose: landing (approach, flare, TECS_LAND_*, FLARE_HGT), takeoff and abort-landing stages (their
 integrator, pitch-minimum and height-offset handling), gliding and the pitch feed-forward PTCH_FF_*, VTOL stages,

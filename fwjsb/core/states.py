@@ -39,6 +39,7 @@ class ReducedState(NamedTuple):
     p_rad_s: float = 0.0  # roll rate
     r_rad_s: float = 0.0  # yaw rate
     thrust_n: float = 0.0  # measured thrust
+    accel_x_mps2: float = 0.0  # specific force along body x (what an accelerometer reads; g sin(theta) when steady)
 
 
 class Command(NamedTuple):

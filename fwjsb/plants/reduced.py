@@ -99,9 +99,15 @@ class ReducedPlant:
 
     def observe(self) -> ReducedState:
         v, gamma, theta, q, x, y, psi, h = self.x
+        alpha = theta - gamma
+        # the specific force along the body x axis (thrust along it; drag and lift along and across the velocity,
+        # which is alpha below it): what an accelerometer would read
+        lift, drag = self.airframe.lift_drag_n(alpha, v, self.rho)
+        accel_x = (self._cmd.thrust_n - drag * self.drag_scale * math.cos(alpha)
+                   + lift * self.lift_scale * math.sin(alpha)) / self.m
         return ReducedState(t_s=self.t_s, v_mps=v, gamma_rad=gamma, theta_rad=theta, q_rad_s=q,
-                            alpha_rad=theta - gamma, x_m=x, y_m=y, h_m=h, psi_rad=psi, course_rad=psi,
-                            ground_speed_mps=v * math.cos(gamma), thrust_n=self._cmd.thrust_n)
+                            alpha_rad=alpha, x_m=x, y_m=y, h_m=h, psi_rad=psi, course_rad=psi,
+                            ground_speed_mps=v * math.cos(gamma), thrust_n=self._cmd.thrust_n, accel_x_mps2=accel_x)
 
     def apply(self, cmd: Command) -> None:
         self._cmd = cmd

@@ -22,6 +22,7 @@ Pixhawk makes it. Per field:
     p_rad_s, q_rad_s, r_rad_s  gyro                                        truth + bias (turn-on, random walk) + white
     alpha_rad, beta_rad   ArduPlane's estimate (AP_AHRS::update_AOA_SSA)   body-frame (GPS velocity - wind estimate)
     t_s, thrust_n         the clock; no thrust sensor                      passed through
+    accel_x_mps2          accelerometer x (TECS's speed rate)              passed through (no accelerometer model yet)
 
 Sampling. `measure` is called once per guidance step of dt_s. Each sensor has its own rate: it takes a new sample
 at the first guidance step at least one of its periods after its last sample (so never faster than its rate; the
@@ -519,4 +520,4 @@ class Sensors:
             t_s=s.t_s, v_mps=self._airspeed, gamma_rad=math.atan2(-vd, ground_speed), theta_rad=theta, q_rad_s=q,
             alpha_rad=alpha, x_m=self._gps_xy[0], y_m=self._gps_xy[1], h_m=self._baro_h, psi_rad=psi,
             course_rad=course, ground_speed_mps=ground_speed, phi_rad=phi, beta_rad=beta, p_rad_s=p, r_rad_s=r,
-            thrust_n=s.thrust_n)
+            thrust_n=s.thrust_n, accel_x_mps2=s.accel_x_mps2)

@@ -9,6 +9,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from fwjsb.airframe.model import G0
 from fwjsb.airframe.properties import PropertyNodes
 from fwjsb.core.states import ReducedState
 
@@ -64,7 +65,7 @@ class JSBSimAdapter:
         self._get_airspeed = n.airspeed.get_double_value
         self._get_state = tuple(node.get_double_value for node in (
             n.airspeed, n.gamma, n.theta, n.q, n.alpha, n.latitude, n.longitude, n.altitude, n.psi, n.course,
-            n.ground_speed, n.phi, n.beta, n.p, n.r, n.thrust))
+            n.ground_speed, n.phi, n.beta, n.p, n.r, n.thrust, n.specific_force_x))
 
     # --- the hot path (every JSBSim step) ---------------------------------------------------------------
     def read_inner(self) -> tuple[float, ...]:
@@ -85,11 +86,12 @@ class JSBSimAdapter:
         g = self._get_state
         v, gamma, theta, q, alpha, lat, lon, h_ft = g[0](), g[1](), g[2](), g[3](), g[4](), g[5](), g[6](), g[7]()
         psi, course, vg, phi, beta, p, r, thrust = g[8](), g[9](), g[10](), g[11](), g[12](), g[13](), g[14](), g[15]()
+        accel_x = g[16]() * G0
         return ReducedState._make((  # in ReducedState's field order (_make: half the cost of the constructor)
             t_s, v * FT_TO_M, gamma, theta, q, alpha,
             (lat - self.origin.latitude_rad) * self._m_per_rad_lat,
             (lon - self.origin.longitude_rad) * self._m_per_rad_lon,
-            h_ft * FT_TO_M, psi, course, vg * FT_TO_M, phi, beta, p, r, thrust * LBF_TO_N))
+            h_ft * FT_TO_M, psi, course, vg * FT_TO_M, phi, beta, p, r, thrust * LBF_TO_N, accel_x))
 
     def read_power(self, max_volts: float) -> tuple[float, float, float, float]:
         """(electrical power [W], motor current [A], propeller speed [rpm], load factor [-]).
