@@ -5,6 +5,7 @@ import math
 import subprocess
 import sys
 
+import numpy as np
 import pandas as pd
 import pytest
 
@@ -133,3 +134,135 @@ def test_compare_sends_a_controller_key_to_the_laws_that_have_it_and_refuses_to_
         compare.plan_flights([f], ["flores"], ["controller.gains.l1_period_s=5"])
     with pytest.raises(InputError, match="--laws l1_tecs: .*flies on plant: jsbsim only"):
         compare.plan_flights([SCENARIO_DIR / "paper-sec4-reduced.yaml"], ["l1_tecs"], [])
+
+
+# --------------------------------------------------------------------------------------------------
+# Assembled as the autopilots fly them (fwjsb/control/baselines.py's docstring)
+# --------------------------------------------------------------------------------------------------
+PATH_FILES = {"circle": "circle-r40-calm", "line": "line-offset-30m", "waypoints": "waypoints",
+              "figure_eight": "figure-eight"}
+
+
+@pytest.mark.parametrize("path", PATH_FILES)
+def test_l1_tecs_flies_every_path_type_as_arduplane_a_loiter_or_a_waypoint_mission(path):
+    """A circle is a loiter at loiter_radius's radius; every other path a mission whose legs L1 flies one after the
+    other (the waypoint index advances; on the closed figure-eight it comes round again): no tangent-line stand-in."""
+    from fwjsb.airframe.model import eas2tas
+    from fwjsb.control.ardupilot_mission import l1_distance_m, loiter_radius_m, mission_waypoints
+    from fwjsb.control.l1 import MODE_LINE, MODE_LOITER_CAPTURE, MODE_LOITER_CIRCLE, MODE_TO_A, MODE_TO_B
+
+    flight = fly(PATH_FILES[path], "l1_tecs")
+    df, m = flight.frame, flight.metrics
+    assert m["fault"] is None and m["cross_track_rms_m"] < 1.2, m["cross_track_rms_m"]  # the stand-in: 1.45-1.57 m
+    if path == "circle":
+        assert set(df.l1_mode.unique()) <= {MODE_LOITER_CAPTURE, MODE_LOITER_CIRCLE} and df.waypoint_index.isna().all()
+        assert df.loiter_radius_m.iloc[-1] == pytest.approx(loiter_radius_m(40.0, eas2tas(df.h_m.iloc[-1])))
+        assert df.loiter_radius_m.iloc[-1] == pytest.approx(40.39, abs=0.01)  # 40 m x EAS2TAS(100 m)^2
+        return
+    assert set(df.l1_mode.unique()) <= {MODE_LINE, MODE_TO_A, MODE_TO_B} and df.loiter_radius_m.isna().all()
+    sc = flight.scenario
+    legs = mission_waypoints(flight.path, l1_distance_m(baselines.l1_params(sc), flight.airspeed_ref_mps))
+    index = df.waypoint_index.to_numpy()
+    if path == "line":
+        assert len(legs) == 2 and (index == 1).all()  # one leg, its two ends
+        return
+    advances = (index[1:] != index[:-1]).sum()
+    flown_s = m["path_speed_mps"] * (df.t_s.iloc[-1] - sc.expect.after_s) + sc.expect.after_s * flight.airspeed_ref_mps
+    assert advances >= 0.8 * flown_s / (1.5 * l1_distance_m(baselines.l1_params(sc), flight.airspeed_ref_mps))
+    if path == "figure_eight":
+        assert index.min() == 1 and (index[1:] < index[:-1]).any()  # the mission loops back to its first leg
+
+
+@pytest.mark.parametrize("path", ("waypoints", "figure_eight"))
+def test_npfg_tecs_flies_the_curved_paths_on_their_geometry(path):
+    flight = fly(PATH_FILES[path], "npfg_tecs")
+    m = flight.metrics
+    assert m["fault"] is None and m["cross_track_rms_m"] < 1.0, m["cross_track_rms_m"]
+
+
+def test_arduplane_runs_navigation_and_tecs_at_10_hz_and_holds_the_demands_between():
+    df = fly("line-offset-30m", "l1_tecs", "duration_s=6").frame
+    assert baselines.ARDUPLANE_NAV_PERIOD_S / df.t_s.diff().median() == pytest.approx(4.0)
+    for column in ("phi_cmd_rad", "theta_cmd_rad", "throttle_demand", "lateral_accel_cmd_mps2"):
+        blocks = df[column].to_numpy().reshape(-1, 4)
+        assert (blocks == blocks[:, :1]).all(), column  # constant within each 0.1 s
+        assert (blocks[1:, 0] != blocks[:-1, 0]).sum() > 0.5 * len(blocks), column  # and new at each 0.1 s
+
+
+def test_arduplanes_tecs_reads_the_accelerometers_speed_rate(monkeypatch):
+    """AP_TECS::_update_speed: specific force x - g sin(theta), as l1_tecs hands it to TECS.update."""
+    from fwjsb.airframe.model import G0
+    from fwjsb.control.tecs import TECS
+
+    seen = []
+    update = TECS.update
+
+    def spy(self, h, climb, v, h_dem, v_dem, phi, accel_x_mps2=None):
+        seen.append(accel_x_mps2)
+        return update(self, h, climb, v, h_dem, v_dem, phi, accel_x_mps2=accel_x_mps2)
+
+    monkeypatch.setattr(TECS, "update", spy)
+    df = fly("line-offset-30m", "l1_tecs", "duration_s=2").frame
+    expected = (df.accel_x_mps2 - G0 * np.sin(df.theta_rad)).to_numpy()[::4]
+    assert seen == pytest.approx(expected.tolist(), abs=1e-12)
+
+
+@pytest.mark.parametrize("plant", ("jsbsim", "reduced"))
+def test_the_recorded_body_x_specific_force_is_what_an_accelerometer_reads(plant):
+    """In steady flight specific force x - g sin(theta) is the rate of change of the forward speed: the mean over a
+    settled straight flight matches dV/dt of the recorded airspeed, and the specific force itself is g sin(theta)."""
+    from fwjsb.airframe.model import G0
+
+    if plant == "jsbsim":
+        df = fly("line-offset-30m", "l1_tecs", "initial.y_m=0", "duration_s=30").frame
+    else:
+        df = run(load_scenario(SCENARIO_DIR / "paper-sec4-reduced.yaml", ["duration_s=30"])).frame
+    late = df[df.t_s > 15.0]
+    vdot = np.gradient(late.airspeed_mps.to_numpy(), late.t_s.to_numpy())
+    speed_rate = late.accel_x_mps2.to_numpy() - G0 * np.sin(late.theta_rad.to_numpy())
+    assert abs(speed_rate.mean() - vdot.mean()) < 0.02
+    assert late.accel_x_mps2.mean() == pytest.approx(G0 * np.sin(late.theta_rad).mean(), abs=0.05)
+
+
+def test_px4_slews_its_roll_setpoint_at_90_deg_per_s():
+    """The 30 m approach asks for a full bank at once; the roll setpoint ramps at FW_PN_R_SLEW_MAX."""
+    df = fly("line-offset-30m", "npfg_tecs", "duration_s=3").frame
+    step = math.radians(baselines.PX4_ROLL_SLEW_DEG_S) * df.t_s.diff().median()
+    dphi = df.phi_cmd_rad.diff().abs().iloc[1:]
+    assert dphi.max() <= step * (1 + 1e-9) and (dphi > 0.99 * step).sum() >= 10  # the limit binds, then holds
+    assert (df.bank_demand_rad.abs() > df.phi_cmd_rad.abs() + 0.1).any()  # NPFG asked for more than the ramp gave
+
+
+def test_px4_slews_its_airspeed_setpoint_at_1_mps2_up_to_npfgs_minimum_ground_speed_airspeed():
+    df = fly("circle-r120-wind-15mps-npfg-tecs", "npfg_tecs").frame
+    dv = df.airspeed_setpoint_mps.diff().abs().iloc[1:]
+    assert dv.max() <= 1.0 * df.t_s.diff().median() * (1 + 1e-9)
+    assert df.airspeed_setpoint_mps.max() == pytest.approx(20.0, abs=0.05)  # 5 m/s over the ground into 15 m/s
+
+
+def test_npfg_tecs_flies_px4s_tecs_with_px4s_defaults_when_published_and_its_own_keys():
+    from fwjsb.control.px4_tecs import PX4TECSParams
+    from fwjsb.core.errors import InputError
+
+    sc = load_scenario(SCENARIO_DIR / "circle-r40-calm.yaml", ["controller={law: npfg_tecs, tuning: published}"])
+    assert baselines.px4_tecs_params(sc, None, 12.9) == PX4TECSParams(throttle_trim=0.6)  # every FW_T_* default
+    sc = load_scenario(SCENARIO_DIR / "circle-r40-calm.yaml",
+                       ["controller={law: npfg_tecs, gains: {tecs_alt_time_const_s: 3, tecs_rll2thr: 0}}"])
+    from fwjsb.airframe.model import load_airframe
+
+    p = baselines.px4_tecs_params(sc, load_airframe(str(sc.airframe_xml())), 12.87)
+    assert (p.alt_time_const_s, p.rll2thr) == (3.0, 0.0)
+    with pytest.raises(InputError, match="controller.gains.tecs_thr_damp: unknown key"):  # ArduPilot's name
+        load_scenario(SCENARIO_DIR / "circle-r40-calm.yaml", ["controller={law: npfg_tecs, gains: {tecs_thr_damp: 1}}"])
+    df = fly("circle-r40-calm", "npfg_tecs", "duration_s=2").frame
+    assert {"ste_rate_setpoint_w_per_kg", "seb_rate_estimate_w_per_kg", "underspeed_ratio"} <= set(df.columns)
+
+
+def test_npfgs_wind_handling_engages_in_the_wind_scenarios():
+    """At 0.8 of the airspeed the minimum ground speed raises the airspeed; above the airspeed the bearing becomes
+    infeasible where the airplane points into the wind, and the airspeed goes up to make headway."""
+    d = fly("circle-r80-wind-10mps-npfg-tecs", "npfg_tecs").frame.query("t_s >= 60")
+    assert d.feasibility.min() == 1.0 and d.airspeed_setpoint_mps.max() > 15.0
+    d = fly("circle-r120-wind-15mps-npfg-tecs", "npfg_tecs").frame.query("t_s >= 60")
+    assert d.feasibility.min() < 0.1 and 0.05 < (d.feasibility < 0.999).mean() < 0.5
+    assert d.airspeed_mps.max() > 18.0 and d.ground_speed_mps.min() > 3.0

@@ -20,10 +20,24 @@ def _frame(n=1000, dt=0.1, **columns):
     data["airspeed_ref_mps"] = np.full(n, 13.0)
     data["lyapunov_v"] = np.linspace(10.0, 0.0, n)
     data["cross_track_m"] = np.zeros(n)
+    data["path_s_m"] = np.zeros(n)
     for name in ("e_s_m", "e_d_m"):
         data[name] = np.zeros(n)
     data.update(columns)
     return pd.DataFrame(data)
+
+
+def test_path_speed_is_the_progress_along_the_path_after_the_window_unwrapped_on_a_closed_path():
+    t = np.arange(1000) * 0.1  # 100 s
+    s = np.where(t < 30.0, 0.0, 12.0 * (t - 30.0))  # still until 30 s, then 12 m/s along the path
+    m = compute_metrics(_frame(path_s_m=s), 30.0, 0.8, 8.5, None, 0.0)
+    assert m["path_speed_mps"] == pytest.approx(12.0)
+    length = 2 * math.pi * 40.0  # the same run round a closed 251 m path: s wraps to 0 at each lap
+    wrapped = compute_metrics(_frame(path_s_m=s % length), 30.0, 0.8, 8.5, None, 0.0, closed_length_m=length)
+    assert wrapped["path_speed_mps"] == pytest.approx(12.0)
+    backwards = compute_metrics(_frame(path_s_m=(-s) % length), 30.0, 0.8, 8.5, None, 0.0, closed_length_m=length)
+    assert backwards["path_speed_mps"] == pytest.approx(-12.0)  # the wrong way round is negative
+    assert math.isnan(compute_metrics(_frame(path_s_m=s), 200.0, 0.8, 8.5, None, 0.0)["path_speed_mps"])
 
 
 def test_tracking_metrics_count_from_after_s_only():

@@ -24,7 +24,7 @@ METRIC_NAMES = [
     "airspeed_rms_mps", "airspeed_min_mps", "stall_margin_min", "gamma_rms_rad", "altitude_change_m",
     "altitude_min_m", "altitude_rms_m", "settling_time_s", "bank_saturation_fraction", "throttle_saturation_fraction",
     "throttle_variation_per_s", "aileron_variation_per_s",
-    "alpha_max_deg", "beta_max_deg", "steps", "sim_time_s", "wall_time_s",
+    "path_speed_mps", "alpha_max_deg", "beta_max_deg", "steps", "sim_time_s", "wall_time_s",
     "band_entry_time_s", "time_in_band_fraction", "band_excursions",
     "energy_wh", "power_mean_w", "power_max_w", "current_max_a", "load_factor_max", "load_factor_min",
 ]
@@ -86,14 +86,29 @@ def power_metrics(t: np.ndarray, power_w: np.ndarray, current_a: np.ndarray, loa
     }
 
 
+def path_speed_mps(t: np.ndarray, s: np.ndarray, late: np.ndarray, closed_length_m: float | None) -> float:
+    """The mean speed of the closest point along the path after the settling window: how fast the flight gets round.
+    A cross-track error alone does not show an airplane that holds the path but stands still on it (flying into a
+    wind as strong as its airspeed). On a closed path the arc length is unwrapped across the start (a step moves the
+    closest point far less than half the path)."""
+    idx = np.flatnonzero(late)
+    if idx.size < 2 or not t[idx[-1]] > t[idx[0]]:
+        return math.nan
+    ds = np.diff(s[idx])
+    if closed_length_m:
+        ds = (ds + 0.5 * closed_length_m) % closed_length_m - 0.5 * closed_length_m
+    return float(np.sum(ds) / (t[idx[-1]] - t[idx[0]]))
+
+
 def compute_metrics(df: pd.DataFrame, after_s: float, bank_limit_rad: float, stall_speed_mps: float,
                     throttle_limits: tuple[float, float] | None, wall_time_s: float,
                     settle_band_m: float = SETTLE_BAND_M, last_row_flown: bool = True,
-                    altitude_ref_m: np.ndarray | None = None) -> dict:
+                    altitude_ref_m: np.ndarray | None = None, closed_length_m: float | None = None) -> dict:
     """Metrics of a recorded flight. last_row_flown: False when the flight ended on its last row without flying
     the guidance step after it (path_complete): then the flight lasted t[-1] - t[0], not one step more.
     altitude_ref_m: the altitude the flight is to hold at each row (altitude_rms_m;
-    fwjsb.control.references.altitude_demand_m); None: its starting altitude."""
+    fwjsb.control.references.altitude_demand_m); None: its starting altitude. closed_length_m: the path's length when
+    it is closed (path_speed_mps unwraps its arc length), None for an open path."""
     t = df["t_s"].to_numpy()
     late = t >= after_s
     e_d = df["cross_track_m"].to_numpy()
@@ -120,6 +135,7 @@ def compute_metrics(df: pd.DataFrame, after_s: float, bank_limit_rad: float, sta
         "throttle_saturation_fraction": math.nan,
         "throttle_variation_per_s": _variation_per_s(df["throttle"].to_numpy(), duration),
         "aileron_variation_per_s": _variation_per_s(df["aileron"].to_numpy(), duration),
+        "path_speed_mps": path_speed_mps(t, df["path_s_m"].to_numpy(), late, closed_length_m),
         "alpha_max_deg": math.degrees(max_abs(df["alpha_rad"].to_numpy())),
         "beta_max_deg": math.degrees(max_abs(df["beta_rad"].to_numpy())),
         "steps": int(len(t)),

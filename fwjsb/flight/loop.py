@@ -225,7 +225,8 @@ class FlightLoop:
                                self.airframe.stall_speed_mps(), limits, wall, sc.expect.settle_band_m,
                                last_row_flown=self.status != "path_complete",
                                altitude_ref_m=altitude_demand_m(sc.references, h0, self.v_ref,
-                                                                frame["t_s"].to_numpy()))
+                                                                frame["t_s"].to_numpy()),
+                               closed_length_m=float(self.path.length_m) if self.path.closed else None)
 
     def finish(self) -> Flight:
         """The Flight: the recorded frame with its post-flight columns, and the metrics. Once per loop."""
