@@ -260,9 +260,24 @@ def test_npfg_tecs_flies_px4s_tecs_with_px4s_defaults_when_published_and_its_own
 
 def test_npfgs_wind_handling_engages_in_the_wind_scenarios():
     """At 0.8 of the airspeed the minimum ground speed raises the airspeed; above the airspeed the bearing becomes
-    infeasible where the airplane points into the wind, and the airspeed goes up to make headway."""
+    infeasible where the airplane points into the wind, and the airspeed goes up to make headway. The adaptive period
+    stays at the retuned 6 s on both (its bounds, 4.2 s and >= 35 s, do not bind: docs/laws.md)."""
     d = fly("circle-r80-wind-10mps-npfg-tecs", "npfg_tecs").frame.query("t_s >= 60")
     assert d.feasibility.min() == 1.0 and d.airspeed_setpoint_mps.max() > 15.0
+    assert (d.npfg_period_s == baselines.RETUNED_NPFG_PERIOD_S).all()
     d = fly("circle-r120-wind-15mps-npfg-tecs", "npfg_tecs").frame.query("t_s >= 60")
     assert d.feasibility.min() < 0.1 and 0.05 < (d.feasibility < 0.999).mean() < 0.5
     assert d.airspeed_mps.max() > 18.0 and d.ground_speed_mps.min() > 3.0
+    assert (d.npfg_period_s == baselines.RETUNED_NPFG_PERIOD_S).all()
+
+
+def test_on_arduplanes_half_second_roll_response_npfgs_period_lower_bound_binds_the_6_s_period():
+    """The same 10 m/s wind circle with the bank loop designed for 0.5 s: NPFG_ROLL_TC follows it, the curved-path
+    lower bound 4 pi tau zeta x 1.5 = 6.6 s rises above the 6 s period, and the period adapts."""
+    from fwjsb.control.npfg import period_lower_bound_s
+
+    tau = baselines.roll_time_constant_s(0.5)
+    assert period_lower_bound_s(0.2, 1.0, 1.0, tau, 0.7) * 1.5 == pytest.approx(6.6, abs=0.05)
+    d = fly("circle-r80-wind-10mps-npfg-tecs", "npfg_tecs", "controller.roll_time_constant_s=0.5",
+            "duration_s=90").frame.query("t_s >= 60")
+    assert d.npfg_period_s.max() > 6.3

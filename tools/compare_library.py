@@ -23,19 +23,22 @@ from fwjsb.studies.compare import TABLE, fly_all, table
 ROOT = Path(__file__).resolve().parents[1]
 LAWS = ["flores", "l1_tecs", "npfg_tecs"]
 TIE = 0.15  # within 15 % of the best RMS counts as as good
+NO_HEADWAY_MPS = 1.0  # a law whose closest point moves slower than this along the path is not getting round it
 PUBLISHED_SCENARIOS = ("circle-r40-calm", "line-offset-30m", "circle-r40-wind-3mps")
 
 # Structural reasons, attached only when the numbers agree: to the best law when it wins alone, to the worst when it
 # trails alone. (path type or "paper" for a file that flies the printed law, law) -> why.
 BEST_REASONS = {
-    ("circle", "flores"): "the practical mode's cross-track integral trims out the steady offset that L1's loiter "
-                          "and NPFG (no integrator on a curve) keep",
+    ("circle", "flores"): "the practical mode's cross-track integral trims out the steady offset that NPFG (no "
+                          "integrator on a curve) and L1's loiter keep; L1 also loiters on ArduPlane's radius, "
+                          "40 m x EAS2TAS^2 = 40.39 m at 100 m",
 }
 WORST_REASONS = {
-    ("figure_eight", "l1_tecs"): "L1 has no mode for a curve: it follows the tangent line at the closest point, "
-                                 "with no curvature feed-forward, so it lags into every turn",
-    ("waypoints", "l1_tecs"): "L1 has no mode for a filleted corner: the tangent line at the closest point turns "
-                              "late into each fillet",
+    ("figure_eight", "l1_tecs"): "ArduPlane flies a curve as a waypoint mission (legs of at most 1.5 L1, "
+                                 "mission_waypoints): L1 flies each leg, a chord of the curve, with no curvature "
+                                 "feed-forward, and turns at each switch",
+    ("waypoints", "l1_tecs"): "ArduPlane flies the fillets as mission legs of at most 1.5 L1, chords of each arc, "
+                              "with no curvature feed-forward",
     ("line", "flores"): "its cross-track integral (there for the circles' steady offset) rings after the approach; "
                         "without it the paper's law flies the line at the autopilots' level "
                         "(docs/practical-changes.md, the ablation table)",
@@ -54,15 +57,25 @@ def verdict(rows, path_type: str, paper_mode: bool) -> str:
     flying = {law: m for law, m in rows.items() if law not in faulted}
     if not flying:
         return "every law faults: " + ", ".join(f"{law} {f}" for law, f in faulted.items())
-    ranked = sorted(flying, key=lambda law: flying[law]["cross_track_rms_m"])
+    # a law that does not get round the path ranks behind every one that does, whatever its cross-track error
+    stuck = [law for law in flying if flying[law]["path_speed_mps"] < NO_HEADWAY_MPS]
+    ranked = sorted(flying, key=lambda law: (law in stuck, flying[law]["cross_track_rms_m"]))
     best = ranked[0]
     b = flying[best]["cross_track_rms_m"]
-    ties = [law for law in ranked[1:] if flying[law]["cross_track_rms_m"] <= b * (1 + TIE) + 0.005]
+    ties = [law for law in ranked[1:]
+            if law not in stuck and flying[law]["cross_track_rms_m"] <= b * (1 + TIE) + 0.005]
     others = ", ".join(f"{law} {_fmt(flying[law]['cross_track_rms_m'])}" for law in ranked[1:])
     text = (f"{' and '.join([best, *ties])} {'tie' if ties else 'best'} ({_fmt(b)} m RMS"
             + (f"; {others}" if others else "") + ")")
     if faulted:
         text += "; " + ", ".join(f"{law} faults ({f})" for law, f in faulted.items())
+    if stuck:
+        text += "; " + ", ".join(f"{law} {_fmt(flying[law]['path_speed_mps'])}" for law in stuck)
+        text += " m/s along the path: no headway"
+        if all(flying[law]["wind_speed_mps"] > flying[law]["airspeed_ref_mps"] for law in stuck):
+            text += (" (they hold the reference airspeed, below the wind; NPFG raises its airspeed to keep "
+                     "FW_GND_SPD_MIN over the ground)" if "npfg_tecs" in flying and "npfg_tecs" not in stuck else
+                     " (the wind exceeds the reference airspeed)")
     worst = ranked[-1] if not faulted else next(iter(faulted))
     lagging = worst != best and worst not in ties
     if not ties and (path_type, best) in BEST_REASONS:
@@ -77,18 +90,23 @@ def verdict(rows, path_type: str, paper_mode: bool) -> str:
     return text
 
 
+def library_files() -> list:
+    """The paper's law's 6-DOF files (the others are their twins with a baseline's controller block)."""
+    return [p for p in scenario_files()
+            if load_scenario(p).plant == "jsbsim" and load_scenario(p).controller.law == "flores"]
+
+
 def library():
-    files = [p for p in scenario_files()  # the paper's law's 6-DOF files (the others are its twins with a baseline)
-             if load_scenario(p).plant == "jsbsim" and load_scenario(p).controller.law == "flores"]
-    flights = fly_all(files, LAWS, [])
-    return files, flights
+    files = library_files()
+    return files, fly_all(files, LAWS, [])
 
 
 def library_table(files, flights) -> str:
     df = table(flights)
     heads = [h for k, h, _ in TABLE if k in ("cross_track_rms_m", "cross_track_max_m", "settling_time_s",
                                               "airspeed_rms_mps", "altitude_rms_m", "bank_saturation_fraction",
-                                              "throttle_variation_per_s", "aileron_variation_per_s", "energy_wh")]
+                                              "throttle_variation_per_s", "aileron_variation_per_s", "energy_wh",
+                                              "path_speed_mps")]
     keys = [k for k, _, _ in TABLE]
     lines = ["| scenario | law | " + " | ".join(heads) + " | fault |", "|---|---|" + "---:|" * len(heads) + "---|"]
     verdicts = []

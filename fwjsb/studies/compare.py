@@ -26,7 +26,7 @@ TABLE = (  # metric, column heading, digits
     ("settling_time_s", "settling (s)", 3), ("airspeed_rms_mps", "airspeed RMS (m/s)", 3),
     ("altitude_rms_m", "altitude RMS (m)", 3), ("bank_saturation_fraction", "bank limit", 2),
     ("throttle_variation_per_s", "throttle TV (1/s)", 3), ("aileron_variation_per_s", "aileron TV (1/s)", 3),
-    ("energy_wh", "energy (Wh)", 3),
+    ("energy_wh", "energy (Wh)", 3), ("path_speed_mps", "path speed (m/s)", 3),
 )
 
 
@@ -136,6 +136,7 @@ def table(flights) -> pd.DataFrame:
         m = flight.metrics
         rows.append({"scenario": flight.scenario.name, "law": law, "label": flight.scenario.controller.label,
                      **{k: m.get(k, math.nan) for k, _, _ in TABLE}, "status": flight.status,
+                     "wind_speed_mps": m["wind_speed_mps"], "airspeed_ref_mps": m["airspeed_ref_mps"],
                      "fault": m["fault"], "sim_time_s": m["sim_time_s"]})
     return pd.DataFrame(rows)
 

@@ -1,0 +1,116 @@
+"""How much of each law's result belongs to fwjsb's fast roll loop: the library flown on three bank loops.
+
+    python -m tools.roll_loop_study           # fly it (~7 min) and print the tables
+    python -m tools.roll_loop_study --write   # and rewrite docs/laws.md's "roll-loop" block
+
+Every law's bank command goes into fwjsb's bank loop (fwjsb/inner/design.py), whose response is close to a first
+order of 0.32 s. The autopilots' own attitude controllers are slower: ArduPlane's AP_RollController has the time
+constant RLL2SRV_TCONST (default 0.5 s), PX4's FW rate controller FW_R_TC (default 0.4 s). fwjsb does not fly their
+rate controllers; it designs its own bank loop to their time constants instead (controller.roll_time_constant_s,
+the same design rule, another bandwidth), which is the part of their behaviour a guidance law sees.
+
+Two tables: (1) the baselines' retune search (tools/retune_baselines.py: the guidance period on the calm R = 40 m
+circle) rerun on each loop, so that it says which period belongs to which loop; (2) the scenario library (the paper's
+law's 6-DOF files, as tools/compare_library.py flies it) by every law on each loop, the baselines with fwjsb's
+retuned periods and with the periods the search chose on that loop; cross-track RMS after each file's settling
+window. The retuned constants in fwjsb/control/baselines.py are the ones for fwjsb's loop. The paper's law keeps its
+gains on every loop (its tuning is another study).
+"""
+
+from __future__ import annotations
+
+import math
+import statistics
+import sys
+from pathlib import Path
+
+from fwjsb.outputs.markdown import replace_block
+from fwjsb.studies.compare import fly_all
+from tools.compare_library import LAWS, library_files
+from tools.retune_baselines import GRID, search
+
+DOC = Path(__file__).resolve().parents[1] / "docs" / "laws.md"
+LOOPS = ((None, "fwjsb's loop (0.32 s)"), (0.4, "PX4 FW_R_TC 0.4 s"), (0.5, "ArduPlane RLL2SRV_TCONST 0.5 s"))
+
+
+def _set(tc: float | None, periods: dict[str, float] | None = None) -> list[str]:
+    loop = [] if tc is None else [f"controller.roll_time_constant_s={tc}"]
+    return loop + [f"controller.gains.{GRID[law][0]}={period}" for law, period in (periods or {}).items()]
+
+
+def _rms(flight) -> float:
+    return math.inf if flight.metrics["fault"] is not None else flight.metrics["cross_track_rms_m"]
+
+
+def _cell(x: float) -> str:
+    return "fault" if x == math.inf else f"{x:.3g}"
+
+
+def retunes() -> dict[float | None, dict[str, tuple[float, float, dict]]]:
+    """loop -> law -> (lowest-RMS period, chosen period, the chosen period's metrics)."""
+    out = {}
+    for tc, _ in LOOPS:
+        out[tc] = {}
+        for law in GRID:
+            best, chosen, flights = search(law, tc)
+            out[tc][law] = (best, chosen, dict(flights)[chosen])
+    return out
+
+
+def columns(found) -> list[tuple[str, list[str]]]:
+    """(heading, overrides): fwjsb's loop with its retuned periods, then each slower loop with the same periods and
+    with the periods the search chose on it."""
+    cols = [(LOOPS[0][1], [])]
+    for tc, name in LOOPS[1:]:
+        own = {law: found[tc][law][1] for law in GRID}
+        cols += [(f"{name}, fwjsb's periods", _set(tc)),
+                 (f"{name}, its periods ({', '.join(f'{p:g}' for p in own.values())} s)", _set(tc, own))]
+    return cols
+
+
+def library_rows(cols) -> dict[tuple[str, str], list[float]]:
+    """(scenario, law) -> cross-track RMS in each column (inf: a fault)."""
+    files = library_files()
+    rows: dict[tuple[str, str], list[float]] = {}
+    for _, overrides in cols:
+        for _, law, flight in fly_all(files, LAWS, overrides):
+            rows.setdefault((flight.scenario.name, law), []).append(_rms(flight))
+    return rows
+
+
+def library_table(cols, rows) -> str:
+    out = ["| scenario | law | " + " | ".join(h for h, _ in cols) + " |", "|---|---|" + "---:|" * len(cols)]
+    out += [f"| {sc} | {law} | " + " | ".join(_cell(x) for x in rms) + " |" for (sc, law), rms in rows.items()]
+    out += ["", "Median ratio of each law's cross-track RMS to its RMS on fwjsb's loop, over the files it flies "
+            "without a fault in every column:", "", "| law | " + " | ".join(h for h, _ in cols[1:]) + " |",
+            "|---|" + "---:|" * (len(cols) - 1)]
+    for law in LAWS:
+        ok = [rms for (_, lw), rms in rows.items() if lw == law and all(math.isfinite(x) for x in rms) and rms[0] > 0]
+        ratios = [f"{statistics.median(r[i] / r[0] for r in ok):.2f}" if ok else "-" for i in range(1, len(cols))]
+        out.append(f"| {law} | " + " | ".join(ratios) + " |")
+    return "\n".join(out)
+
+
+def retune_table(found) -> str:
+    out = ["| law | roll loop | lowest-RMS period (s) | chosen (s) | RMS at the chosen (m) | bank limit hit |",
+           "|---|---|---:|---:|---:|---:|"]
+    for law in GRID:
+        for tc, name in LOOPS:
+            best, chosen, m = found[tc][law]
+            out.append(f"| {law} | {name} | {best:g} | {chosen:g} | {m['cross_track_rms_m']:.3f} | "
+                       f"{m['bank_saturation_fraction']:.3f} |")
+    return "\n".join(out)
+
+
+def main(argv: list[str]) -> None:
+    found = retunes()
+    cols = columns(found)
+    text = (retune_table(found) + "\n\nThe library on each loop (cross-track RMS, m):\n\n"
+            + library_table(cols, library_rows(cols)))
+    print(text)
+    if "--write" in argv:
+        print(("updated " if replace_block(DOC, "roll-loop", text) else "unchanged ") + str(DOC))
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])
