@@ -281,3 +281,20 @@ def test_on_arduplanes_half_second_roll_response_npfgs_period_lower_bound_binds_
     d = fly("circle-r80-wind-10mps-npfg-tecs", "npfg_tecs", "controller.roll_time_constant_s=0.5",
             "duration_s=90").frame.query("t_s >= 60")
     assert d.npfg_period_s.max() > 6.3
+
+
+def test_the_library_verdict_ranks_a_law_that_makes_no_headway_last_and_reads_missing_faults_as_none():
+    from tools.compare_library import ranking, verdict
+
+    def row(rms, speed, fault=math.nan):  # pandas 3 holds a missing fault in a text column as NaN
+        return {"cross_track_rms_m": rms, "path_speed_mps": speed, "fault": fault, "wind_speed_mps": 15.0,
+                "airspeed_ref_mps": 12.87, "altitude_rms_m": 0.1}
+
+    rows = {"flores": row(0.2, 0.05), "l1_tecs": row(0.5, 8.0), "npfg_tecs": row(0.55, 8.0)}
+    ranked, winners, stuck = ranking(rows)
+    assert ranked == ["l1_tecs", "npfg_tecs", "flores"] and winners == ["l1_tecs", "npfg_tecs"] and stuck == ["flores"]
+    text = verdict(rows, "circle", False)
+    assert text.startswith("l1_tecs and npfg_tecs tie") and "flores 0.05 m/s along the path: no headway" in text
+    assert "faults" not in text
+    rows["l1_tecs"]["fault"] = "stall"
+    assert "l1_tecs faults (stall)" in verdict(rows, "circle", False)

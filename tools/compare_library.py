@@ -31,7 +31,7 @@ PUBLISHED_SCENARIOS = ("circle-r40-calm", "line-offset-30m", "circle-r40-wind-3m
 BEST_REASONS = {
     ("circle", "flores"): "the practical mode's cross-track integral trims out the steady offset that NPFG (no "
                           "integrator on a curve) and L1's loiter keep; L1 also loiters on ArduPlane's radius, "
-                          "40 m x EAS2TAS^2 = 40.39 m at 100 m",
+                          "R x EAS2TAS^2, 1 % wider than the circle at 100 m",
 }
 WORST_REASONS = {
     ("figure_eight", "l1_tecs"): "ArduPlane flies a curve as a waypoint mission (legs of at most 1.5 L1, "
@@ -47,23 +47,39 @@ WORST_REASONS = {
 }
 
 
+def _fault(value) -> str | None:
+    """A table cell's fault: None when the flight had none (pandas may hold that as None, NaN or "none")."""
+    return value if isinstance(value, str) and value != "none" else None
+
+
 def _fmt(x: float) -> str:
     return "-" if x is None or (isinstance(x, float) and math.isnan(x)) else f"{x:.3g}"
 
 
+def ranking(rows) -> tuple[list[str], list[str], list[str]]:
+    """(the laws that fly, best first; the best with those that tie it; those that make no headway) from a
+    scenario's rows (law -> metrics dict). A law that does not get round the path ranks behind every one that does,
+    whatever its cross-track error."""
+    flying = {law: m for law, m in rows.items() if _fault(m["fault"]) is None}
+    stuck = [law for law in flying if flying[law]["path_speed_mps"] < NO_HEADWAY_MPS]
+    ranked = sorted(flying, key=lambda law: (law in stuck, flying[law]["cross_track_rms_m"]))
+    if not ranked:
+        return [], [], stuck
+    b = flying[ranked[0]]["cross_track_rms_m"]
+    ties = [law for law in ranked[1:]
+            if law not in stuck and flying[law]["cross_track_rms_m"] <= b * (1 + TIE) + 0.005]
+    return ranked, [ranked[0], *ties], stuck
+
+
 def verdict(rows, path_type: str, paper_mode: bool) -> str:
     """One line from a scenario's rows (law -> metrics dict)."""
-    faulted = {law: m["fault"] for law, m in rows.items() if m["fault"] not in (None, "none")}
+    faulted = {law: _fault(m["fault"]) for law, m in rows.items() if _fault(m["fault"]) is not None}
     flying = {law: m for law, m in rows.items() if law not in faulted}
     if not flying:
         return "every law faults: " + ", ".join(f"{law} {f}" for law, f in faulted.items())
-    # a law that does not get round the path ranks behind every one that does, whatever its cross-track error
-    stuck = [law for law in flying if flying[law]["path_speed_mps"] < NO_HEADWAY_MPS]
-    ranked = sorted(flying, key=lambda law: (law in stuck, flying[law]["cross_track_rms_m"]))
-    best = ranked[0]
+    ranked, winners, stuck = ranking(rows)
+    best, ties = winners[0], winners[1:]
     b = flying[best]["cross_track_rms_m"]
-    ties = [law for law in ranked[1:]
-            if law not in stuck and flying[law]["cross_track_rms_m"] <= b * (1 + TIE) + 0.005]
     others = ", ".join(f"{law} {_fmt(flying[law]['cross_track_rms_m'])}" for law in ranked[1:])
     text = (f"{' and '.join([best, *ties])} {'tie' if ties else 'best'} ({_fmt(b)} m RMS"
             + (f"; {others}" if others else "") + ")")
@@ -109,20 +125,50 @@ def library_table(files, flights) -> str:
                                               "path_speed_mps")]
     keys = [k for k, _, _ in TABLE]
     lines = ["| scenario | law | " + " | ".join(heads) + " | fault |", "|---|---|" + "---:|" * len(heads) + "---|"]
-    verdicts = []
+    verdicts, groups = [], {}
     for p in files:
         sc = load_scenario(p)
         here = df[df.scenario == sc.name]
         for row in here.itertuples(index=False):
             cells = " | ".join(_fmt(getattr(row, k)) for k in keys)
-            lines.append(f"| {row.scenario} | {row.label} | {cells} | {row.fault} |")
+            lines.append(f"| {row.scenario} | {row.label} | {cells} | {_fault(row.fault) or 'none'} |")
         rows = {r.law: r._asdict() for r in here.itertuples(index=False)}
         paper_mode = getattr(sc.controller, "mode", None) == "paper"
         # the structural reasons were shown on the truth; on measured states no reason is claimed
         kind = sc.path.type if sc.sensors.preset == "none" else "sensed"
         verdicts.append(f"- **{sc.name}**: {verdict(rows, kind, paper_mode)}.")
-    return "\n".join(lines) + "\n\nVerdicts, from the numbers above (`tools.compare_library.verdict`):\n\n" + \
-        "\n".join(verdicts)
+        groups.setdefault(group(sc), []).append(ranking(rows)[1])
+    return ("\n".join(lines) + "\n\nVerdicts, from the numbers above (`tools.compare_library.verdict`):\n\n"
+            + "\n".join(verdicts) + "\n\n" + summary(groups))
+
+
+GROUPS = ("calm circles", "circles in wind, gusts or turbulence", "the figure-eight", "the filleted waypoints",
+          "the line", "on measured states (sensors)", "the printed law (paper mode)")
+
+
+def group(sc) -> str:
+    """The kind of flight a library file is, for the summary."""
+    if getattr(sc.controller, "mode", None) == "paper":
+        return GROUPS[6]
+    if sc.sensors.preset != "none":
+        return GROUPS[5]
+    if sc.path.type == "circle":
+        env = sc.environment
+        calm = not any(env.wind_vector_ned_mps) and env.turbulence == "none" and env.gust is None
+        return GROUPS[0] if calm else GROUPS[1]
+    return GROUPS[{"figure_eight": 2, "waypoints": 3, "line": 4}[sc.path.type]]
+
+
+def summary(groups: dict[str, list[list[str]]]) -> str:
+    """In short: per kind of flight, how often each law is best or tied for best (counted from the verdicts)."""
+    parts = []
+    for name in (g for g in GROUPS if g in groups):
+        winners = groups[name]
+        counts = {law: sum(law in w for w in winners) for law in LAWS}
+        ranked = sorted((law for law in LAWS if counts[law]), key=lambda law: -counts[law])
+        parts.append(f"{name} ({len(winners)}): " + ", ".join(f"{law} {counts[law]}" for law in ranked))
+    return ("In short, the laws best or tied for best (within 15 %) on each kind of flight, of the files of that kind: "
+            + "; ".join(parts) + ".")
 
 
 def published_table() -> str:

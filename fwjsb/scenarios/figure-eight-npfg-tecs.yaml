@@ -1,8 +1,8 @@
 name: figure-eight-npfg-tecs
 description: |
-  PX4's NPFG + TECS (retuned, docs/laws.md) on the figure-eight, which NPFG follows natively (curvature
-  feed-forward). Bounds from what it flies (0.14 m RMS, 0.34 m max) with the library's margin; the paper's law
-  flies 0.217 m, ArduPlane's L1 1.57 m.
+  PX4's NPFG + PX4's TECS (retuned, docs/laws.md) on the figure-eight, which NPFG follows natively (curvature
+  feed-forward). Bounds from what it flies (0.147 m RMS, 0.40 m max) with the library's margin; the paper's law
+  flies 0.217 m, ArduPlane's L1 (a waypoint mission round the eight) 0.98 m.
 plant: jsbsim
 duration_s: 120
 initial: {x_m: -10, y_m: 0, altitude_m: 100, airspeed_mps: 13, heading_deg: 0, s0_m: null}
