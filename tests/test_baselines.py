@@ -298,3 +298,45 @@ def test_the_library_verdict_ranks_a_law_that_makes_no_headway_last_and_reads_mi
     assert "faults" not in text
     rows["l1_tecs"]["fault"] = "stall"
     assert "l1_tecs faults (stall)" in verdict(rows, "circle", False)
+    rows = {"flores": row(math.nan, math.nan), "l1_tecs": row(0.5, 8.0), "npfg_tecs": row(0.2, 8.0)}  # no figure
+    assert ranking(rows)[0] == ["npfg_tecs", "l1_tecs", "flores"] and verdict(rows, "circle", False).startswith(
+        "npfg_tecs best")
+
+
+def test_a_guidance_rate_pxs_tecs_cannot_take_is_refused_at_validation_naming_the_key():
+    from fwjsb.core.errors import InputError
+
+    with pytest.raises(InputError, match="controller.guidance_rate_hz: npfg_tecs runs PX4's TECS, which takes 1-1000"):
+        load_scenario(SCENARIO_DIR / "circle-r40-calm.yaml", ["controller={law: npfg_tecs, guidance_rate_hz: 0.5}"])
+    with pytest.raises(InputError, match="rate_hz: npfg_tecs runs PX4's TECS"):
+        load_scenario(SCENARIO_DIR / "circle-r40-calm.yaml", ["controller={law: npfg_tecs}", "rate_hz=1500"])
+
+
+def test_the_throttle_trim_is_clamped_into_the_limits_and_a_trim_outside_them_names_its_gain():
+    from fwjsb.airframe.model import load_airframe
+    from fwjsb.core.errors import InputError
+
+    sc = load_scenario(SCENARIO_DIR / "circle-r40-calm.yaml",
+                       ["controller={law: npfg_tecs}", "limits.throttle_max=0.3"])
+
+    assert baselines.px4_tecs_params(sc, load_airframe(str(sc.airframe_xml())), 12.87).throttle_trim == 0.3
+    with pytest.raises(InputError, match="controller.gains.tecs_throttle_trim: throttle_trim"):
+        load_scenario(SCENARIO_DIR / "circle-r40-calm.yaml",
+                      ["controller={law: npfg_tecs, gains: {tecs_throttle_trim: 0.9}}", "limits.throttle_max=0.8"])
+
+
+def test_the_autopilots_join_an_open_path_at_its_closest_point_and_a_start_past_its_end_is_refused():
+    """initial.s0_m is the paper's law's particle start; a loiter, a mission and NPFG join at the closest point, so a
+    start whose closest point is the end of an open path would end at once whatever s0_m says."""
+    from fwjsb.core.errors import InputError
+    from fwjsb.scenario.feasibility import skipped_legs
+
+    beyond = ["initial.x_m=605", "initial.y_m=950", "initial.s0_m=0"]
+    load_scenario(SCENARIO_DIR / "waypoints.yaml", beyond)  # the paper's law flies it from s0 = 0
+    for law in LAWS:
+        with pytest.raises(InputError, match=f"initial: {law} joins the path at its closest point"):
+            load_scenario(SCENARIO_DIR / "waypoints.yaml", [f"controller={{law: {law}}}", *beyond])
+        sc = load_scenario(SCENARIO_DIR / "waypoints.yaml", [f"controller={{law: {law}}}", "initial.x_m=605",
+                                                              "initial.y_m=500", "initial.s0_m=0"])
+        assert "joins the path at its closest point" in skipped_legs(sc) and "legs 1-3 are never flown" in \
+            skipped_legs(sc)

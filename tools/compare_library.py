@@ -19,6 +19,7 @@ from fwjsb.core.resources import scenario_files
 from fwjsb.outputs.markdown import replace_block
 from fwjsb.scenario.loader import load_scenario
 from fwjsb.studies.compare import TABLE, fly_all, table
+from fwjsb.studies.compare import fault_name as _fault
 
 ROOT = Path(__file__).resolve().parents[1]
 LAWS = ["flores", "l1_tecs", "npfg_tecs"]
@@ -47,11 +48,6 @@ WORST_REASONS = {
 }
 
 
-def _fault(value) -> str | None:
-    """A table cell's fault: None when the flight had none (pandas may hold that as None, NaN or "none")."""
-    return value if isinstance(value, str) and value != "none" else None
-
-
 def _fmt(x: float) -> str:
     return "-" if x is None or (isinstance(x, float) and math.isnan(x)) else f"{x:.3g}"
 
@@ -62,12 +58,17 @@ def ranking(rows) -> tuple[list[str], list[str], list[str]]:
     whatever its cross-track error."""
     flying = {law: m for law, m in rows.items() if _fault(m["fault"]) is None}
     stuck = [law for law in flying if flying[law]["path_speed_mps"] < NO_HEADWAY_MPS]
-    ranked = sorted(flying, key=lambda law: (law in stuck, flying[law]["cross_track_rms_m"]))
+    # a law with no tracking figure (its flight ended before the settling window) ranks last, never best
+    unknown = [law for law in flying if not math.isfinite(flying[law]["cross_track_rms_m"])]
+    ranked = sorted(flying, key=lambda law: (law in unknown, law in stuck,
+                                             flying[law]["cross_track_rms_m"] if law not in unknown else 0.0))
+    if ranked and ranked[0] in unknown:
+        return ranked, [], stuck
     if not ranked:
         return [], [], stuck
     b = flying[ranked[0]]["cross_track_rms_m"]
-    ties = [law for law in ranked[1:]
-            if law not in stuck and flying[law]["cross_track_rms_m"] <= b * (1 + TIE) + 0.005]
+    ties = [law for law in ranked[1:] if law not in stuck and law not in unknown
+            and flying[law]["cross_track_rms_m"] <= b * (1 + TIE) + 0.005]
     return ranked, [ranked[0], *ties], stuck
 
 
@@ -78,6 +79,8 @@ def verdict(rows, path_type: str, paper_mode: bool) -> str:
     if not flying:
         return "every law faults: " + ", ".join(f"{law} {f}" for law, f in faulted.items())
     ranked, winners, stuck = ranking(rows)
+    if not winners:
+        return "no law has a tracking figure (every flight ended before expect.after_s)"
     best, ties = winners[0], winners[1:]
     b = flying[best]["cross_track_rms_m"]
     others = ", ".join(f"{law} {_fmt(flying[law]['cross_track_rms_m'])}" for law in ranked[1:])

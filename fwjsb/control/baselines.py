@@ -39,7 +39,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import replace
-from typing import Literal, NamedTuple
+from typing import ClassVar, Literal, NamedTuple
 
 from pydantic import Field
 
@@ -130,6 +130,7 @@ class NpfgTecsGainsSpec(Px4TecsGainsSpec):
 
 
 class _AutopilotSpec(LawSpec):
+    joins_at_s0: ClassVar[bool] = False  # a loiter, a mission and NPFG join the path at its closest point
     tuning: Literal["published", "retuned"] = num(
         "retuned", doc="published: the autopilot's parameter defaults; retuned: the airframe's own figures and the "
         "guidance period chosen on the calm R = 40 m circle (docs/laws.md)")
@@ -254,7 +255,8 @@ def px4_tecs_params(sc, airframe: Airframe, v_ref: float) -> PX4TECSParams:
     if sc.controller.tuning == "retuned":
         fig = airframe_figures(airframe, v_ref)
         v_min, v_trim, v_max = _retuned_airspeeds(airframe, v_ref)
-        p = replace(p, throttle_trim=fig["throttle_cruise"], climb_max_mps=fig["climb_max_mps"],
+        p = replace(p, throttle_trim=min(max(fig["throttle_cruise"], lim.throttle_min), lim.throttle_max),
+                    climb_max_mps=fig["climb_max_mps"],
                     sink_min_mps=fig["sink_min_mps"], airspeed_min_mps=v_min, airspeed_trim_mps=v_trim,
                     airspeed_max_mps=v_max)
     return replace(p, **_overrides(sc.controller.gains, "tecs_", (
@@ -331,6 +333,8 @@ class _AutopilotLaw:
         self._held: _Demands | None = None
 
     def reset(self, st: ReducedState) -> None:
+        # the autopilots join the path at its closest point, as a loiter, a mission started there and NPFG do;
+        # initial.s0_m is the paper's law's particle start and is not theirs (docs/laws.md)
         self.s = self.path.closest_s(st.x_m, st.y_m)
         self.h0_m = st.h_m
         self.steps = 0
@@ -512,9 +516,16 @@ def check(sc) -> None:
     """The parameters as the flight will build them (TECSParams, PX4TECSParams, L1Params and NPFGParams check their
     ranges)."""
     from fwjsb.airframe.model import load_airframe
+    from fwjsb.control.px4_tecs import DT_MAX_S, DT_MIN_S
     from fwjsb.control.references import design_airspeed_mps
     from fwjsb.core.errors import InputError
 
+    if sc.controller.law == "npfg_tecs":  # PX4's TECS refuses intervals outside DT_MIN .. DT_MAX (TECS.hpp)
+        hz = sc.guidance_rate_hz
+        if not 1.0 / DT_MAX_S <= hz <= 1.0 / DT_MIN_S:
+            key = "controller.guidance_rate_hz" if sc.controller.guidance_rate_hz is not None else "rate_hz"
+            raise InputError(key, f"npfg_tecs runs PX4's TECS, which takes {1.0 / DT_MAX_S:g}-{1.0 / DT_MIN_S:g} Hz; "
+                             f"the guidance rate would be {hz:g} Hz")
     try:
         airframe = load_airframe(str(sc.airframe_xml()))
         v_ref = design_airspeed_mps(sc, airframe)
@@ -525,5 +536,10 @@ def check(sc) -> None:
             px4_tecs_params(sc, airframe, v_ref)
             npfg_params(sc, airframe, v_ref)
     except ValueError as e:
-        key = "limits.throttle_max" if str(e).startswith("throttle") else "controller.gains"
-        raise InputError(key, str(e)) from None
+        text = str(e)
+        trim = "tecs_throttle_cruise" if sc.controller.law == "l1_tecs" else "tecs_throttle_trim"
+        if text.startswith("throttle_trim") or text.startswith("throttle_cruise"):
+            key = f"controller.gains.{trim}" if getattr(sc.controller.gains, trim) is not None else "limits"
+        else:
+            key = "limits" if text.startswith("throttle") else "controller.gains"
+        raise InputError(key, text) from None

@@ -11,7 +11,7 @@ docs/laws.md says how to add a law.
 
 from __future__ import annotations
 
-from typing import Any, Literal, NamedTuple, Protocol
+from typing import Any, ClassVar, Literal, NamedTuple, Protocol
 
 import numpy as np
 import pandas as pd
@@ -63,6 +63,8 @@ class LawSpec(Section):
     """The keys every law's `controller:` block has. A law's block subclasses it, with `law: Literal["name"]`."""
 
     law: str
+    # does the law start its reference at initial.s0_m (the paper's particle), or join the path at its closest point
+    joins_at_s0: ClassVar[bool] = True
     guidance_rate_hz: Number | None = num(None, ge=0.1, le=10000.0,
                                           doc="null: 40 Hz on JSBSim (where rate_hz allows), every step on the "
                                           "point-mass model")

@@ -54,15 +54,19 @@ def infeasible_turn(sc, v_d: float) -> str | None:
 
 
 def skipped_legs(sc) -> str | None:
-    if sc.initial.s0_m is not None:
+    joins_at_s0 = sc.controller.joins_at_s0
+    if sc.initial.s0_m is not None and joins_at_s0:
         return None
     path = sc.path.build()
     s0 = path.closest_s(sc.initial.x_m, sc.initial.y_m)
     leg, legs = path.leg_of(s0)
     if leg <= 1:
         return None
-    return (f"initial.s0_m: null starts at the closest point, s = {s0:.0f} m on leg {leg} of {legs}: legs 1-{leg - 1} "
-            "are never flown (set initial.s0_m: 0 to fly the whole path)")
+    where = f"s = {s0:.0f} m on leg {leg} of {legs}: legs 1-{leg - 1} are never flown"
+    if joins_at_s0:
+        return f"initial.s0_m: null starts at the closest point, {where} (set initial.s0_m: 0 to fly the whole path)"
+    return (f"initial: {sc.controller.law} joins the path at its closest point, {where} (start nearer the path's "
+            "start; initial.s0_m is the paper's law's)")
 
 
 class Warnings(NamedTuple):

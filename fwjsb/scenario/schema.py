@@ -60,7 +60,8 @@ class InitialSpec(Section):
     trimmed: Flag = num(True, doc="trim the 6-DOF airplane at this airspeed and gamma")
     throttle: Number = num(0.5, ge=0.0, le=1.0, doc="throttle when not trimmed")
     s0_m: Number | None = num(0.0, ge=-MAX_PATH_LENGTH_M, le=MAX_PATH_LENGTH_M,
-                              doc="virtual particle's start (paper: s0 = 0); null: closest point")
+                              doc="virtual particle's start (paper: s0 = 0); null: closest point. The autopilot "
+                              "laws always join the path at its closest point")
 
 
 class ReferencesSpec(Section):
@@ -556,7 +557,13 @@ def _check_consistency(sc: Scenario) -> None:
     if not path.closed and s0 is not None and s0 >= path.length_m:
         raise InputError("initial.s0_m", f"{s0:g} m is at or past the end of the path ({path.length_m:.0f} m long): "
                          "the flight would end at once")
-    if not path.closed and s0 is None:
+    if not path.closed and not sc.controller.joins_at_s0:
+        closest = path.closest_s(sc.initial.x_m, sc.initial.y_m)
+        if closest >= path.length_m:
+            raise InputError("initial", f"{sc.controller.law} joins the path at its closest point to initial x, y, "
+                             f"which is its end ({path.length_m:.0f} m along it): the flight would end at once; start "
+                             "elsewhere (initial.s0_m is the paper's law's)")
+    elif not path.closed and s0 is None:
         closest = path.closest_s(sc.initial.x_m, sc.initial.y_m)
         if closest >= path.length_m:
             raise InputError("initial.s0_m", f"null starts at the closest point of the path to initial x, y, which "

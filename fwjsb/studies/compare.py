@@ -141,6 +141,12 @@ def table(flights) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
+def fault_name(value) -> str | None:
+    """A table's fault cell as the fault's name, None when the flight had none (pandas 3 holds a missing value in a
+    text column as NaN, older pandas as None)."""
+    return value if isinstance(value, str) and value not in ("", "none") else None
+
+
 def _cell(value, digits: int) -> str:
     if isinstance(value, float) and math.isnan(value):
         return "-"
@@ -153,7 +159,8 @@ def markdown(df: pd.DataFrame) -> str:
     lines = [head, rule]
     for row in df.itertuples(index=False):
         cells = [_cell(getattr(row, k), d) for k, _, d in TABLE]
-        lines.append(f"| {row.scenario} | {row.label} | " + " | ".join(cells) + f" | {row.fault or 'none'} |")
+        fault = fault_name(row.fault) or "none"
+        lines.append(f"| {row.scenario} | {row.label} | " + " | ".join(cells) + f" | {fault} |")
     return "\n".join(lines)
 
 
