@@ -15,24 +15,24 @@ with lag-1 correlation a has about (1 - a) / (1 + a) as many independent samples
 """
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
 
 from fwjsb.core.errors import InputError
 from fwjsb.core.states import ReducedState
-from fwjsb.sensors.models import (
-    ARDUPILOT_SITL,
-    NOISE_FIELDS,
-    PRESETS,
-    PX4_GAZEBO,
-    PX4_SIH,
-    SensorConfig,
-    Sensors,
-    with_overrides,
-)
+from fwjsb.sensors.models import NOISE_FIELDS, SensorConfig, with_overrides
+from fwjsb.sensors.models import Sensors as FilteredSensors
+from fwjsb.sensors.presets import ARDUPILOT_SITL, PRESETS, PX4_GAZEBO, PX4_SIH
 
 DT = 1.0 / 40.0  # the guidance rate of the shipped scenarios
+
+
+def Sensors(config, **kw):  # noqa: N802 - the sensor layer as these tests read it
+    """The sensors themselves: read through the fill-in estimator, whose fields are the raw samples (the navigation
+    filter has its own tests, tests/test_navigation_filter.py)."""
+    return FilteredSensors(config if config.truth else replace(config, estimator="fill_in"), **kw)
 G = 9.80665
 CALM = (0.0, 0.0, 0.0)
 N_WHITE = 12000  # samples for a white-noise statistic
@@ -152,9 +152,10 @@ def test_reset_restarts_the_same_measurements():
 
 def test_gyro_px4_sih_white_noise_per_axis_matches_sih_cpp():
     states = straight_flight(N_WHITE, p=0.1, q=-0.05, r=0.2)
-    meas = measure_all(PX4_SIH, states)
+    meas = measure_all(PX4_SIH, states)[1:]  # the first state has no IMU interval before it
+    per_step = math.sqrt(PX4_SIH.imu_rate_hz * DT)  # the mean of the 5 samples of 200 Hz in a 40 Hz step
     for name, sigma in (("p_rad_s", 0.14), ("q_rad_s", 0.07), ("r_rad_s", 0.03)):
-        assert_white(errors(meas, states, name), sigma, name=name)
+        assert_white(errors(meas, states[1:], name), sigma / per_step, name=name)
 
 
 def test_gyro_turn_on_bias_sigma_over_1000_flights():
@@ -175,7 +176,7 @@ def test_gyro_bias_random_walk_increments_are_walk_times_sqrt_dt():
     states = straight_flight(N_WHITE)
     bias = errors(measure_all(config, states), states, "q_rad_s")
     assert_white(np.diff(bias), 3.8785e-5 * math.sqrt(DT), name="bias increment")
-    assert bias[0] != 0.0 and np.all(np.diff(bias) != 0.0)  # a walk from the first step on
+    assert bias[0] == 0.0 and np.all(np.diff(bias) != 0.0)  # a walk from the turn-on bias (0 here) on, every step
 
 
 # --- GPS --------------------------------------------------------------------------------------------------------
@@ -218,7 +219,7 @@ def test_gps_px4_sih_velocity_error_is_sensorgpssim_markov_process():
 
 
 def test_gps_px4_gazebo_velocity_error_is_white():
-    dt = 0.2  # one step per 5 Hz sample
+    dt = 0.4  # one step per sample (5 Hz behind the plugin's strict rate gate: 2.5 Hz, presets.PX4_GAZEBO)
     states = straight_flight(N_WHITE, dt=dt)
     meas = measure_all(with_overrides(PX4_GAZEBO, gps_delay_s=0.0), states, dt=dt)
     e = np.array([measured_gps_velocity(m) for m in meas]) - np.array([measured_gps_velocity(s) for s in states])
@@ -255,7 +256,7 @@ def test_gps_delay_and_rate_together_ardupilot():
 
 @pytest.mark.parametrize("config, field, rate_hz", [
     (PX4_SIH, "x_m", 8.0), (PX4_SIH, "v_mps", 8.0), (PX4_SIH, "h_m", 20.0), (PX4_SIH, "ground_speed_mps", 8.0),
-    (PX4_GAZEBO, "x_m", 5.0), (PX4_GAZEBO, "v_mps", 10.0), (PX4_GAZEBO, "h_m", 50.0),
+    (PX4_GAZEBO, "x_m", 2.5), (PX4_GAZEBO, "v_mps", 10.0), (PX4_GAZEBO, "h_m", 50.0),
     (ARDUPILOT_SITL, "x_m", 5.0), (ARDUPILOT_SITL, "v_mps", 10.0), (ARDUPILOT_SITL, "h_m", 100.0),
     (PX4_SIH, "alpha_rad", 20.0), (ARDUPILOT_SITL, "alpha_rad", 20.0),
 ])
@@ -390,8 +391,8 @@ def test_course_and_heading_keep_the_branch_of_an_unwrapped_truth():
     meas = measure_all(PX4_GAZEBO, states)
     assert min(states[-1].psi_rad, states[-1].course_rad, meas[-1].psi_rad, meas[-1].course_rad) > 4.0 * math.pi
     assert np.max(np.abs(errors(meas, states, "psi_rad"))) < 4.0 * math.radians(2.0)  # 4 sigma of the fill-in
-    # the course lags by the GPS delay (0.125 s at 40 Hz) and hold (0.2 s) in a turn of g tan(30 deg) / 13 m/s
-    lag_rad = G * math.tan(math.radians(30.0)) / 13.0 * (0.125 + 0.2)
+    # the course lags by the GPS delay (0.125 s at 40 Hz) and hold (0.4 s) in a turn of g tan(30 deg) / 13 m/s
+    lag_rad = G * math.tan(math.radians(30.0)) / 13.0 * (0.125 + 0.4)
     assert np.max(np.abs(errors(meas, states, "course_rad"))) < lag_rad + math.radians(0.5)
 
 
@@ -401,6 +402,9 @@ def test_course_and_heading_keep_the_branch_of_an_unwrapped_truth():
 def test_scale_multiplies_every_noise_figure_and_nothing_else():
     doubled = PX4_GAZEBO.scale(2.0)
     for name in SensorConfig.__dataclass_fields__:
+        if isinstance(getattr(PX4_GAZEBO, name), str):  # the estimator's name
+            assert getattr(doubled, name) == getattr(PX4_GAZEBO, name)
+            continue
         factor = 2.0 if name in NOISE_FIELDS else 1.0
         assert getattr(doubled, name) == getattr(PX4_GAZEBO, name) * factor, name
     assert {"gyro_bias_turn_on_rad_s", "gps_pos_noise_m", "pitot_noise_pa", "baro_noise_m",
@@ -443,7 +447,11 @@ def test_presets_are_the_four_named_sources():
     # a few figures straight from the sources (see the comments in fwjsb/sensors/models.py)
     assert (PX4_SIH.gps_rate_hz, PX4_SIH.airspeed_rate_hz, PX4_SIH.pitot_noise_pa, PX4_SIH.baro_rate_hz) == (
         8.0, 8.0, 1.0, 20.0)
-    assert (PX4_GAZEBO.gps_rate_hz, PX4_GAZEBO.gps_delay_s, PX4_GAZEBO.gyro_bias_turn_on_rad_s) == (5.0, 0.12, 0.0087)
+    assert (PX4_GAZEBO.gps_rate_hz, PX4_GAZEBO.gps_delay_s, PX4_GAZEBO.gyro_bias_turn_on_rad_s) == (2.5, 0.12, 0.0087)
     assert (ARDUPILOT_SITL.gps_rate_hz, ARDUPILOT_SITL.gps_delay_s) == (5.0, 0.1)
-    assert ARDUPILOT_SITL.pitot_noise_pa == pytest.approx(2.0 / math.sqrt(3.0))
+    # SIM_ARSPD_RND's uniform +-2 Pa goes onto V^2 / SIM_ARSPD_RATIO (1.99): a q noise of 1.99 rho / 2 x 2 / sqrt(3)
+    assert ARDUPILOT_SITL.pitot_noise_pa == pytest.approx(1.99 * 1.225 / 2.0 * 2.0 / math.sqrt(3.0))
+    assert ARDUPILOT_SITL.airspeed_filter_weight == 0.3  # AP_Airspeed: filtered = 0.7 filtered + 0.3 new
+    assert (PX4_SIH.imu_rate_hz, PX4_GAZEBO.imu_rate_hz, ARDUPILOT_SITL.imu_rate_hz) == (200.0, 250.0, 1000.0)
+    assert all(PRESETS[p].estimator == "ekf" for p in ("px4_sih", "px4_gazebo", "ardupilot_sitl"))
     assert all(PRESETS[p].alpha_rate_hz == 20.0 for p in PRESETS)

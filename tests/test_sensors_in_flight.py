@@ -1,5 +1,7 @@
 """The sensor layer in flight: what the law reads is measured from the recorded columns (the truth unsuffixed, what
-the law read as <field>_meas), against each preset's figures; `none` flies the truth bit for bit."""
+the law read as <field>_meas), against each preset's figures; `none` flies the truth bit for bit. The sensors'
+own figures are read through the fill-in estimator (its fields are the raw samples); the navigation filter in
+flight: tests/test_navigation_filter.py."""
 
 import math
 
@@ -10,9 +12,10 @@ from fwjsb.core.resources import SCENARIO_DIR
 from fwjsb.flight.loop import run
 from fwjsb.flight.recorder import MEASURED_COLUMNS
 from fwjsb.scenario.loader import load_scenario
-from fwjsb.sensors.models import PRESETS
+from fwjsb.sensors.presets import PRESETS
 
 CALM = SCENARIO_DIR / "circle-r40-calm.yaml"
+RAW = "sensors.estimator=fill_in"
 WIND = SCENARIO_DIR / "circle-r40-wind-3mps.yaml"
 
 
@@ -29,7 +32,7 @@ def test_preset_none_flies_the_truth_bit_for_bit_and_records_no_measured_columns
 
 def test_the_pitot_noise_grows_as_the_airplane_slows_and_matches_the_preset():
     """PX4's SensorAirspeedSim: q + N(0, 1 Pa) at 8 Hz; V = sqrt(2 q / rho), so sigma_V = 1 Pa / (rho V)."""
-    df = fly(CALM, "sensors.preset=px4_sih", "duration_s=120").frame
+    df = fly(CALM, "sensors.preset=px4_sih", RAW, "duration_s=120").frame
     err = (df.airspeed_mps_meas - df.airspeed_mps).to_numpy()[40:]
     v = df.airspeed_mps.to_numpy()[40:]
     expected = PRESETS["px4_sih"].pitot_noise_pa / (1.225 * v.mean())
@@ -41,7 +44,7 @@ def test_the_pitot_noise_grows_as_the_airplane_slows_and_matches_the_preset():
 def test_the_gps_is_the_truth_of_its_delay_ago_at_its_rate():
     """ardupilot_sitl: a perfect GPS position (SIM_GPS1_NOISE 0) at 5 Hz, 100 ms late: at each new sample the
     measured position is exactly the true one 4 guidance steps (0.1 s at 40 Hz) earlier."""
-    df = fly(CALM, "sensors.preset=ardupilot_sitl", "duration_s=20").frame
+    df = fly(CALM, "sensors.preset=ardupilot_sitl", RAW, "duration_s=20").frame
     x_meas, x_true = df.x_m_meas.to_numpy(), df.x_m.to_numpy()
     new = np.nonzero(np.diff(x_meas))[0] + 1
     assert len(new) == pytest.approx(20 * 5, abs=2)
@@ -49,10 +52,11 @@ def test_the_gps_is_the_truth_of_its_delay_ago_at_its_rate():
 
 
 def test_gyro_noise_per_axis_matches_px4_sih():
-    df = fly(CALM, "sensors.preset=px4_sih", "duration_s=60").frame
+    """sih.cpp's per-sample noise at its 200 Hz, as the mean of the 5 samples of each 40 Hz step."""
+    df = fly(CALM, "sensors.preset=px4_sih", RAW, "duration_s=60").frame.iloc[1:]
     for axis, col in zip("xyz", ("p_rad_s", "q_rad_s", "r_rad_s"), strict=True):
         err = (df[f"{col}_meas"] - df[col]).to_numpy()
-        sigma = getattr(PRESETS["px4_sih"], f"gyro_noise_{axis}_rad_s")
+        sigma = getattr(PRESETS["px4_sih"], f"gyro_noise_{axis}_rad_s") / math.sqrt(200.0 / 40.0)
         assert np.std(err) == pytest.approx(sigma, rel=0.08) and abs(np.mean(err)) < 0.1 * sigma
 
 
@@ -61,7 +65,7 @@ def test_the_alpha_estimate_is_jsbsims_alpha_with_perfect_sensors(path):
     """ArduPlane's atan(vz / vx) of the body-frame (GPS velocity - wind), held at 20 Hz: with no noise and no delay
     it follows JSBSim's aerodynamic alpha, in calm air and in wind (within what 50 ms of holding moves it)."""
     df = fly(path, "sensors={preset: ardupilot_sitl, scale: 0, overrides: {gps_delay_s: 0, gps_rate_hz: 1000}}",
-             "duration_s=60").frame.iloc[40:]
+             RAW, "duration_s=60").frame.iloc[40:]
     err = np.degrees(df.alpha_rad_meas - df.alpha_rad).abs()
     assert err.max() < 0.15 and err.mean() < 0.05
 
@@ -94,7 +98,7 @@ def test_a_bank_estimate_error_is_flown_as_a_bank_error():
     """With the attitude estimate 0.05 rad off in bank (a slow error that barely moves in 20 s), the roll loop holds
     the estimate on the command: the true bank sits off the command by that error."""
     sets = ["sensors={scale: 1, overrides: {attitude_error_sigma_rad: 0.05, attitude_error_tau_s: 1.0e6}}",
-            "sensors.seed=3", "duration_s=20", "path.radius_m=60"]
+            "sensors.seed=3", RAW, "duration_s=20", "path.radius_m=60"]
     df = fly(CALM, *sets).frame.iloc[400:]
     error = (df.phi_rad_meas - df.phi_rad).to_numpy()
     flown_minus_cmd = (df.phi_rad - df.phi_cmd_rad).to_numpy()
@@ -104,7 +108,7 @@ def test_a_bank_estimate_error_is_flown_as_a_bank_error():
 
 def test_the_barometer_noise_and_rate_match_the_preset():
     """ArduPilot SITL's baro: SIM_BARO_RND 0.2 m uniform (sigma 0.2 / sqrt 3) at 100 Hz: every 40 Hz guidance step."""
-    df = fly(CALM, "sensors.preset=ardupilot_sitl", "duration_s=120").frame
+    df = fly(CALM, "sensors.preset=ardupilot_sitl", RAW, "duration_s=120").frame
     err = (df.h_m_meas - df.h_m).to_numpy()
     sigma = PRESETS["ardupilot_sitl"].baro_noise_m
     assert np.std(err) == pytest.approx(sigma, rel=0.08) and abs(np.mean(err)) < 0.1 * sigma

@@ -84,7 +84,8 @@ def test_flights_are_submitted_in_windows_and_rows_written_as_they_come(tmp_path
 def test_a_sweep_killed_outright_keeps_its_parts_and_resume_merges_them(tmp_path):
     """SIGKILL: no merge ran. --resume counts the parts' rows as flown (and ignores a half-written part)."""
     out = tmp_path / "k"
-    proc = _cli("--vary", "environment.seed=1:40:40", "--set", "duration_s=20", "--workers", "1", "--out", str(out))
+    # 20 flights of 200 s: ~10 s on an idle machine, so that the first part (written after 5 s) comes mid-sweep
+    proc = _cli("--vary", "environment.seed=1:20:20", "--set", "duration_s=200", "--workers", "1", "--out", str(out))
     deadline = time.monotonic() + 90
     while time.monotonic() < deadline and not list((out / "sweep.parts").glob("part-*.parquet")):
         time.sleep(0.2)
@@ -94,12 +95,12 @@ def test_a_sweep_killed_outright_keeps_its_parts_and_resume_merges_them(tmp_path
     assert parts and not (out / "sweep.parquet").exists()
     kept = pd.concat([pd.read_parquet(p) for p in parts])
     (out / "sweep.parts" / "part-999999.parquet.tmp").write_bytes(b"half a file")  # killed while writing a part
-    done = _cli("--vary", "environment.seed=1:40:40", "--set", "duration_s=20", "--workers", "1", "--out", str(out),
+    done = _cli("--vary", "environment.seed=1:20:20", "--set", "duration_s=200", "--workers", "1", "--out", str(out),
                 "--resume")
     _, err = done.communicate(timeout=300)
     assert done.returncode == 0, err
     final = pd.read_parquet(out / "sweep.parquet")
-    assert sorted(final["index"]) == list(range(40)) and not (out / "sweep.parts").exists()
+    assert sorted(final["index"]) == list(range(20)) and not (out / "sweep.parts").exists()
     again = final.set_index("index").loc[kept["index"], "worker_flights_before"]
     assert again.tolist() == kept["worker_flights_before"].tolist()  # the killed sweep's rows, not flown again
 

@@ -19,10 +19,12 @@ from fwjsb.scenario.loader import load_scenario
 
 BASES = ("circle-r40-calm", "circle-r40-wind-3mps", "line-offset-30m", "figure-eight")
 PRESETS = {
-    "px4_sih": "PX4 SIH's (fwjsb/sensors/models.py: gyro white noise 0.14/0.07/0.03 rad/s, GPS 8 Hz with 2.5 cm "
-               "Markov error, pitot 1 Pa at 8 Hz, baro 0.08 m; the attitude estimate 0.5 deg off, slowly)",
-    "ardupilot_sitl": "ArduPilot SITL's (fwjsb/sensors/models.py: GPS 5 Hz, 100 ms late, pitot 2 Pa uniform at 10 "
-                      "Hz, baro 0.2 m uniform; the attitude estimate 0.5 deg off, slowly)",
+    "px4_sih": "PX4 SIH's (fwjsb/sensors/presets.py: IMU at 200 Hz, gyro 0.14/0.07/0.03 rad/s and accelerometer "
+               "0.5/1.7/1.4 m/s^2 per sample, magnetometer 0.02 gauss at 50 Hz, GPS 8 Hz with 2.5 cm Markov error, "
+               "pitot 1 Pa at 8 Hz, baro 0.08 m), read through the navigation filter (fwjsb/sensors/ekf.py)",
+    "ardupilot_sitl": "ArduPilot SITL's (fwjsb/sensors/presets.py: IMU at 1 kHz, GPS 5 Hz, 100 ms late, pitot 2 Pa "
+                      "uniform on V^2 / 1.99 at 10 Hz and low-passed, baro 0.2 m uniform), read through the navigation "
+                      "filter (fwjsb/sensors/ekf.py)",
 }
 BOUNDED = ("cross_track_rms_m", "cross_track_max_m")
 

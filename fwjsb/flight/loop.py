@@ -58,7 +58,7 @@ def make_sensors(sc: Scenario, dt_s: float):
     from fwjsb.sensors.models import Sensors
 
     seed = sc.sensors.seed if sc.sensors.seed is not None else sc.environment.seed + 1_000_003
-    return Sensors(config, seed, dt_s)
+    return Sensors(config, seed, dt_s, events=sc.sensors.sensor_events())
 
 
 def _one_line_summary(e: BaseException) -> str:
@@ -125,7 +125,7 @@ class FlightLoop:
             self.sensors = make_sensors(sc, self.dt_s)  # None: the law reads the truth
             diagnostics = tuple(self.ctl.diagnostics._fields) if self.ctl is not None else ()
             self.recorder = Recorder(self.n_guidance, COLUMNS + diagnostics
-                                     + (MEASURED_COLUMNS if self.sensors is not None else ()))
+                                     + ((*MEASURED_COLUMNS, *self.sensors.columns) if self.sensors is not None else ()))
             self._checked = itemgetter(*(Command._fields.index(f) for f in registry.COMMAND_FIELDS[self.family]))
             self.monitor = FaultMonitor(sc.faults, self.airframe.stall_alpha_rad, self.dt_s)
             try:
@@ -176,7 +176,7 @@ class FlightLoop:
                                         meas.p_rad_s - st.p_rad_s, meas.q_rad_s - st.q_rad_s, meas.r_rad_s - st.r_rad_s)
             plant.apply(cmd)
             row = (*common_row(st, cmd, plant.actuators, self.v_ref, gamma_ref, plant.power_state()), *diagnostics)
-            self.recorder.append(row if sensors is None else (*row, *meas[1:16]))
+            self.recorder.append(row if sensors is None else (*row, *meas[1:16], *sensors.nav_row()))
             self.steps_done += 1
             self.monitor.check(st, self._checked(cmd), cross_track, plant.on_ground())
             if self._path_end is not None and path_s >= self._path_end:  # the end reached: nothing left to fly

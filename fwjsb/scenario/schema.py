@@ -255,6 +255,25 @@ class EnvironmentSpec(Section):
                 round(-self.wind.speed_mps * math.sin(frm), 12) + 0.0, 0.0)
 
 
+class SensorEventSpec(Section):
+    """An estimator fault: a GPS outage, a magnetometer disturbance or a gyro bias step (fwjsb/sensors/models.py
+    SensorEvent)."""
+
+    kind: Literal["gps_outage", "mag_disturbance", "gyro_bias_step"] = num(
+        ..., doc="gps_outage: no GPS for the window; mag_disturbance: vector (gauss, body axes) added to the "
+        "magnetometer for the window; gyro_bias_step: vector (rad/s) added to the gyro bias from start_s on")
+    start_s: Number = num(..., ge=0.0, le=1e6, doc="when it starts (flight time)")
+    duration_s: Number | None = num(None, gt=0.0, le=1e6, doc="how long it lasts; null: to the end")
+    vector: tuple[Number, Number, Number] = num((0.0, 0.0, 0.0), doc="the disturbance or the bias step, body x, y, z")
+
+    @model_validator(mode="after")
+    def _sizes(self):
+        caps = {"mag_disturbance": 10.0, "gyro_bias_step": 10.0, "gps_outage": math.inf}
+        if any(not abs(x) <= caps[self.kind] for x in self.vector):
+            raise InputError("vector", f"each component must be within +-{caps[self.kind]:g} for {self.kind}")
+        return self
+
+
 class SensorsSpec(Section):
     """What the laws read: the truth (preset none, the default) or what a small autopilot measures and estimates
     (fwjsb/sensors/models.py: every figure of a preset and the file it comes from)."""
@@ -264,26 +283,44 @@ class SensorsSpec(Section):
     scale: Number = num(1.0, ge=0.0, le=10.0, doc="every noise figure times this (rates and delays unchanged)")
     seed: Integer | None = num(None, ge=0, le=2**31 - 1, doc="null: from environment.seed")
     overrides: dict[str, Number] = num({}, doc="figures of fwjsb.sensors.models.SensorConfig by name, e.g. "
-                                   "gps_delay_s: 0.2; "
-                                       "with preset none they start from perfect sensors")
+                                       "gps_delay_s: 0.2; with preset none they start from perfect sensors")
+    estimator: Literal["ekf", "fill_in"] | None = num(
+        None, doc="what the laws read: ekf, the navigation filter on the sensors (fwjsb/sensors/ekf.py); fill_in, "
+        "the raw GPS and baro fields and fwjsb's made-up attitude error (judgement, cheap); null: ekf")
+    events: list[SensorEventSpec] = num([], doc="estimator faults: gps_outage, mag_disturbance, gyro_bias_step")
 
     @model_validator(mode="after")
     def _figures(self):
         try:
             self.config()
         except InputError as e:
-            raise InputError(e.where.replace("sensors.", "overrides.", 1) if e.where.startswith("sensors.") and
-                             e.where != "sensors.scale" else "", e.what) from None
+            own = ("sensors.scale", "sensors.estimator", "sensors.events")  # this block's keys, not a figure's
+            where = (e.where[len("sensors."):] if e.where in own else
+                     e.where.replace("sensors.", "overrides.", 1) if e.where.startswith("sensors.") else "")
+            raise InputError(where, e.what) from None
         return self
 
     def config(self):
         """The SensorConfig this block means (None: the truth)."""
-        from fwjsb.sensors.models import PRESETS, SensorConfig, with_overrides
+        from dataclasses import replace
+
+        from fwjsb.sensors.models import SensorConfig, with_overrides
+        from fwjsb.sensors.presets import PRESETS
 
         if self.preset == "none" and not self.overrides:
+            if self.estimator is not None or self.events:
+                key = "sensors.estimator" if self.estimator is not None else "sensors.events"
+                raise InputError(key, "preset none reads the truth: choose a preset or overrides first")
             return None
         base = SensorConfig() if self.preset == "none" else PRESETS[self.preset]
-        return with_overrides(base.scale(self.scale), **self.overrides)
+        config = with_overrides(base.scale(self.scale), **self.overrides)
+        return replace(config, estimator=self.estimator) if self.estimator is not None else config
+
+    def sensor_events(self) -> tuple:
+        from fwjsb.sensors.models import SensorEvent
+
+        return tuple(SensorEvent(e.kind, float(e.start_s), math.inf if e.duration_s is None else float(e.duration_s),
+                                 tuple(float(x) for x in e.vector)) for e in self.events)
 
 
 class UncertaintySpec(Section):

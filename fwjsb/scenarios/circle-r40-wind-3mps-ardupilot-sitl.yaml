@@ -1,10 +1,10 @@
 name: circle-r40-wind-3mps-ardupilot-sitl
 description: |
   circle-r40-wind-3mps flown on what an autopilot measures: the sensors and estimates of ArduPilot SITL's
-  (fwjsb/sensors/models.py: GPS 5 Hz, 100 ms late, pitot 2 Pa uniform at 10 Hz, baro 0.2 m uniform; the attitude estimate 0.5
-  deg off, slowly), for the law and its inner loops, instead of the true state. Measured: cross-track RMS 0.46 m, max
-  1.06 m, airspeed RMS 0.267 m/s. Bounds raised from the base's where the sensors cost more: cross_track_rms_m 0.4 ->
-  0.6 (measured 0.46); cross_track_max_m 0.7 -> 1.4 (measured 1.06).
+  (fwjsb/sensors/presets.py: IMU at 1 kHz, GPS 5 Hz, 100 ms late, pitot 2 Pa uniform on V^2 / 1.99 at 10 Hz and
+  low-passed, baro 0.2 m uniform), read through the navigation filter (fwjsb/sensors/ekf.py), for the law and its
+  inner loops, instead of the true state. Measured: cross-track RMS 0.255 m, max 0.448 m, airspeed RMS 0.0292 m/s. The
+  base's bounds hold with these sensors.
 plant: jsbsim
 duration_s: 120
 initial: {x_m: 0, y_m: -50, altitude_m: 100, airspeed_mps: 13, heading_deg: 0, s0_m: null}
@@ -15,5 +15,5 @@ environment: {wind_ned_mps: [0, 3, 0]}
 sensors: {preset: ardupilot_sitl}
 expect:
   after_s: 30
-  max: {cross_track_rms_m: 0.6, cross_track_max_m: 1.4, bank_saturation_fraction: 0.05}
+  max: {cross_track_rms_m: 0.4, cross_track_max_m: 0.7, bank_saturation_fraction: 0.05}
   min: {stall_margin_min: 1.2, altitude_min_m: 50}

@@ -1,10 +1,10 @@
 name: circle-r40-wind-3mps-px4-sih
 description: |
-  circle-r40-wind-3mps flown on what an autopilot measures: the sensors and estimates of PX4 SIH's (fwjsb/sensors/models.py:
-  gyro white noise 0.14/0.07/0.03 rad/s, GPS 8 Hz with 2.5 cm Markov error, pitot 1 Pa at 8 Hz, baro 0.08 m; the
-  attitude estimate 0.5 deg off, slowly), for the law and its inner loops, instead of the true state. Measured:
-  cross-track RMS 0.393 m, max 0.841 m, airspeed RMS 0.129 m/s. Bounds raised from the base's where the sensors cost
-  more: cross_track_max_m 0.7 -> 1.1 (measured 0.841).
+  circle-r40-wind-3mps flown on what an autopilot measures: the sensors and estimates of PX4 SIH's
+  (fwjsb/sensors/presets.py: IMU at 200 Hz, gyro 0.14/0.07/0.03 rad/s and accelerometer 0.5/1.7/1.4 m/s^2 per sample,
+  magnetometer 0.02 gauss at 50 Hz, GPS 8 Hz with 2.5 cm Markov error, pitot 1 Pa at 8 Hz, baro 0.08 m), read through
+  the navigation filter (fwjsb/sensors/ekf.py), for the law and its inner loops, instead of the true state. Measured:
+  cross-track RMS 0.306 m, max 0.621 m, airspeed RMS 0.0311 m/s. The base's bounds hold with these sensors.
 plant: jsbsim
 duration_s: 120
 initial: {x_m: 0, y_m: -50, altitude_m: 100, airspeed_mps: 13, heading_deg: 0, s0_m: null}
@@ -15,5 +15,5 @@ environment: {wind_ned_mps: [0, 3, 0]}
 sensors: {preset: px4_sih}
 expect:
   after_s: 30
-  max: {cross_track_rms_m: 0.4, cross_track_max_m: 1.1, bank_saturation_fraction: 0.05}
+  max: {cross_track_rms_m: 0.4, cross_track_max_m: 0.7, bank_saturation_fraction: 0.05}
   min: {stall_margin_min: 1.2, altitude_min_m: 50}

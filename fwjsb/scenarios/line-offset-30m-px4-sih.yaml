@@ -1,9 +1,10 @@
 name: line-offset-30m-px4-sih
 description: |
-  line-offset-30m flown on what an autopilot measures: the sensors and estimates of PX4 SIH's (fwjsb/sensors/models.py: gyro
-  white noise 0.14/0.07/0.03 rad/s, GPS 8 Hz with 2.5 cm Markov error, pitot 1 Pa at 8 Hz, baro 0.08 m; the attitude
-  estimate 0.5 deg off, slowly), for the law and its inner loops, instead of the true state. Measured: cross-track RMS
-  0.237 m, max 0.454 m, airspeed RMS 0.0346 m/s. The base's bounds hold with these sensors.
+  line-offset-30m flown on what an autopilot measures: the sensors and estimates of PX4 SIH's
+  (fwjsb/sensors/presets.py: IMU at 200 Hz, gyro 0.14/0.07/0.03 rad/s and accelerometer 0.5/1.7/1.4 m/s^2 per sample,
+  magnetometer 0.02 gauss at 50 Hz, GPS 8 Hz with 2.5 cm Markov error, pitot 1 Pa at 8 Hz, baro 0.08 m), read through
+  the navigation filter (fwjsb/sensors/ekf.py), for the law and its inner loops, instead of the true state. Measured:
+  cross-track RMS 0.157 m, max 0.347 m, airspeed RMS 0.0299 m/s. The base's bounds hold with these sensors.
 plant: jsbsim
 duration_s: 60
 initial: {x_m: 0, y_m: 30, altitude_m: 100, airspeed_mps: 13, heading_deg: -90, s0_m: null}

@@ -1,35 +1,51 @@
-"""What the autopilot knows: sensor models and estimates between the true state and a law.
+"""What the autopilot knows: sensor models, and what its estimator makes of them, between the true state and a law.
 
 In flight (fwjsb/flight/loop.py, a scenario's `sensors:` block): every law reads measure()'s state; the inner loops
-read the
-truth plus the estimate's attitude and gyro errors of the same guidance step (plants/jsbsim/plant.py
+read the truth plus the estimate's attitude and gyro errors of the same guidance step (plants/jsbsim/plant.py
 set_sensor_errors); the fault monitor and the recorder's unsuffixed columns are the truth, `<field>_meas` what the
-law read. docs/sensors.md has the presets' table.
+law read, `nav_*` the filter's own states and standard deviations. docs/sensors.md has the presets' table;
+fwjsb/sensors/presets.py their figures and sources.
 
 A law in fwjsb reads a `ReducedState`. With sensors on, it reads the state a small autopilot would have instead of
-the truth: `Sensors.measure(true_state, wind)` returns a `ReducedState` with the same fields, each made the way a
-Pixhawk makes it. Per field:
+the truth: `Sensors.measure(true_state, wind)` returns a `ReducedState` with the same fields. The sensors:
 
-    field                 where the autopilot gets it                      model here
-    x_m, y_m              GPS position                                     delayed truth + first-order Markov error
-    h_m                   barometer                                        truth + white noise
-    v_mps                 pitot (differential pressure q)                  V = sqrt(2 q_meas / rho), q_meas = q + noise
-    gamma_rad             GPS velocity: atan2(climb, horizontal speed)     from the measured GPS velocity
-    course_rad            GPS velocity: atan2(east, north)                 from the measured GPS velocity
-    ground_speed_mps      GPS velocity: horizontal speed                   from the measured GPS velocity
-    phi_rad, theta_rad    attitude estimate (EKF)                          truth + slow Markov error + white noise
-    psi_rad               heading estimate (EKF)                           truth + slow Markov error + white noise
-    p_rad_s, q_rad_s, r_rad_s  gyro                                        truth + bias (turn-on, random walk) + white
-    alpha_rad, beta_rad   ArduPlane's estimate (AP_AHRS::update_AOA_SSA)   body-frame (GPS velocity - wind estimate)
-    t_s, thrust_n         the clock; no thrust sensor                      passed through
-    accel_x_mps2          accelerometer x (TECS's speed rate)              passed through (no accelerometer model yet)
+    IMU              delta angle and delta velocity over each guidance step, built from the true motion (below),
+                     + bias (turn-on, random walk) x dt + white noise of the source's per-sample sigma / sqrt(f_imu)
+                     rad/sqrt(s) (m/s/sqrt(s)) x sqrt(dt): the integral of the source's samples at its rate
+    GPS              horizontal position, 3-D velocity: delayed truth + first-order Markov errors, at its rate
+    barometer        height: truth + white noise, at its rate
+    magnetometer     the earth field (MagneticField, constant per flight) in body axes + white noise, at its rate
+    pitot            dynamic pressure q = rho V^2 / 2 + white noise (optionally low-passed, as AP_Airspeed does),
+                     V = sqrt(2 q / rho): its noise grows as the airplane slows
+
+What the law reads, with `estimator: ekf` (every preset's default; fwjsb/sensors/ekf.py):
+
+    x_m, y_m, h_m, gamma_rad, course_rad, ground_speed_mps    the filter's position and velocity, at the present
+    phi_rad, theta_rad, psi_rad                                the filter's attitude, at the present
+    p_rad_s, q_rad_s, r_rad_s, accel_x_mps2                    the present true rates and specific force plus the
+                                                               IMU's errors over the step (bias, the samples' noise),
+                                                               less the filter's bias estimate
+    alpha_rad, beta_rad    ArduPlane's (AP_AHRS::update_AOA_SSA) from the filter's velocity, wind and attitude
+    v_mps                  the pitot's airspeed;  t_s, thrust_n  the clock; no thrust sensor (passed through)
+
+With `estimator: fill_in` (judgement, for cheap sweeps): position and altitude the raw GPS and baro samples, gamma,
+course and ground speed from the raw GPS velocity, the attitude and heading the truth plus fwjsb's made-up slow
+error and white noise (presets.ESTIMATE_FILL_IN), the rates and accel_x as the filter's but with no bias estimate,
+alpha and beta from the raw GPS velocity and the true wind (+ an optional error).
+
+The IMU is built from the true motion between two guidance steps in the flat NED frame the filter uses: the delta
+angle is the rotation between the two true attitudes, Log(q0^-1 q1), and the delta velocity the body-frame
+specific force that turns the true velocity v0 into v1 at the mid-interval attitude, R_m^T (v1 - v0 - g dt). So a
+noise-free IMU integrated by the filter's own prediction (ekf.NavigationFilter.propagate) gives back the true
+attitude and velocity exactly; the Earth's rotation and JSBSim's gravity model (a few hundredths of a m/s^2) are
+left out, as both autopilots' EKFs leave them out. The IMU sits at the centre of gravity (no lever arm).
 
 Sampling. `measure` is called once per guidance step of dt_s. Each sensor has its own rate: it takes a new sample
 at the first guidance step at least one of its periods after its last sample (so never faster than its rate; the
-first call always samples) and holds it in between. The gyro, the attitude, heading and wind estimates are fresh
-at every guidance step (every source's IMU and estimator run faster than a law). A rate of math.inf means every
-step. The GPS samples the truth of `round(gps_delay_s / dt_s)` steps ago, kept in a queue; before the queue has
-filled it reports the state given to reset().
+first call always samples) and holds it in between. The IMU is integrated over every guidance step; the fill-in's
+attitude, heading and wind estimates are fresh at every step. A rate of math.inf means every step. The GPS samples
+the truth of `round(gps_delay_s / dt_s)` steps ago, kept in a queue; before the queue has filled it reports the state
+given to reset(). The filter runs that many steps behind (its fusion horizon) and brings its state to the present.
 
 Randomness. One numpy Generator per sensor, all spawned from `seed`: the same seed gives bit-identical
 measurements, and changing one sensor's figures (or scaling all of them) leaves the other sensors' draws as they
@@ -41,27 +57,21 @@ deviation sigma, is e <- phi e + sigma sqrt(1 - phi^2) w, phi = exp(-T / tau), w
 stationary distribution. tau = 0 is white noise. PX4 writes the same process as e <- a e + b w per sample (its
 SensorGpsSim: a = 0.76, b = 0.016 m at 8 Hz); then tau = T / ln(1/a) and sigma = b / sqrt(1 - a^2).
 
-Choices where the issue was silent (each is said again where it is made):
-- The attitude and heading estimates are truth + error, not a filter of the IMU; no source simulates an EKF's
-  error, so the presets share fwjsb's fill-in (ESTIMATE_FILL_IN below). No accelerometer is modelled: nothing
-  here integrates one. The sources' accelerometer figures are in the preset comments for a future filter.
-- The wind estimate is the true horizontal wind plus an optional Markov error (0 in every preset). Its vertical
-  part is 0: ArduPilot's and PX4's EKFs estimate horizontal wind only, so a vertical gust is an error of the
-  estimated alpha, as on the airplane.
+Choices where the sources were silent (each is said again where it is made):
+- The filter is tuned to the sensors it reads (filter_tuning): its process and measurement noises are the sensors'
+  own figures, with floors where a figure is 0, as a well-tuned autopilot's would be; EKF2's and EKF3's shipped
+  defaults (docs/sensors.md) are wider.
+- The magnetic field is IGRF's dipole at the scenario's origin (MagneticField.dipole); the simulators use the WMM,
+  and the filter is told the same field, as EKF2 reads the same tables: only the field's direction matters here.
+- The fill-in's wind estimate is the true horizontal wind plus an optional Markov error (0 in every preset).
 - The GPS gives horizontal position only; the altitude is the barometer's (ArduPilot's default height source,
-  EK3_SRC1_POSZ = Baro; PX4's EKF2 defaults to GPS height and fuses the baro too). The GPS velocity is
-  three-dimensional (gamma and alpha need its vertical part).
-- alpha and beta use the measured GPS velocity (delayed, held), as the brief asks. ArduPlane uses its EKF velocity,
-  which the EKF brings to the current time with the IMU; this estimate is therefore worse in a turn than
-  ArduPlane's by the GPS delay and hold. With a perfect GPS (rate inf, delay 0, no noise) it is JSBSim's alpha
-  (within what its 20 Hz hold moves; tested). On the point-mass plant it is not the model's theta - gamma: the
-  paper's kinematics (x' = v cos psi, y' = v sin psi, h' = v sin gamma) are not a velocity vector of magnitude v,
-  and the paper's law in paper mode (k_v 50, exact sign, 1 kHz) does not survive the 20 Hz hold (overspeed within
-  half a second); the practical mode, or alpha_rate_hz raised, flies there.
+  EK3_SRC1_POSZ = Baro). The GPS velocity is three-dimensional.
 - Airspeed: a negative measured q (possible only near zero airspeed) is clipped to 0, giving 0 m/s. ArduPilot
   takes |q| (sitl_airspeed.cpp), PX4's simulator keeps the sign; clipping is what an autopilot's airspeed would report.
 - Angles are not re-wrapped: heading and course keep the branch of the true value (the point-mass plant reports an
   unwrapped heading; a measurement must not jump by 2 pi where the truth does not).
+- On the point-mass plant the IMU's attitude is (0, theta, psi) and its velocity the paper's kinematics: the filter
+  runs there as on the airplane, with no sideslip to fuse against a wind the paper's model does not have.
 """
 
 from __future__ import annotations
@@ -75,6 +85,18 @@ import numpy as np
 
 from fwjsb.core.errors import InputError
 from fwjsb.core.states import ReducedState
+from fwjsb.sensors.ekf import (
+    STATE_NAMES,
+    FilterTuning,
+    NavigationFilter,
+    euler_from_quat,
+    quat_exp,
+    quat_from_euler,
+    quat_log,
+    quat_multiply,
+    rotate_transposed,
+    rotation,
+)
 
 G_MPS2 = 9.80665  # standard gravity, converts a pressure noise into an altitude noise
 RHO_SL_KG_M3 = 1.225  # ISA sea level (fwjsb.airframe.model.RHO_SL): the scenarios fly near sea level
@@ -90,19 +112,31 @@ MIN_RATE_HZ = 1e-3  # a sensor read less than once in 1000 s is not a sensor (an
 # The largest figure a scenario may set, by unit: far beyond any real sensor (the presets' largest figure is 0.14
 # rad/s), small enough that the measured state stays a number a law can read.
 FIGURE_CAPS = (("_rad_s", 10.0), ("_rad_s_sqrt_s", 10.0), ("_rad", math.pi), ("_mps", 100.0), ("_m", 1000.0),
-               ("_pa", 1000.0), ("gps_delay_s", 10.0), ("_s", 1e6))  # a correlation time may be ~forever
+               ("_pa", 1000.0), ("_mps2", 100.0), ("_mps2_sqrt_s", 100.0), ("_gauss", 10.0),
+               ("airspeed_filter_weight", 1.0), ("gps_delay_s", 10.0), ("_s", 1e6))  # a correlation time ~forever
+ESTIMATORS = ("ekf", "fill_in")
 
 
 @dataclass(frozen=True)
 class SensorConfig:
     """Every number of the sensor layer, SI units in the names. The defaults are perfect sensors sampled at every
-    guidance step (rates math.inf, no noise, no delay) feeding ArduPlane's 20 Hz alpha estimate; `truth=True`
-    (preset `none`) bypasses the layer: measure() returns the true state object itself."""
+    guidance step (rates math.inf, no noise, no delay) feeding the navigation filter and ArduPlane's 20 Hz alpha
+    estimate; `truth=True` (preset `none`) bypasses the layer: measure() returns the true state object itself."""
 
     truth: bool = False  # True: no sensors at all; every other field is ignored
+    estimator: str = "ekf"  # ekf: the navigation filter (fwjsb/sensors/ekf.py); fill_in: raw fields + made-up errors
 
-    # Gyro, read at every guidance step. White noise per sample and axis (body x: p, y: q, z: r); a bias per axis
-    # drawn once at reset (turn-on) plus a random walk: b <- b + walk sqrt(dt) w.
+    # IMU: the per-sample figures at the source's sample rate imu_rate_hz (inf: the figures are per guidance step).
+    # Accelerometer: white noise per sample and axis, a bias drawn at reset (turn-on) plus a random walk.
+    imu_rate_hz: float = math.inf
+    accel_noise_x_mps2: float = _noise()
+    accel_noise_y_mps2: float = _noise()
+    accel_noise_z_mps2: float = _noise()
+    accel_bias_turn_on_mps2: float = _noise()
+    accel_bias_walk_mps2_sqrt_s: float = _noise()
+
+    # Gyro. White noise per sample and axis (body x: p, y: q, z: r); a bias per axis drawn once at reset (turn-on)
+    # plus a random walk: b <- b + walk sqrt(dt) w.
     gyro_noise_x_rad_s: float = _noise()
     gyro_noise_y_rad_s: float = _noise()
     gyro_noise_z_rad_s: float = _noise()
@@ -125,12 +159,22 @@ class SensorConfig:
     pitot_noise_pa: float = _noise()
     air_density_kg_m3: float = RHO_SL_KG_M3
 
+    # Pitot: the weight of a new pressure sample in a first-order low-pass (AP_Airspeed: 0.3); 1: no filter.
+    airspeed_filter_weight: float = 1.0
+
     # Barometric altitude: truth plus white noise, at its rate.
     baro_rate_hz: float = math.inf
     baro_noise_m: float = _noise()
 
-    # Estimates (at every guidance step): truth + a slow first-order Markov error + white noise. Attitude: roll and
-    # pitch, each with its own error; heading: yaw. Wind: the true horizontal wind + a Markov error per axis.
+    # Magnetometer: the earth field in body axes plus white noise per axis, at its rate.
+    mag_rate_hz: float = math.inf
+    mag_noise_x_gauss: float = _noise()
+    mag_noise_y_gauss: float = _noise()
+    mag_noise_z_gauss: float = _noise()
+
+    # The fill-in's estimates (at every guidance step): truth + a slow first-order Markov error + white noise.
+    # Attitude: roll and pitch, each with its own error; heading: yaw. Wind: the true horizontal wind + a Markov
+    # error per axis. The navigation filter ignores them.
     attitude_error_sigma_rad: float = _noise()
     attitude_error_tau_s: float = 0.0
     attitude_noise_rad: float = _noise()
@@ -152,12 +196,19 @@ class SensorConfig:
                 if not isinstance(value, bool):
                     raise InputError(f"sensors.{f.name}", f"must be true or false, got {value!r}")
                 continue
+            if f.name == "estimator":
+                if value not in ESTIMATORS:
+                    raise InputError("sensors.estimator", f"must be one of {', '.join(ESTIMATORS)}, got {value!r:.40}")
+                continue
             if isinstance(value, bool) or not isinstance(value, numbers.Real) or math.isnan(value):
                 raise InputError(f"sensors.{f.name}", f"must be a number, got {value!r}")
             if f.name.endswith("_hz"):
                 if not value >= MIN_RATE_HZ:
                     raise InputError(f"sensors.{f.name}", f"must be >= {MIN_RATE_HZ:g} Hz (a rate above the guidance "
                                      f"rate samples at every step), got {value}")
+            elif f.name == "airspeed_filter_weight":
+                if not 0.0 < value <= 1.0:
+                    raise InputError(f"sensors.{f.name}", f"must be > 0 and <= 1 (1: no filter), got {value}")
             elif f.name == "air_density_kg_m3":
                 if not 0.1 <= value <= 2.0:
                     raise InputError(f"sensors.{f.name}", f"must be within 0.1-2 kg/m^3, got {value}")
@@ -178,7 +229,7 @@ class SensorConfig:
 
 
 NOISE_FIELDS = tuple(f.name for f in fields(SensorConfig) if f.metadata.get("noise"))
-SETTINGS = tuple(f.name for f in fields(SensorConfig) if f.name != "truth")  # what a scenario may override
+SETTINGS = tuple(f.name for f in fields(SensorConfig) if f.name not in ("truth", "estimator"))  # overridable
 
 
 def with_overrides(config: SensorConfig, **overrides: float) -> SensorConfig:
@@ -195,130 +246,11 @@ def with_overrides(config: SensorConfig, **overrides: float) -> SensorConfig:
 
 
 # ---------------------------------------------------------------------------------------------------------------
-# Presets. Each figure cites the file and the parameter or function it comes from (PX4/PX4-Autopilot,
-# PX4/PX4-SITL_gazebo-classic, ArduPilot/ardupilot, as stored in 2025-2026). Per-sample figures are at the
-# source's own sample rate. Read the sources before changing a number.
-# ---------------------------------------------------------------------------------------------------------------
-
-# No source simulates an estimator's error: these are fwjsb's fill-in for a healthy EKF on a small airplane, the
-# same for every preset (roll/pitch within about a degree, heading within a few degrees, errors that wander over
-# tens of seconds). The wind estimate is the truth (no error) in every preset.
-ESTIMATE_FILL_IN = dict(
-    attitude_error_sigma_rad=math.radians(0.5), attitude_error_tau_s=10.0, attitude_noise_rad=math.radians(0.1),
-    heading_error_sigma_rad=math.radians(2.0), heading_error_tau_s=30.0, heading_noise_rad=math.radians(0.2),
-)
-
-
-def _markov_tau_s(a: float, period_s: float) -> float:
-    """The correlation time of e <- a e + b w applied every period_s."""
-    return period_s / math.log(1.0 / a)
-
-
-def _markov_sigma(a: float, b: float) -> float:
-    """The stationary standard deviation of e <- a e + b w."""
-    return b / math.sqrt(1.0 - a * a)
-
-
-# PX4 SIH as SITL (docs: SENS_EN_GPSSIM/BAROSIM/ARSPDSIM 1): simulator_sih/sih.cpp makes the IMU, the
-# sensor_*_sim modules the GPS, barometer and pitot.
-_PX4_GPS_PERIOD_S = 0.125  # sensor_gps_sim/SensorGpsSim.cpp init(): ScheduleOnInterval(125_ms), "8 Hz"
-PX4_SIH = SensorConfig(
-    # sih.cpp Sih::reconstruct_sensors_signals: gyro = _w_B + noiseGauss3f(0.14f, 0.07f, 0.03f), per IMU sample;
-    # no gyro bias there (filled in: 0, as the source). Its accelerometer: noiseGauss3f(0.5f, 1.7f, 1.4f) m/s^2.
-    gyro_noise_x_rad_s=0.14, gyro_noise_y_rad_s=0.07, gyro_noise_z_rad_s=0.03,
-    # SensorGpsSim.cpp Run() with SensorGpsSim.hpp "Gauss-Markov noise parameters, rate-corrected from GZBridge
-    # (30 Hz) to SIH (8 Hz)": position n <- _pos_markov_time n + _pos_random_walk _pos_noise_amplitude w =
-    # 0.76 n + 0.02 * 0.8 w (tau 0.456 s, sigma 0.0246 m; down x1.5, unused: h is the baro's); velocity
-    # v <- _vel_markov_time v + _vel_noise_density _vel_noise_amplitude w = 0.54 v + 0.4 * 0.05 w (tau 0.203 s,
-    # sigma 0.0238 m/s; down x1.2). It samples the current ground truth: no delay.
-    gps_rate_hz=1.0 / _PX4_GPS_PERIOD_S, gps_delay_s=0.0,
-    gps_pos_noise_m=_markov_sigma(0.76, 0.02 * 0.8), gps_pos_tau_s=_markov_tau_s(0.76, _PX4_GPS_PERIOD_S),
-    gps_vel_noise_mps=_markov_sigma(0.54, 0.4 * 0.05), gps_vel_noise_down_mps=1.2 * _markov_sigma(0.54, 0.4 * 0.05),
-    gps_vel_tau_s=_markov_tau_s(0.54, _PX4_GPS_PERIOD_S),
-    # sensor_airspeed_sim/SensorAirspeedSim.cpp: ScheduleOnInterval(125_ms) "8 Hz"; diff_pressure_noise =
-    # generate_wgn() * 0.01f hPa = 1 Pa. (sih.cpp's own send_airspeed, 20 Hz TAS + 0.2 m/s, is the other path.)
-    airspeed_rate_hz=8.0, pitot_noise_pa=1.0,
-    # sensor_baro_sim/SensorBaroSim.cpp: ScheduleOnInterval(50_ms) "20 Hz"; abs_pressure_noise = 1.f * y1 "1 Pa
-    # RMS noise" -> 1 Pa / (rho g) = 0.083 m. (Its polar Box-Muller is fed N(0,1) instead of U(0,1): y1 has std
-    # 1.009 and mean -0.085 Pa; ignored.) The old sih.cpp baro, generate_wgn() * 0.14f m, is gone from sih.cpp.
-    baro_rate_hz=20.0, baro_noise_m=1.0 / (RHO_SL_KG_M3 * G_MPS2),
-    **ESTIMATE_FILL_IN,
-)
-
-# PX4 SITL on Gazebo classic (PX4-SITL_gazebo-classic), the plane model, at the world's step of 4 ms
-# (worlds/empty.world: max_step_size 0.004, real_time_update_rate 250) at which the IMU and GPS plugins run.
-_GAZEBO_STEP_S = 0.004
-PX4_GAZEBO = SensorConfig(
-    # The ADIS16448 figures (include/gazebo_imu_plugin.h kDefaultAdis*, and models/plane/plane.sdf.jinja until
-    # commit 70683dc, 2025-03-06): gyroscopeNoiseDensity 3.394e-4 rad/s/sqrt(Hz), per sample at 250 Hz
-    # 3.394e-4 / sqrt(0.004) = 5.37e-3 rad/s (gazebo_imu_plugin.cpp addNoise: sigma_g_d = density / sqrt(dt));
-    # gyroscopeTurnOnBiasSigma 0.0087 rad/s; gyroscopeRandomWalk 3.8785e-5 rad/s^2/sqrt(Hz), a Markov bias with
-    # gyroscopeBiasCorrelationTime 1000 s, here a pure random walk (over a 300 s flight the walk's variance is 1.33
-    # times the Markov bias's).
-    # Accelerometer: 0.004 m/s^2/sqrt(Hz), walk 0.006, turn-on 0.196 m/s^2. Since 70683dc the defaults are an
-    # IIM42653's (gyro 8.73e-4 rad/s/sqrt(Hz) = 0.0138 rad/s per sample, no bias, no walk).
-    gyro_noise_x_rad_s=3.394e-4 / math.sqrt(_GAZEBO_STEP_S), gyro_noise_y_rad_s=3.394e-4 / math.sqrt(_GAZEBO_STEP_S),
-    gyro_noise_z_rad_s=3.394e-4 / math.sqrt(_GAZEBO_STEP_S),
-    gyro_bias_turn_on_rad_s=0.0087, gyro_bias_walk_rad_s_sqrt_s=3.8785e-5,
-    # gazebo_gps_plugin.cpp/.h with models/gps/gps.sdf: update_rate 5 Hz (kDefaultUpdateRate 5), gps_delay_ 0.12 s
-    # (a delay buffer, quantised here to dt). Position: gps_bias += gpsXYRandomWalk sqrt(dt) w dt - gps_bias /
-    # gps_corellation_time_ at every 4 ms world step, with gps_corellation_time_ = 60 "s" used as a count of steps:
-    # a Markov error with a = 59/60 per step (tau 0.238 s) and b = 2.0 * sqrt(0.004) * 0.004 = 5.06e-4 m, sigma
-    # 2.78e-3 m; the white part gpsXYNoiseDensity 2e-4 sqrt(dt) = 1.3e-5 m is dropped. Velocity: white,
-    # gpsVXYNoiseDensity 0.2 * sqrt(dt) = 0.0126 m/s, gpsVZNoiseDensity 0.4 * sqrt(dt) = 0.0253 m/s (the plugin
-    # multiplies its "density" by sqrt(dt), so the per-sample figure is far below 0.2).
-    gps_rate_hz=5.0, gps_delay_s=0.12,
-    gps_pos_noise_m=_markov_sigma(59.0 / 60.0, 2.0 * math.sqrt(_GAZEBO_STEP_S) * _GAZEBO_STEP_S),
-    gps_pos_tau_s=_markov_tau_s(59.0 / 60.0, _GAZEBO_STEP_S),
-    gps_vel_noise_mps=0.2 * math.sqrt(_GAZEBO_STEP_S), gps_vel_noise_down_mps=0.4 * math.sqrt(_GAZEBO_STEP_S),
-    gps_vel_tau_s=0.0,
-    # gazebo_airspeed_plugin.cpp: parentSensor_->SetUpdateRate(10.0); diff_pressure_stddev_ 0.01 hPa = 1 Pa
-    # (DiffPressureStdev, not set by models/airspeed/airspeed.sdf).
-    airspeed_rate_hz=10.0, pitot_noise_pa=1.0,
-    # gazebo_barometer_plugin.cpp: pubRate 50 (plane.sdf.jinja; DEFAULT_PUB_RATE 50); abs_pressure_noise = 1.0f *
-    # y1 "1 Pa RMS noise" (the same polar-form quirk as PX4's SensorBaroSim) -> 1 Pa / (rho g) = 0.083 m.
-    baro_rate_hz=50.0, baro_noise_m=1.0 / (RHO_SL_KG_M3 * G_MPS2),
-    **ESTIMATE_FILL_IN,
-)
-
-# ArduPilot SITL (libraries/SITL and the SITL backends), default parameters.
-_UNIFORM_TO_SIGMA = 1.0 / math.sqrt(3.0)  # rand_float() is uniform in [-1, 1] (AP_Math): std 1/sqrt(3)
-_AP_GYRO_SIGMA = math.radians(0.04) * _UNIFORM_TO_SIGMA
-ARDUPILOT_SITL = SensorConfig(
-    # AP_InertialSensor_SITL.cpp generate_gyro(): p += radians(0.04f) * rand_float() ("minimum gyro noise is less
-    # than 1 bit") plus radians(SIM_GYR1_RND) * throttle with motors on, SIM_GYR1_RND default 0 (SITL.cpp
-    # var_ins): sigma = radians(0.04) / sqrt(3) = 4.0e-4 rad/s on each axis. SIM_GYR1_BIAS 0. Not modelled: the
-    # gyro drift SIM_DRIFT_SPEED 0.05 deg/s per minute over SIM_DRIFT_TIME 5 min (SITL.cpp), a deterministic
-    # ramp the EKF's gyro-bias states remove. Accelerometer: 0.01 * rand_float() m/s^2, SIM_ACC1_RND 0.
-    gyro_noise_x_rad_s=_AP_GYRO_SIGMA, gyro_noise_y_rad_s=_AP_GYRO_SIGMA, gyro_noise_z_rad_s=_AP_GYRO_SIGMA,
-    # SIM_GPS.cpp GPSParms::var_info (SIM_GPS1_*): HZ 5, LAG_MS 100 (SITL.cpp var_gps: "2 was GPS_LAG_MS",
-    # "7 was GPS_HZ"; GPS::interpolate_data interpolates its 5 Hz history, here the truth is delayed exactly).
-    # NOISE 0 (an altitude sine wave anyway) and VERR 0: the SITL GPS has no position or velocity noise, and
-    # neither has this preset.
-    gps_rate_hz=5.0, gps_delay_s=0.100,
-    # SITL_Airspeed.cpp AirspeedParm RND 2.0 (SIM_ARSPD_RND) applied in sitl_airspeed.cpp as
-    # sqrt(|ratio (q + noise * rand_float())|): uniform +-2 Pa, sigma 2 / sqrt(3) = 1.15 Pa. Rate: AP_Vehicle.cpp
-    # scheduler, AP_Airspeed::update at 10 Hz.
-    airspeed_rate_hz=10.0, pitot_noise_pa=2.0 * _UNIFORM_TO_SIGMA,
-    # SITL_Baro.cpp BaroParm RND 0.2 m (SIM_BARO_RND), applied in AP_Baro_SITL::_timer as sim_alt += noise *
-    # rand_float() every 10 ms: uniform +-0.2 m, sigma 0.115 m, 100 Hz.
-    baro_rate_hz=100.0, baro_noise_m=0.2 * _UNIFORM_TO_SIGMA,
-    **ESTIMATE_FILL_IN,
-)
-
-PRESETS: dict[str, SensorConfig] = {
-    "none": SensorConfig(truth=True),  # today's flights: the law reads the true state
-    "px4_sih": PX4_SIH,
-    "px4_gazebo": PX4_GAZEBO,
-    "ardupilot_sitl": ARDUPILOT_SITL,
-}
-
-
-# ---------------------------------------------------------------------------------------------------------------
 # The models
 # ---------------------------------------------------------------------------------------------------------------
 
-_STREAMS = ("gyro", "gps", "airspeed", "baro", "attitude", "heading", "wind")  # one Generator each, in this order
+# one Generator each, in this order (new streams go at the end, so the older ones keep their draws)
+_STREAMS = ("gyro", "gps", "airspeed", "baro", "attitude", "heading", "wind", "accel", "mag", "filter")
 
 
 class _UnitNormals:
@@ -408,36 +340,209 @@ def true_velocity_ned_mps(s: ReducedState) -> tuple[float, float, float]:
             -s.ground_speed_mps * math.tan(s.gamma_rad))
 
 
+# ---------------------------------------------------------------------------------------------------------------
+# The magnetic field, the IMU and the estimator faults
+# ---------------------------------------------------------------------------------------------------------------
+# IGRF-13 (epoch 2020) degree-1 Gauss coefficients, nT: the dipole part of the earth's field
+IGRF13_G10_NT, IGRF13_G11_NT, IGRF13_H11_NT = -29404.8, -1450.9, 4652.5
+
+
+@dataclass(frozen=True)
+class MagneticField:
+    """The earth field at the flight's origin, NED, gauss; constant over a flight (a flight spans a few km)."""
+
+    north_gauss: float
+    east_gauss: float
+    down_gauss: float
+
+    @classmethod
+    def dipole(cls, latitude_rad: float = 0.0, longitude_rad: float = 0.0) -> MagneticField:
+        """IGRF-13's dipole (degree 1) at the ground: with colatitude c and longitude l,
+        X = -(g10 sin c - (g11 cos l + h11 sin l) cos c), Y = g11 sin l - h11 cos l, Z = -2 (g10 cos c + (g11 cos l +
+        h11 sin l) sin c) (north, east, down; the gradient of the degree-1 potential). At (0, 0): 0.294 N, -0.047 E,
+        0.029 D gauss. The WMM differs by the higher degrees (here some 20 deg in inclination): the filter is told
+        the same field, so only its geometry matters."""
+        c, lon = 0.5 * math.pi - latitude_rad, longitude_rad
+        g11 = IGRF13_G11_NT * math.cos(lon) + IGRF13_H11_NT * math.sin(lon)
+        north = -(IGRF13_G10_NT * math.sin(c) - g11 * math.cos(c))
+        east = IGRF13_G11_NT * math.sin(lon) - IGRF13_H11_NT * math.cos(lon)
+        down = -2.0 * (IGRF13_G10_NT * math.cos(c) + g11 * math.sin(c))
+        return cls(north * 1e-5, east * 1e-5, down * 1e-5)  # 1 gauss = 1e5 nT
+
+    @property
+    def ned(self) -> tuple[float, float, float]:
+        return (self.north_gauss, self.east_gauss, self.down_gauss)
+
+
+@dataclass(frozen=True)
+class SensorEvent:
+    """An estimator fault (a scenario's sensors.events): from start_s for duration_s (inf: to the end).
+    gps_outage: no GPS sample; mag_disturbance: `vector` gauss added to the magnetometer's body axes; gyro_bias_step:
+    `vector` rad/s added to the gyro bias (it stays: duration_s is ignored)."""
+
+    kind: str
+    start_s: float
+    duration_s: float = math.inf
+    vector: tuple[float, float, float] = (0.0, 0.0, 0.0)
+
+    def active(self, t_s: float) -> bool:
+        return self.start_s <= t_s < self.start_s + self.duration_s
+
+
+EVENT_KINDS = ("gps_outage", "mag_disturbance", "gyro_bias_step")
+
+
+def per_step_sigma(per_sample_sigma: float, rate_hz: float, dt_s: float) -> float:
+    """The noise of the mean of a source's samples over one step: per-sample sigma / sqrt(f dt), at least one
+    sample per step (a rate of inf: the figure is per guidance step)."""
+    samples = rate_hz * dt_s
+    return per_sample_sigma / math.sqrt(samples) if math.isfinite(samples) and samples > 1.0 else per_sample_sigma
+
+
+class _Imu:
+    """Delta angle and delta velocity over each guidance step (module docstring): from the true motion, with the
+    biases and the integrated white noise of the source's samples."""
+
+    def __init__(self, c: SensorConfig, dt_s: float, gyro: _UnitNormals, accel: _UnitNormals):
+        self.dt = dt_s
+        self._gyro, self._accel = gyro.draw, accel.draw
+        # the white noise of a step's delta angle / velocity: sigma / sqrt(f) per sqrt(s), x sqrt(dt)
+        self.gyro_sd = [per_step_sigma(s, c.imu_rate_hz, dt_s) * dt_s for s in (
+            c.gyro_noise_x_rad_s, c.gyro_noise_y_rad_s, c.gyro_noise_z_rad_s)]
+        self.accel_sd = [per_step_sigma(s, c.imu_rate_hz, dt_s) * dt_s for s in (
+            c.accel_noise_x_mps2, c.accel_noise_y_mps2, c.accel_noise_z_mps2)]
+        self.gyro_walk = c.gyro_bias_walk_rad_s_sqrt_s * math.sqrt(dt_s)
+        self.accel_walk = c.accel_bias_walk_mps2_sqrt_s * math.sqrt(dt_s)
+        self.gyro_bias = [c.gyro_bias_turn_on_rad_s * self._gyro() for _ in range(3)]
+        self.accel_bias = [c.accel_bias_turn_on_mps2 * self._accel() for _ in range(3)]
+        self.extra_gyro_bias = [0.0, 0.0, 0.0]  # a gyro_bias_step event's
+        # the errors over the last step (sample()); before the first, the turn-on biases alone
+        self.rate_error: tuple[float, float, float] = tuple(self.gyro_bias)
+        self.accel_x_error = self.accel_bias[0]
+        self._last: tuple | None = None  # (quaternion, velocity NED) of the last true state
+
+    def start(self, s: ReducedState) -> None:
+        self._last = (quat_from_euler(s.phi_rad, s.theta_rad, s.psi_rad), true_velocity_ned_mps(s))
+
+    def sample(self, s: ReducedState) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
+        """(delta angle, delta velocity) from the last true state to s, body axes."""
+        q1, v1 = quat_from_euler(s.phi_rad, s.theta_rad, s.psi_rad), true_velocity_ned_mps(s)
+        q0, v0 = self._last
+        self._last = (q1, v1)
+        dt, gyro, accel = self.dt, self._gyro, self._accel
+        dth = quat_log(quat_multiply((q0[0], -q0[1], -q0[2], -q0[3]), q1))
+        r_mid = rotation(quat_multiply(q0, quat_exp(0.5 * dth[0], 0.5 * dth[1], 0.5 * dth[2])))
+        dvb = rotate_transposed(r_mid, (v1[0] - v0[0], v1[1] - v0[1], v1[2] - v0[2] - G_MPS2 * dt))
+        gb, ab, extra = self.gyro_bias, self.accel_bias, self.extra_gyro_bias
+        for i in range(3):
+            gb[i] += self.gyro_walk * gyro()
+            ab[i] += self.accel_walk * accel()
+        gyro_error = [(gb[i] + extra[i]) * dt + self.gyro_sd[i] * gyro() for i in range(3)]
+        accel_error = [ab[i] * dt + self.accel_sd[i] * accel() for i in range(3)]
+        # what the rate loops and the laws read: the gyro's and accelerometer's errors over the step (bias and the
+        # mean of the samples' noise) on the present true rate and specific force, as a fast-sampled, lightly
+        # filtered gyro gives them (not the step's mean motion, which lags by half a step)
+        self.rate_error = (gyro_error[0] / dt, gyro_error[1] / dt, gyro_error[2] / dt)
+        self.accel_x_error = accel_error[0] / dt
+        return (tuple(dth[i] + gyro_error[i] for i in range(3)), tuple(dvb[i] + accel_error[i] for i in range(3)))
+
+
+# The floors of the filter's noise figures where a sensor's figure is 0 (perfect sensors): the filter must still
+# admit what its own models leave out (the trapezoidal position step, a sideslip the rudder loop leaves, the wind's
+# changes), and a zero variance would make its gain singular.
+FILTER_FLOORS = dict(gyro_noise_rad_sqrt_s=1e-5, accel_noise_mps_sqrt_s=1e-3, gyro_bias_walk_rad_s_sqrt_s=1e-6,
+                     accel_bias_walk_mps2_sqrt_s=1e-5, gps_pos_noise_m=0.02, gps_vel_noise_mps=0.02,
+                     gps_vel_down_noise_mps=0.02, baro_noise_m=0.02, mag_noise_gauss=1e-4, airspeed_noise_mps=0.05)
+WIND_WALK_MPS_SQRT_S = 0.05  # EKF2_WIND_NSD's default: the wind's changes the filter allows for
+BETA_NOISE_RAD = 0.02  # the sideslip the rudder loop leaves: < 0.5 deg in steady wind, 0.8 deg RMS in light turbulence
+INITIAL_SD = dict(initial_tilt_rad=math.radians(0.5), initial_yaw_rad=math.radians(2.0), initial_vel_mps=0.2,
+                  initial_pos_m=0.5, initial_wind_mps=1.0)  # an in-flight start; EKF2_ANGERR_INIT 0.1 rad on the ground
+
+
+def _markov_variance_inflation(tau_s: float, period_s: float) -> float:
+    """How much more a Markov error of correlation tau weighs than white noise of the same sigma, sampled every
+    period: (1 + a) / (1 - a), a = exp(-period / tau), the long-run variance of its mean. The filter fuses each
+    sample as if independent; inflating its variance by this keeps it from trusting a correlated error."""
+    if tau_s <= 0.0:
+        return 1.0
+    a = math.exp(-period_s / tau_s)
+    return (1.0 + a) / (1.0 - a)
+
+
+def filter_tuning(c: SensorConfig, dt_s: float, airspeed_mps: float) -> FilterTuning:
+    """The filter tuned to these sensors: each noise figure the sensor's own, in the filter's units (module
+    docstring), floored (FILTER_FLOORS)."""
+    gps_period = max(1, math.ceil(1.0 / (c.gps_rate_hz * dt_s) - 1e-9)) * dt_s
+    vel_gain = 1.0  # math.sqrt(_markov_variance_inflation(c.gps_vel_tau_s, gps_period))
+    floor_g, floor_a = FILTER_FLOORS["gyro_noise_rad_sqrt_s"], FILTER_FLOORS["accel_noise_mps_sqrt_s"]
+    raw = dict(
+        gyro_bias_walk_rad_s_sqrt_s=c.gyro_bias_walk_rad_s_sqrt_s,
+        accel_bias_walk_mps2_sqrt_s=c.accel_bias_walk_mps2_sqrt_s,
+        gps_pos_noise_m=c.gps_pos_noise_m * math.sqrt(_markov_variance_inflation(c.gps_pos_tau_s, gps_period)),
+        gps_vel_noise_mps=c.gps_vel_noise_mps * vel_gain, gps_vel_down_noise_mps=c.gps_vel_noise_down_mps * vel_gain,
+        baro_noise_m=c.baro_noise_m,
+        airspeed_noise_mps=c.pitot_noise_pa / (c.air_density_kg_m3 * max(airspeed_mps, 1.0)),
+    )
+    tuned = {name: max(value, FILTER_FLOORS[name]) for name, value in raw.items()}
+    # the random walks that give the IMU's delta angle and velocity noise over a step: per-step sigma x sqrt(dt)
+    tuned["gyro_noise_rad_sqrt_s"] = tuple(max(per_step_sigma(s, c.imu_rate_hz, dt_s) * math.sqrt(dt_s), floor_g)
+                                           for s in (c.gyro_noise_x_rad_s, c.gyro_noise_y_rad_s, c.gyro_noise_z_rad_s))
+    tuned["mag_noise_gauss"] = tuple(max(s, FILTER_FLOORS["mag_noise_gauss"]) for s in (
+        c.mag_noise_x_gauss, c.mag_noise_y_gauss, c.mag_noise_z_gauss))
+    tuned["accel_noise_mps_sqrt_s"] = tuple(max(per_step_sigma(s, c.imu_rate_hz, dt_s) * math.sqrt(dt_s), floor_a)
+                                            for s in (c.accel_noise_x_mps2, c.accel_noise_y_mps2, c.accel_noise_z_mps2))
+    return FilterTuning(**tuned, wind_walk_mps_sqrt_s=WIND_WALK_MPS_SQRT_S, beta_noise_rad=BETA_NOISE_RAD,
+                        initial_gyro_bias_rad_s=max(c.gyro_bias_turn_on_rad_s, 1e-4),
+                        initial_accel_bias_mps2=max(c.accel_bias_turn_on_mps2, 1e-3), **INITIAL_SD)
+
+
+NAV_COLUMNS = ("nav_wind_north_mps", "nav_wind_east_mps", "nav_gyro_bias_x_rad_s", "nav_gyro_bias_y_rad_s",
+               "nav_gyro_bias_z_rad_s", "nav_accel_bias_x_mps2", "nav_accel_bias_y_mps2", "nav_accel_bias_z_mps2",
+               "imu_gyro_bias_x_rad_s", "imu_gyro_bias_y_rad_s", "imu_gyro_bias_z_rad_s", "imu_accel_bias_x_mps2",
+               "imu_accel_bias_y_mps2", "imu_accel_bias_z_mps2",
+               *(f"nav_sd_{name}_{unit}" for name, unit in zip(STATE_NAMES, (
+                   "rad", "rad", "rad", "mps", "mps", "mps", "m", "m", "m", "rad_s", "rad_s", "rad_s", "mps2", "mps2",
+                   "mps2", "mps", "mps"), strict=True)))
+
+
 class Sensors:
     """The sensor layer of one flight: `measure(true_state, wind)` once per guidance step of dt_s returns what the
     autopilot knows. Seeded: the same config, seed and inputs give bit-identical measurements."""
 
-    def __init__(self, config: SensorConfig, seed: int, dt_s: float):
+    def __init__(self, config: SensorConfig, seed: int, dt_s: float, events: tuple[SensorEvent, ...] = (),
+                 magnetic_field: MagneticField | None = None):
         if not 0.0 < dt_s < math.inf:
             raise InputError("sensors.dt_s", f"the guidance step must be > 0, got {dt_s}")
         self.config = config
         self.seed = seed
         self.dt_s = dt_s
+        self.events = tuple(events)
+        self.field = magnetic_field or MagneticField.dipole()
         self.gps_delay_steps = int(round(config.gps_delay_s / dt_s))
+        self.uses_filter = not config.truth and config.estimator == "ekf"
+        # what the recorder adds to the `_meas` columns: the filter's states and standard deviations
+        self.columns = NAV_COLUMNS if self.uses_filter else ()
         self._needs_reset = True
 
     def reset(self, true_state: ReducedState, wind_ned_mps: tuple[float, float, float]) -> None:
         """Start a flight at true_state: new turn-on biases and estimator errors (from the seed), clocks that sample
-        at the next measure(), and a GPS delay queue filled with true_state."""
+        at the next measure(), a GPS delay queue filled with true_state, and the filter started near true_state."""
         c, dt = self.config, self.dt_s
         self._needs_reset = False
         if c.truth:
             return
         self._step = 0
+        self._last_t_s, self._last = math.nan, None
         self._rand = {name: _UnitNormals(s) for name, s in zip(_STREAMS, np.random.SeedSequence(self.seed).spawn(
             len(_STREAMS)), strict=True)}
         gyro, gps, att, hdg, wind = (self._rand[k].draw for k in ("gyro", "gps", "attitude", "heading", "wind"))
 
-        self._gyro_bias = [c.gyro_bias_turn_on_rad_s * gyro() for _ in range(3)]
+        self._imu = _Imu(c, dt, self._rand["gyro"], self._rand["accel"])
+        self._imu.start(true_state)
 
         self._clocks = {name: _Clock(rate, dt) for name, rate in (
             ("gps", c.gps_rate_hz), ("airspeed", c.airspeed_rate_hz), ("baro", c.baro_rate_hz),
-            ("alpha", c.alpha_rate_hz))}
+            ("alpha", c.alpha_rate_hz), ("mag", c.mag_rate_hz))}
         gps_period = self._clocks["gps"].interval_s  # the GPS errors step once per GPS sample
         self._gps_pos_error = [_GaussMarkov(c.gps_pos_noise_m, c.gps_pos_tau_s, gps_period, gps()) for _ in range(2)]
         self._gps_vel_error = [_GaussMarkov(sigma, c.gps_vel_tau_s, gps_period, gps())
@@ -455,9 +560,86 @@ class Sensors:
         self._gps_xy = (x, y)
         self._gps_vel = (0.0, 0.0, 0.0)
         self._airspeed = 0.0
+        self._pressure_pa: float | None = None  # the pitot's (filtered) dynamic pressure
         self._baro_h = 0.0
+        self._mag = (0.0, 0.0, 0.0)
         self._alpha_beta = (0.0, 0.0)
+        if self.uses_filter:
+            self._start_filter(true_state, wind_ned_mps)
 
+    def _start_filter(self, s: ReducedState, wind_ned_mps) -> None:
+        """The filter's first estimate: the truth plus an error drawn from its initial covariance (an autopilot
+        that has been flying a while, with the tuning's initial standard deviations)."""
+        tuning = filter_tuning(self.config, self.dt_s, s.v_mps)
+        self.filter = NavigationFilter(tuning, self.field.ned)
+        draw = self._rand["filter"].draw
+        t = tuning
+        error = (t.initial_tilt_rad * draw(), t.initial_tilt_rad * draw(), t.initial_yaw_rad * draw())
+        q = quat_multiply(quat_from_euler(s.phi_rad, s.theta_rad, s.psi_rad), quat_exp(*error))
+        v = tuple(vi + t.initial_vel_mps * draw() for vi in true_velocity_ned_mps(s))
+        p = (s.x_m + t.initial_pos_m * draw(), s.y_m + t.initial_pos_m * draw(), -s.h_m + t.initial_pos_m * draw())
+        wind = (wind_ned_mps[0] + t.initial_wind_mps * draw(), wind_ned_mps[1] + t.initial_wind_mps * draw())
+        self.filter.reset(q, v, p, wind_ne=wind)
+        self._horizon: deque = deque()  # per step since the horizon: (imu sample, dt, samples taken then)
+
+    # --- the sensors, each at its rate ------------------------------------------------------------------------------
+    def _sample(self, s: ReducedState) -> dict:
+        """Take this step's samples (those due); returns the new ones by sensor name."""
+        c, k, clocks, rand = self.config, self._step, self._clocks, self._rand
+        new = {}
+        # GPS: the truth of gps_delay_steps ago, with its errors, at its rate (none during an outage)
+        self._gps_queue.append((s.x_m, s.y_m, *true_velocity_ned_mps(s)))
+        if clocks["gps"].due(k) and not self._event("gps_outage", s.t_s):
+            gps = rand["gps"].draw
+            x, y, vn, ve, vd = self._gps_queue[0]
+            ex, ey = (e.step(gps()) for e in self._gps_pos_error)
+            evn, eve, evd = (e.step(gps()) for e in self._gps_vel_error)
+            self._gps_xy = (x + ex, y + ey)
+            self._gps_vel = (vn + evn, ve + eve, vd + evd)
+            new["gps"] = (self._gps_xy, self._gps_vel)
+
+        # pitot: q = rho V^2 / 2 + noise, optionally low-passed; V from q, negative q clipped to 0
+        if clocks["airspeed"].due(k):
+            rho = c.air_density_kg_m3
+            q_pa = 0.5 * rho * s.v_mps * s.v_mps + c.pitot_noise_pa * rand["airspeed"].draw()
+            w = c.airspeed_filter_weight
+            self._pressure_pa = q_pa if self._pressure_pa is None or w == 1.0 else (
+                (1.0 - w) * self._pressure_pa + w * q_pa)
+            self._airspeed = math.sqrt(2.0 * max(self._pressure_pa, 0.0) / rho)
+            new["airspeed"] = self._airspeed
+
+        if clocks["baro"].due(k):
+            self._baro_h = s.h_m + c.baro_noise_m * rand["baro"].draw()
+            new["baro"] = self._baro_h
+
+        if clocks["mag"].due(k):
+            mag = rand["mag"].draw
+            b = ned_to_body(s.phi_rad, s.theta_rad, s.psi_rad, *self.field.ned)
+            sd = (c.mag_noise_x_gauss, c.mag_noise_y_gauss, c.mag_noise_z_gauss)
+            extra = self._event_vector("mag_disturbance", s.t_s)
+            self._mag = tuple(b[i] + extra[i] + sd[i] * mag() for i in range(3))
+            new["mag"] = self._mag
+
+        # the IMU over the step that ended now (none at the first call: there is no step yet)
+        if k > 0:
+            step = self._event_vector("gyro_bias_step", s.t_s)
+            self._imu.extra_gyro_bias = list(step)
+            new["imu"] = self._imu.sample(s)
+        return new
+
+    def _event(self, kind: str, t_s: float) -> bool:
+        return any(e.kind == kind and e.active(t_s) for e in self.events)
+
+    def _event_vector(self, kind: str, t_s: float) -> tuple[float, float, float]:
+        """The sum of the vectors of the events of this kind acting now (a bias step acts from its start on)."""
+        total = [0.0, 0.0, 0.0]
+        for e in self.events:
+            if e.kind == kind and (e.active(t_s) or (kind == "gyro_bias_step" and t_s >= e.start_s)):
+                for i in range(3):
+                    total[i] += e.vector[i]
+        return tuple(total)
+
+    # --- what the law reads -------------------------------------------------------------------------------------------
     def measure(self, true_state: ReducedState, wind_ned_mps: tuple[float, float, float]) -> ReducedState:
         """What the autopilot knows at this guidance step (the true state itself for preset none)."""
         c, s = self.config, true_state
@@ -465,38 +647,26 @@ class Sensors:
             return s
         if self._needs_reset:
             self.reset(s, wind_ned_mps)
-        k, dt, clocks, rand = self._step, self.dt_s, self._clocks, self._rand
+        if s.t_s == self._last_t_s:  # asked again at the same instant (a flight's start): the same answer
+            return self._last
+        new = self._sample(s)
+        state = self._from_filter(s, new) if self.uses_filter else self._fill_in(s, wind_ned_mps)
+        self._step += 1
+        self._last_t_s, self._last = s.t_s, state
+        return state
 
-        # GPS: the truth of gps_delay_steps ago, with its errors, at its rate
-        self._gps_queue.append((s.x_m, s.y_m, *true_velocity_ned_mps(s)))
-        if clocks["gps"].due(k):
-            gps = rand["gps"].draw
-            x, y, vn, ve, vd = self._gps_queue[0]
-            ex, ey = (e.step(gps()) for e in self._gps_pos_error)
-            evn, eve, evd = (e.step(gps()) for e in self._gps_vel_error)
-            self._gps_xy = (x + ex, y + ey)
-            self._gps_vel = (vn + evn, ve + eve, vd + evd)
+    def _rates_and_accel(self, s: ReducedState, gyro_bias=(0.0, 0.0, 0.0), accel_bias=(0.0, 0.0, 0.0)):
+        """(p, q, r, accel x): the true rates and specific force with the IMU's errors over the last step (none
+        before the first step), less the bias estimate."""
+        e, ea = self._imu.rate_error, self._imu.accel_x_error
+        return (s.p_rad_s + e[0] - gyro_bias[0], s.q_rad_s + e[1] - gyro_bias[1], s.r_rad_s + e[2] - gyro_bias[2],
+                s.accel_x_mps2 + ea - accel_bias[0])
 
-        # pitot: q = rho V^2 / 2 + noise; V from q, negative q clipped to 0
-        if clocks["airspeed"].due(k):
-            rho = c.air_density_kg_m3
-            q_pa = 0.5 * rho * s.v_mps * s.v_mps + c.pitot_noise_pa * rand["airspeed"].draw()
-            self._airspeed = math.sqrt(2.0 * max(q_pa, 0.0) / rho)
+    def _fill_in(self, s: ReducedState, wind_ned_mps) -> ReducedState:
+        """The raw fields and fwjsb's made-up estimate errors (module docstring)."""
+        c, rand = self.config, self._rand
+        p, q, r, accel_x = self._rates_and_accel(s)
 
-        if clocks["baro"].due(k):
-            self._baro_h = s.h_m + c.baro_noise_m * rand["baro"].draw()
-
-        # gyro: truth + bias (random walk) + white noise, every step
-        gyro = rand["gyro"].draw
-        walk = c.gyro_bias_walk_rad_s_sqrt_s * math.sqrt(dt)
-        bias = self._gyro_bias
-        for i in range(3):
-            bias[i] += walk * gyro()
-        p = s.p_rad_s + bias[0] + c.gyro_noise_x_rad_s * gyro()
-        q = s.q_rad_s + bias[1] + c.gyro_noise_y_rad_s * gyro()
-        r = s.r_rad_s + bias[2] + c.gyro_noise_z_rad_s * gyro()
-
-        # estimates: truth + slow Markov error + white noise, every step
         att, hdg, wind_rand = rand["attitude"].draw, rand["heading"].draw, rand["wind"].draw
         phi = s.phi_rad + self._attitude_error[0].step(att()) + c.attitude_noise_rad * att()
         theta = s.theta_rad + self._attitude_error[1].step(att()) + c.attitude_noise_rad * att()
@@ -505,19 +675,63 @@ class Sensors:
                     wind_ned_mps[1] + self._wind_error[1].step(wind_rand()), 0.0)  # horizontal, as an EKF's
 
         # ArduPlane's alpha and beta from the GPS velocity, the wind estimate and the attitude estimate, <= 20 Hz
-        if clocks["alpha"].due(k):
+        if self._clocks["alpha"].due(self._step):
             self._alpha_beta = ardupilot_alpha_beta(self._gps_vel, wind_est, phi, theta, psi,
                                                     c.alpha_min_airspeed_mps)
-        alpha, beta = self._alpha_beta
+        return self._state(s, self._gps_xy, self._baro_h, self._gps_vel, (phi, theta, psi), (p, q, r), accel_x)
 
-        # flight-path angle, course and ground speed from the GPS velocity; course in the truth's branch
-        vn, ve, vd = self._gps_vel
+    def _from_filter(self, s: ReducedState, new: dict) -> ReducedState:
+        """The filter's present estimate: the horizon advanced by this step's samples, then brought forward."""
+        f = self.filter
+        if "imu" in new:
+            self._horizon.append((new, self.dt_s))
+        while len(self._horizon) > self.gps_delay_steps:  # the step that has reached the horizon
+            samples, dt = self._horizon.popleft()
+            da, dv = samples["imu"]
+            f.predict(da, dv, dt)
+            self._fuse(samples)
+        if "gps" in new:  # the GPS measures the truth of the horizon's time (its delay ago)
+            f.fuse_gps(*new["gps"])
+        q, v, p = f.present((entry["imu"][0], entry["imu"][1], dt) for entry, dt in self._horizon)
+        phi, theta, psi = euler_from_quat(q)
+        rates_accel = self._rates_and_accel(s, f.gyro_bias, f.accel_bias)
+        if self._clocks["alpha"].due(self._step):
+            self._alpha_beta = ardupilot_alpha_beta(v, (f.wind[0], f.wind[1], 0.0), phi, theta, psi,
+                                                    self.config.alpha_min_airspeed_mps)
+        return self._state(s, (p[0], p[1]), -p[2], v, (phi, theta, psi), rates_accel[:3], rates_accel[3])
+
+    def _fuse(self, samples: dict) -> None:
+        f = self.filter
+        if "baro" in samples:
+            f.fuse_baro(samples["baro"])
+        if "mag" in samples:
+            f.fuse_mag(samples["mag"])
+        if "airspeed" in samples:
+            speed = samples["airspeed"]
+            f.fuse_airspeed(speed, self.config.pitot_noise_pa / (self.config.air_density_kg_m3 * max(speed, 1.0))
+                            if self.config.pitot_noise_pa > 0.0 else None)
+            f.fuse_sideslip()
+
+    def _state(self, s: ReducedState, xy, h, vel, attitude, rates, accel_x) -> ReducedState:
+        """The ReducedState a law reads; gamma, course and ground speed from the velocity; heading and course in the
+        truth's branch."""
+        vn, ve, vd = vel
         ground_speed = math.hypot(vn, ve)
         course = s.course_rad + _wrap_pi(math.atan2(ve, vn) - s.course_rad)
-
-        self._step = k + 1
+        phi, theta, psi = attitude
+        psi = s.psi_rad + _wrap_pi(psi - s.psi_rad)
+        alpha, beta = self._alpha_beta
         return ReducedState(
-            t_s=s.t_s, v_mps=self._airspeed, gamma_rad=math.atan2(-vd, ground_speed), theta_rad=theta, q_rad_s=q,
-            alpha_rad=alpha, x_m=self._gps_xy[0], y_m=self._gps_xy[1], h_m=self._baro_h, psi_rad=psi,
-            course_rad=course, ground_speed_mps=ground_speed, phi_rad=phi, beta_rad=beta, p_rad_s=p, r_rad_s=r,
-            thrust_n=s.thrust_n, accel_x_mps2=s.accel_x_mps2)
+            t_s=s.t_s, v_mps=self._airspeed, gamma_rad=math.atan2(-vd, ground_speed), theta_rad=theta,
+            q_rad_s=rates[1], alpha_rad=alpha, x_m=xy[0], y_m=xy[1], h_m=h, psi_rad=psi, course_rad=course,
+            ground_speed_mps=ground_speed, phi_rad=phi, beta_rad=beta, p_rad_s=rates[0], r_rad_s=rates[2],
+            thrust_n=s.thrust_n, accel_x_mps2=accel_x)
+
+    def nav_row(self) -> tuple:
+        """The filter's wind and biases, the IMU's true biases and the filter's standard deviations (NAV_COLUMNS)."""
+        if not self.uses_filter:
+            return ()
+        f, imu = self.filter, self._imu
+        return (*f.wind, *f.gyro_bias, *f.accel_bias,
+                *(imu.gyro_bias[i] + imu.extra_gyro_bias[i] for i in range(3)), *imu.accel_bias,
+                *f.standard_deviations())

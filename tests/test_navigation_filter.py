@@ -1,0 +1,193 @@
+"""The navigation filter (fwjsb/sensors/ekf.py) in flight: it returns the truth from perfect sensors, its errors are
+what its covariance says (NEES in the chi-square bands over 20 seeds), it has no GPS-delay lag, no roll bias in a
+steady turn, learns the wind in an orbit, coasts through a GPS outage, and follows the estimator faults."""
+
+import math
+
+import numpy as np
+import pytest
+
+from fwjsb.core.errors import InputError
+from fwjsb.core.resources import SCENARIO_DIR
+from fwjsb.flight.loop import FlightLoop, run
+from fwjsb.scenario.loader import load_scenario
+from fwjsb.sensors.ekf import N_STATES, quat_from_euler, quat_log, quat_multiply
+from fwjsb.sensors.models import true_velocity_ned_mps
+
+CIRCLE = SCENARIO_DIR / "circle-r40-calm.yaml"
+LINE = SCENARIO_DIR / "line-offset-30m.yaml"
+WHITE_GPS = "sensors.overrides={gps_pos_tau_s: 0, gps_vel_tau_s: 0}"  # the filter models each noise as white
+
+
+def fly(path, *sets):
+    return run(load_scenario(path, list(sets)))
+
+
+def errors(st, f):
+    """(attitude, velocity, position) error of the filter's state against the truth, in its error-state terms."""
+    qt = quat_from_euler(st.phi_rad, st.theta_rad, st.psi_rad)
+    qe = f.q
+    att = np.array(quat_log(quat_multiply((qe[0], -qe[1], -qe[2], -qe[3]), qt)))
+    vel = np.array(true_velocity_ned_mps(st)) - np.array(f.v)
+    pos = np.array((st.x_m, st.y_m, -st.h_m)) - np.array(f.p)
+    return att, vel, pos
+
+
+def test_with_perfect_sensors_the_estimate_is_the_truth_with_no_gps_delay_lag():
+    """ArduPilot SITL's rates and its 100 ms GPS lag, every noise 0: what the law reads is the truth (the filter
+    brings the delayed fusion horizon to the present), where the raw GPS position lags by 1.3 m."""
+    sets = ["sensors={preset: ardupilot_sitl, scale: 0}", "duration_s=40"]
+    for path in (CIRCLE, LINE):
+        # after the start's own error (drawn from the filter's initial covariance, 0.5 deg and 0.5 m) has gone
+        df = fly(path, *sets).frame.query("t_s > 20")
+        for name, tol in (("phi_rad", 1e-5), ("theta_rad", 1e-5), ("psi_rad", 1e-5), ("x_m", 0.01), ("y_m", 0.01),
+                          ("h_m", 0.01), ("ground_speed_mps", 0.01), ("course_rad", 1e-4), ("gamma_rad", 1e-3),
+                          ("p_rad_s", 1e-6), ("q_rad_s", 1e-6), ("r_rad_s", 1e-6)):
+            assert (df[f"{name}_meas"] - df[name]).abs().max() < tol, (path.stem, name)
+    raw = fly(CIRCLE, *sets, "sensors.estimator=fill_in").frame.query("t_s > 20")
+    assert np.hypot(raw.x_m_meas - raw.x_m, raw.y_m_meas - raw.y_m).mean() > 1.0  # the raw GPS: delayed and held
+
+
+def anees(path, *sets, seeds=20, duration_s=30.0, every=8):
+    """The average NEES over the seeds of attitude, velocity and position (3 dof each), at every `every` steps after
+    the first 5 s."""
+    runs = []
+    for seed in range(1, seeds + 1):
+        sc = load_scenario(path, [f"sensors={{preset: px4_sih, seed: {seed}}}", WHITE_GPS, f"duration_s={duration_s}",
+                                  *sets])
+        loop = FlightLoop(sc)
+        loop.reset()
+        k, rows = 0, []
+        while not loop.done:
+            st, _ = loop.observe()
+            f = loop.sensors.filter
+            if k % every == 0 and st.t_s >= 5.0:
+                P = f.P
+                rows.append([float(e @ np.linalg.solve(P[s, s], e))
+                             for e, s in zip(errors(st, f), (slice(0, 3), slice(3, 6), slice(6, 9)), strict=True)])
+            loop.step()
+            k += 1
+        runs.append(rows)
+    return np.mean(np.array(runs), axis=0)  # (samples, 3)
+
+
+# chi-square 95 % band of the sum of 20 NEES of 3 dof (60 dof), divided by 20
+BAND_20_SEEDS = (40.482 / 20.0, 83.298 / 20.0)
+
+
+@pytest.mark.parametrize("path, wind", [(CIRCLE, 0), (CIRCLE, 5), (LINE, 0), (LINE, 5)],
+                         ids=["circle calm", "circle 5 m/s", "line calm", "line 5 m/s"])
+def test_the_filter_is_consistent_its_nees_inside_the_chi_square_band_over_20_seeds(path, wind):
+    """PX4 SIH's sensors with their GPS errors made white (the filter fuses each sample as independent; with SIH's
+    Markov GPS the position NEES is ~5.5, docs/sensors.md). At least 85 % of the samples of each ANEES inside the 95 %
+    band, and its time average inside too."""
+    lo, hi = BAND_20_SEEDS
+    a = anees(path, f"environment.wind_ned_mps=[0, {wind}, 0]")
+    for i, name in enumerate(("attitude", "velocity", "position")):
+        inside = np.mean((a[:, i] >= lo) & (a[:, i] <= hi))
+        assert inside >= 0.85 and lo <= a[:, i].mean() <= hi, (name, inside, a[:, i].mean())
+
+
+def test_no_roll_bias_above_half_a_degree_in_a_steady_30_degree_turn():
+    """A 29 m circle at the design airspeed banks 30 deg (V^2 / (g tan 30 deg)); PX4 SIH's noisy IMU."""
+    df = fly(CIRCLE, "sensors.preset=px4_sih", "path.radius_m=29", "duration_s=60").frame.query("t_s > 20")
+    assert df.phi_rad.mean() == pytest.approx(math.radians(30.0), abs=math.radians(2.0))
+    assert abs(math.degrees((df.phi_rad_meas - df.phi_rad).mean())) < 0.5
+
+
+def test_the_wind_estimate_is_within_half_a_metre_per_second_after_one_orbit():
+    """5 m/s from the west on the R = 40 m circle; the filter starts 1 m/s (1 sigma) off on each axis."""
+    df = fly(CIRCLE, "sensors.preset=px4_sih", "environment.wind_ned_mps=[0, 5, 0]", "duration_s=60").frame
+    orbit = 2 * math.pi * 40.0 / 12.87 + 5.0  # one orbit after the approach
+    late = df[df.t_s > orbit]
+    error = np.hypot(late.nav_wind_north_mps - 0.0, late.nav_wind_east_mps - 5.0)
+    assert error.max() < 0.5
+
+
+@pytest.mark.parametrize("path", [CIRCLE, LINE], ids=["circling", "straight"])
+def test_the_filter_coasts_through_a_10_s_gps_outage_without_a_fault(path):
+    sets = ["sensors={preset: px4_gazebo, events: [{kind: gps_outage, start_s: 20, duration_s: 10}]}",
+            "duration_s=45"]
+    flight = fly(path, *sets)
+    df = flight.frame
+    assert flight.metrics["fault"] is None and flight.status == "completed"
+    drift = np.hypot(df.x_m_meas - df.x_m, df.y_m_meas - df.y_m)
+    during = drift[(df.t_s > 20) & (df.t_s < 30)]
+    assert during.max() < 5.0  # dead reckoning on the IMU, the airspeed and the wind estimate
+    assert drift[df.t_s > 38].max() < 0.2  # and back on the GPS after it
+    grown = df.nav_sd_pos_n_m[(df.t_s > 29) & (df.t_s < 30)].mean() / df.nav_sd_pos_n_m[df.t_s < 20].iloc[-1]
+    assert grown > 3.0  # the covariance says it is coasting
+
+
+def test_a_gyro_bias_step_is_learned_by_the_bias_states():
+    step = 0.02  # rad/s on the roll axis, from 10 s on
+    df = fly(LINE, "sensors={preset: px4_gazebo, events: [{kind: gyro_bias_step, start_s: 10, vector: [0.02, 0, 0]}]}",
+             "duration_s=60").frame
+    jump = df.imu_gyro_bias_x_rad_s[df.t_s >= 10].iloc[0] - df.imu_gyro_bias_x_rad_s[df.t_s < 10].iloc[-1]
+    assert jump == pytest.approx(step, rel=0.01)  # the step (and one step of the bias's own random walk)
+    late = df[df.t_s > 45]
+    assert (late.nav_gyro_bias_x_rad_s - late.imu_gyro_bias_x_rad_s).abs().max() < 0.2 * step
+    assert (late.p_rad_s_meas - late.p_rad_s).abs().mean() < 0.2 * step  # the law reads bias-corrected rates
+
+
+def test_a_magnetometer_disturbance_is_gated_out_when_large_and_followed_then_forgotten_when_small():
+    """px4_gazebo's magnetometer (3.7 mgauss per sample): 0.1 gauss across the nose is 27 sigma, refused by the
+    innovation gate (EKF2's, 5 sigma), the heading unmoved; 8 mgauss passes the gate and pulls the heading off until
+    it ends, the GPS velocity and the sideslip then bring it back."""
+    def heading_error(vector):
+        events = f"[{{kind: mag_disturbance, start_s: 15, duration_s: 10, vector: {vector}}}]"
+        df = fly(LINE, f"sensors={{preset: px4_gazebo, events: {events}}}", "duration_s=50").frame
+        e = np.degrees((df.psi_rad_meas - df.psi_rad).abs())
+        return e[(df.t_s > 10) & (df.t_s < 15)].max(), e[(df.t_s > 20) & (df.t_s < 25)].max(), e[df.t_s > 45].max()
+
+    before, during, after = heading_error("[0, 0.1, 0]")
+    assert during < 2.0 * before + 0.1
+    before, during, after = heading_error("[0, 0.008, 0]")
+    assert during > 3.0 * before and after < during / 2.0
+
+
+@pytest.mark.parametrize("preset", ["px4_sih", "px4_gazebo", "ardupilot_sitl"])
+def test_each_presets_filter_errors_against_the_fill_in_guess(preset):
+    """The fill-in's errors are fwjsb's judgement (0.5 deg slow + 0.1 deg white in roll and pitch, 2 deg + 0.2 deg in
+    heading, the raw GPS); the filter's come from the preset's sensors (docs/sensors.md has the table). Its heading
+    and position are far better on every preset; its roll is too on gazebo's and ArduPilot's IMUs, while PX4 SIH's
+    (0.14 rad/s and 1.7 m/s^2 per sample) leaves it about where the guess is."""
+    rms = {}
+    for estimator in ("ekf", "fill_in"):
+        df = fly(CIRCLE, f"sensors={{preset: {preset}, estimator: {estimator}}}", "duration_s=60").frame
+        df = df[df.t_s > 20]
+        rms[estimator] = {name: float(np.sqrt(((df[f"{name}_meas"] - df[name]) ** 2).mean()))
+                          for name in ("phi_rad", "psi_rad", "x_m")}
+    ekf, guess = rms["ekf"], rms["fill_in"]
+    assert ekf["psi_rad"] < guess["psi_rad"] / 3 and ekf["x_m"] < guess["x_m"] / 3, rms
+    if preset == "px4_sih":
+        assert 0.5 < ekf["phi_rad"] / guess["phi_rad"] < 2.0, rms
+    else:
+        assert ekf["phi_rad"] < guess["phi_rad"] / 3, rms
+
+
+def test_the_recorded_covariance_diagonal_is_the_filters():
+    sc = load_scenario(CIRCLE, ["sensors.preset=px4_sih", "duration_s=2"])
+    loop = FlightLoop(sc)
+    loop.reset()
+    while not loop.done:
+        loop.step()
+    flight = loop.finish()
+    last = flight.frame.iloc[-1]
+    sd = np.sqrt(np.diag(loop.sensors.filter.P))
+    names = [c for c in flight.frame.columns if c.startswith("nav_sd_")]
+    assert len(names) == N_STATES and np.allclose([last[c] for c in names], sd, rtol=0.5)
+
+
+def test_bad_estimator_and_event_blocks_are_one_located_line():
+    for sets, match in (
+            (["sensors={preset: px4_sih, estimator: kalman}"], "sensors.estimator"),
+            (["sensors={preset: none, estimator: ekf}"], "sensors.estimator: preset none reads the truth"),
+            (["sensors={preset: px4_sih, events: [{kind: gps_jam, start_s: 1}]}"], r"sensors\.events\[0\]\.kind"),
+            (["sensors={preset: px4_sih, events: [{kind: gps_outage}]}"], r"sensors\.events\[0\]\.start_s"),
+            (["sensors={preset: px4_sih, events: [{kind: gyro_bias_step, start_s: 1, vector: [50, 0, 0]}]}"],
+             "vector"),
+            (["sensors={preset: px4_sih, events: [{kind: gps_outage, start_s: 1, duration_s: -2}]}"],
+             r"sensors\.events\[0\]\.duration_s")):
+        with pytest.raises(InputError, match=match):
+            load_scenario(CIRCLE, sets)
