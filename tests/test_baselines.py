@@ -340,3 +340,12 @@ def test_the_autopilots_join_an_open_path_at_its_closest_point_and_a_start_past_
                                                               "initial.y_m=500", "initial.s0_m=0"])
         assert "joins the path at its closest point" in skipped_legs(sc) and "legs 1-3 are never flown" in \
             skipped_legs(sc)
+
+
+@pytest.mark.parametrize("law", LAWS)
+def test_a_reference_airspeed_below_the_minimum_builds_the_airframe_figures_at_the_minimum(law):
+    """A fuzzed references.airspeed_mps of 5e-324 divided by zero in the figures' bisection (a traceback at
+    validation): the autopilots fly a reference below AIRSPEED_MIN at it, and their figures are taken there."""
+    sc = load_scenario(SCENARIO_DIR / "circle-r40-calm.yaml", [f"controller={{law: {law}}}",
+                                                               "references.airspeed_mps=5e-324"])
+    assert sc.controller.law == law

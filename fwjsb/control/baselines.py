@@ -235,8 +235,8 @@ def tecs_params(sc, airframe: Airframe, v_ref: float) -> TECSParams:
     lim = sc.limits
     p = TECSParams(throttle_min=lim.throttle_min, throttle_max=lim.throttle_max)
     if sc.controller.tuning == "retuned":
-        fig = airframe_figures(airframe, v_ref)
         v_min, v_cruise, v_max = _retuned_airspeeds(airframe, v_ref)
+        fig = airframe_figures(airframe, v_cruise)  # at the airspeed flown (a reference below the minimum is not)
         p = replace(p, throttle_cruise=fig["throttle_cruise"], climb_max_mps=fig["climb_max_mps"],
                     sink_min_mps=fig["sink_min_mps"], airspeed_min_mps=v_min, airspeed_cruise_mps=v_cruise,
                     airspeed_max_mps=v_max)
@@ -253,8 +253,8 @@ def px4_tecs_params(sc, airframe: Airframe, v_ref: float) -> PX4TECSParams:
     p = PX4TECSParams(throttle_min=lim.throttle_min, throttle_max=lim.throttle_max,
                       throttle_trim=min(max(PX4TECSParams.throttle_trim, lim.throttle_min), lim.throttle_max))
     if sc.controller.tuning == "retuned":
-        fig = airframe_figures(airframe, v_ref)
         v_min, v_trim, v_max = _retuned_airspeeds(airframe, v_ref)
+        fig = airframe_figures(airframe, v_trim)
         p = replace(p, throttle_trim=min(max(fig["throttle_cruise"], lim.throttle_min), lim.throttle_max),
                     climb_max_mps=fig["climb_max_mps"],
                     sink_min_mps=fig["sink_min_mps"], airspeed_min_mps=v_min, airspeed_trim_mps=v_trim,
