@@ -453,7 +453,21 @@ def test_two_web_viewers_side_by_side_and_a_port_in_use_is_one_line(a_run):
             proc.send_signal(signal.SIGTERM)
         outs = [proc.communicate(timeout=30) for proc in procs]
     assert [proc.returncode for proc in procs] == [143, 143], outs
-    assert f"open http://127.0.0.1:{ports[0]}" in outs[0][0]
+    assert f"open\n  http://127.0.0.1:{ports[0]}?url=rerun%2Bhttp%3A%2F%2F127.0.0.1%3A" in outs[0][0]
+    assert f"ssh -L {ports[0]}:localhost:{ports[0]} -L " in outs[0][0]  # both ports to forward
+
+
+def test_view_opens_a_compare_folder_and_says_a_sweep_folder_has_no_recording(tmp_path):
+    from fwjsb.cli.view import _rrd_of
+
+    (tmp_path / "cmp").mkdir()
+    (tmp_path / "cmp" / "comparison.rrd").write_bytes(b"RRF2" + b"\0" * 16)
+    assert _rrd_of(tmp_path / "cmp") == (tmp_path / "cmp" / "comparison.rrd", "the comparison")
+    (tmp_path / "sw").mkdir()
+    (tmp_path / "sw" / "sweep.parquet").write_bytes(b"PAR1")
+    r = fwjsb("view", str(tmp_path / "sw"))
+    assert_one_line_exit_2(r)
+    assert "a sweep folder holds no recording" in r.stderr
 
 
 @pytest.mark.parametrize("bind, expected", [

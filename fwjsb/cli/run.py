@@ -23,6 +23,6 @@ def cmd_run(args) -> int:
         if flight.fault:
             code = EXIT_FAULT
         if not args.no_rrd and (args.spawn or args.serve_web):
-            viewer = open_viewer(out / "flight.rrd", web=args.serve_web)
+            viewer = open_viewer(out / "flight.rrd", web=args.serve_web, what="the flight")
             code = code or viewer
     return code

@@ -12,23 +12,37 @@ from pathlib import Path
 from fwjsb.cli.stop import EXIT_INPUT, EXIT_OK, STOP
 from fwjsb.core.errors import InputError
 
+# what a folder's recording is called, by what wrote the folder
+RECORDINGS = (("flight.rrd", "the flight"), ("comparison.rrd", "the comparison"))
 
-def _rrd_of(target: Path) -> Path:
+
+def _rrd_of(target: Path) -> tuple[Path, str]:
+    """(the recording, what it is): a .rrd file, a run folder (flight.rrd) or a compare folder (comparison.rrd)."""
     if not target.exists():
         raise InputError(os.fsdecode(target), "no such file or directory")
-    rrd = target / "flight.rrd" if target.is_dir() else target
+    what = "the recording"
+    rrd = target
+    if target.is_dir():
+        found = [(target / name, kind) for name, kind in RECORDINGS if (target / name).is_file()]
+        if not found:
+            if (target / "sweep.parquet").is_file() or (target / "sweep.parts").is_dir():
+                raise InputError(os.fsdecode(target), "a sweep folder holds no recording (sweep.parquet, summary.md "
+                                 "and figures); fly one of its flights with fwjsb run to view it")
+            raise InputError(os.fsdecode(target), "no flight.rrd or comparison.rrd there (was it made with --no-rrd?)")
+        rrd, what = found[0]
     if not rrd.is_file():
         raise InputError(os.fsdecode(target), "no flight.rrd there (was the run made with --no-rrd?)")
     with open(rrd, "rb") as f:
         if f.read(4) != b"RRF2":
             raise InputError(os.fsdecode(rrd), "not a Rerun recording (.rrd)")
-    return rrd
+    return rrd, what
 
 
 LOOPBACK = ("127.0.0.1", "localhost", "::1")
 
 
-def open_viewer(rrd: Path, web: bool = False, bind: str = "127.0.0.1", port: int | None = None) -> int:
+def open_viewer(rrd: Path, web: bool = False, bind: str = "127.0.0.1", port: int | None = None,
+                what: str = "the recording") -> int:
     """Start Rerun's viewer on `rrd`. The file is passed as an absolute path, so no file name can be read as
     a viewer option. Returns 0, or EXIT_INPUT when the viewer could not start (port in use, bad address)."""
     import subprocess
@@ -45,7 +59,10 @@ def open_viewer(rrd: Path, web: bool = False, bind: str = "127.0.0.1", port: int
         command = [sys.executable, "-m", "rerun", "--serve-web", "--bind", bind, "--web-viewer-port", str(web_port),
                    "--port", str(grpc_port)]
         host = f"[{bind}]" if ":" in bind else bind
-        print(f"serving the web viewer for {target}: open http://{host}:{web_port} (Ctrl-C to stop)")
+        url = viewer_url(host, web_port, grpc_port)
+        print(f"serving {what}, {target}, in the web viewer (Ctrl-C to stop): open\n  {url}\n  from another "
+              f"machine, forward both ports, the page's and the recording's: ssh -L {web_port}:localhost:{web_port} "
+              f"-L {grpc_port}:localhost:{grpc_port} <this machine>", flush=True)
         # the viewer's log goes to a file, not a pipe: a pipe nobody reads fills up and blocks the viewer
         with tempfile.TemporaryFile("w+", errors="backslashreplace") as log:
             code = _wait_forwarding_signals(subprocess.Popen([*command, target], stderr=log,
@@ -54,12 +71,21 @@ def open_viewer(rrd: Path, web: bool = False, bind: str = "127.0.0.1", port: int
                 print(f"fwjsb: the Rerun web viewer exited with code {code}: {_last_line(log)}", file=sys.stderr)
                 return EXIT_INPUT
         return EXIT_OK
+    print(f"opening {what}, {target}, in the Rerun viewer", flush=True)
     viewer = subprocess.Popen([sys.executable, "-m", "rerun", target])
     time.sleep(1.0)
     if viewer.poll() not in (None, 0):
         print(f"fwjsb: the Rerun viewer failed to start (exit code {viewer.returncode})", file=sys.stderr)
         return EXIT_INPUT
     return EXIT_OK
+
+
+def viewer_url(host: str, web_port: int, grpc_port: int) -> str:
+    """The page with the address of the recording's gRPC relay in it (`?url=`), as Rerun prints it: the page alone
+    does not know where the recording is."""
+    from urllib.parse import quote
+
+    return f"http://{host}:{web_port}?url={quote(f'rerun+http://{host}:{grpc_port}/relay', safe='')}"
 
 
 def _wait_forwarding_signals(viewer) -> int:
@@ -131,4 +157,5 @@ def cmd_view(args) -> int:
     if args.bind not in LOOPBACK and not args.allow_remote:
         raise InputError("--bind", f"{args.bind} would serve the flight beyond this machine; add --allow-remote "
                          "if that is what you want")
-    return open_viewer(_rrd_of(Path(args.target)), web=args.serve_web, bind=args.bind, port=args.port)
+    rrd, what = _rrd_of(Path(args.target))
+    return open_viewer(rrd, web=args.serve_web, bind=args.bind, port=args.port, what=what)
