@@ -11,7 +11,15 @@ from fwjsb.core.errors import InputError
 from fwjsb.core.resources import SCENARIO_DIR
 from fwjsb.flight.loop import FlightLoop, run
 from fwjsb.scenario.loader import load_scenario
-from fwjsb.sensors.ekf import N_STATES, quat_from_euler, quat_log, quat_multiply
+from fwjsb.sensors.ekf import (
+    N_STATES,
+    FilterTuning,
+    NavigationFilter,
+    quat_exp,
+    quat_from_euler,
+    quat_log,
+    quat_multiply,
+)
 from fwjsb.sensors.models import true_velocity_ned_mps
 
 CIRCLE = SCENARIO_DIR / "circle-r40-calm.yaml"
@@ -191,3 +199,33 @@ def test_bad_estimator_and_event_blocks_are_one_located_line():
              r"sensors\.events\[0\]\.duration_s")):
         with pytest.raises(InputError, match=match):
             load_scenario(CIRCLE, sets)
+
+
+def test_the_error_state_transition_is_the_jacobian_of_the_prediction():
+    """F (ekf.py's docstring) against finite differences of the nominal propagation: each error-state direction
+    perturbed by 1e-6, propagated, and its error against the unperturbed result taken in the filter's own terms
+    (q = q_ref Exp(dtheta)). They agree to the second-order terms F leaves out (dt x the step's rotation and
+    specific force: below 0.01 here)."""
+    t = FilterTuning(gyro_noise_rad_sqrt_s=(0.01,) * 3, accel_noise_mps_sqrt_s=(0.1,) * 3,
+                     gyro_bias_walk_rad_s_sqrt_s=1e-5, accel_bias_walk_mps2_sqrt_s=1e-4, wind_walk_mps_sqrt_s=0.05,
+                     gps_pos_noise_m=0.1, gps_vel_noise_mps=0.1, gps_vel_down_noise_mps=0.1, baro_noise_m=0.1,
+                     mag_noise_gauss=(0.01,) * 3, airspeed_noise_mps=0.1, beta_noise_rad=0.02, initial_tilt_rad=0.01,
+                     initial_yaw_rad=0.03, initial_vel_mps=0.2, initial_pos_m=0.5, initial_gyro_bias_rad_s=1e-3,
+                     initial_accel_bias_mps2=1e-2, initial_wind_mps=1.0)
+    q, v, p = quat_from_euler(0.4, 0.1, 1.0), (10.0, 5.0, -1.0), (1.0, 2.0, -100.0)
+    bg, ba = (0.001, -0.002, 0.003), (0.05, -0.02, 0.01)
+    da, dv, dt = (0.02, -0.01, 0.03), (0.3, 0.1, -0.25), 0.025
+    f = NavigationFilter(t, (0.3, 0.0, 0.1))
+    f.reset(q, v, p, bg, ba, (1.0, 2.0))
+    f.predict(da, dv, dt)
+    q1, v1, p1 = NavigationFilter.propagate(q, v, p, bg, ba, da, dv, dt)[:3]
+    eps, J = 1e-6, np.zeros((9, 15))
+    for j in range(15):
+        dx = np.zeros(15)
+        dx[j] = eps
+        q2, v2, p2 = NavigationFilter.propagate(
+            quat_multiply(q, quat_exp(*dx[0:3])), tuple(np.add(v, dx[3:6])), tuple(np.add(p, dx[6:9])),
+            tuple(np.add(bg, dx[9:12])), tuple(np.add(ba, dx[12:15])), da, dv, dt)[:3]
+        dth = quat_log(quat_multiply((q1[0], -q1[1], -q1[2], -q1[3]), q2))
+        J[:, j] = np.concatenate((dth, np.subtract(v2, v1), np.subtract(p2, p1))) / eps
+    assert np.abs(J - f._F[:9, :15]).max() < 0.01

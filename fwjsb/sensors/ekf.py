@@ -214,9 +214,6 @@ class NavigationFilter:
         self.P = np.diag(np.maximum(np.square(sd), MIN_VARIANCE))
         self.rejected = 0
 
-    def initial_sd(self) -> np.ndarray:
-        return np.sqrt(np.diag(self.P))
-
     # --- prediction ---------------------------------------------------------------------------------------------
     @staticmethod
     def propagate(q: Quat, v: Vec3, p: Vec3, gyro_bias: Vec3, accel_bias: Vec3, delta_angle: Vec3,
