@@ -46,11 +46,12 @@ def test_with_perfect_sensors_the_estimate_is_the_truth_with_no_gps_delay_lag():
     brings the delayed fusion horizon to the present), where the raw GPS position lags by 1.3 m."""
     sets = ["sensors={preset: ardupilot_sitl, scale: 0}", "duration_s=40"]
     for path in (CIRCLE, LINE):
-        # after the start's own error (drawn from the filter's initial covariance, 0.5 deg and 0.5 m) has gone
+        # after the start's own error (drawn from the filter's initial covariance: 0.5 deg, 0.5 m, and a gyro bias
+        # error of 0.002 rad/s that the roll axis learns slowly, still 1e-4 rad of roll at 20-40 s) has gone
         df = fly(path, *sets).frame.query("t_s > 20")
-        for name, tol in (("phi_rad", 1e-5), ("theta_rad", 1e-5), ("psi_rad", 1e-5), ("x_m", 0.01), ("y_m", 0.01),
+        for name, tol in (("phi_rad", 2e-4), ("theta_rad", 2e-4), ("psi_rad", 2e-4), ("x_m", 0.01), ("y_m", 0.01),
                           ("h_m", 0.01), ("ground_speed_mps", 0.01), ("course_rad", 1e-4), ("gamma_rad", 1e-3),
-                          ("p_rad_s", 1e-6), ("q_rad_s", 1e-6), ("r_rad_s", 1e-6)):
+                          ("p_rad_s", 1e-4), ("q_rad_s", 1e-4), ("r_rad_s", 1e-4)):
             assert (df[f"{name}_meas"] - df[name]).abs().max() < tol, (path.stem, name)
     raw = fly(CIRCLE, *sets, "sensors.estimator=fill_in").frame.query("t_s > 20")
     assert np.hypot(raw.x_m_meas - raw.x_m, raw.y_m_meas - raw.y_m).mean() > 1.0  # the raw GPS: delayed and held
@@ -127,10 +128,13 @@ def test_the_filter_coasts_through_a_10_s_gps_outage_without_a_fault(path):
     assert grown > 3.0  # the covariance says it is coasting
 
 
-def test_a_gyro_bias_step_is_learned_by_the_bias_states():
+@pytest.mark.parametrize("preset", ["px4_gazebo", "ardupilot_sitl"])
+def test_a_gyro_bias_step_is_learned_by_the_bias_states(preset):
+    """Also on ArduPilot's gyro, which has no bias of its own (the filter's bias walk is floored so that it can learn
+    one: without the floor the step was never learnt, the gate then refused the GPS, and the estimate left)."""
     step = 0.02  # rad/s on the roll axis, from 10 s on
-    df = fly(LINE, "sensors={preset: px4_gazebo, events: [{kind: gyro_bias_step, start_s: 10, vector: [0.02, 0, 0]}]}",
-             "duration_s=60").frame
+    event = "{kind: gyro_bias_step, start_s: 10, vector: [0.02, 0, 0]}"
+    df = fly(LINE, f"sensors={{preset: {preset}, events: [{event}]}}", "duration_s=60").frame
     jump = df.imu_gyro_bias_x_rad_s[df.t_s >= 10].iloc[0] - df.imu_gyro_bias_x_rad_s[df.t_s < 10].iloc[-1]
     assert jump == pytest.approx(step, rel=0.01)  # the step (and one step of the bias's own random walk)
     late = df[df.t_s > 45]
@@ -196,7 +200,10 @@ def test_bad_estimator_and_event_blocks_are_one_located_line():
             (["sensors={preset: px4_sih, events: [{kind: gyro_bias_step, start_s: 1, vector: [50, 0, 0]}]}"],
              "vector"),
             (["sensors={preset: px4_sih, events: [{kind: gps_outage, start_s: 1, duration_s: -2}]}"],
-             r"sensors\.events\[0\]\.duration_s")):
+             r"sensors\.events\[0\]\.duration_s"),
+            (["sensors={preset: px4_sih, overrides: {imu_rate_hz: 0.001}}"], "sensors.overrides.imu_rate_hz"),
+            (["sensors={preset: px4_sih, overrides: {gps_delay_s: 10}}"],  # 400 steps of re-propagation a step
+             "sensors.overrides.gps_delay_s: 10 s at 40 Hz is 400 guidance steps behind the present")):
         with pytest.raises(InputError, match=match):
             load_scenario(CIRCLE, sets)
 
@@ -229,3 +236,12 @@ def test_the_error_state_transition_is_the_jacobian_of_the_prediction():
         dth = quat_log(quat_multiply((q1[0], -q1[1], -q1[2], -q1[3]), q2))
         J[:, j] = np.concatenate((dth, np.subtract(v2, v1), np.subtract(p2, p1))) / eps
     assert np.abs(J - f._F[:9, :15]).max() < 0.01
+
+
+def test_after_an_outage_in_gusts_the_filter_resets_to_the_gps_instead_of_refusing_it_for_ever():
+    """Light turbulence and a 10 s outage: dead reckoning drifts ~12 m, beyond the gate when the GPS returns; after
+    5 s of refusals the filter resets position and velocity to the GPS (EKF2's behaviour), and tracks again."""
+    df = fly(CIRCLE, "sensors={preset: px4_sih, events: [{kind: gps_outage, start_s: 5, duration_s: 10}]}",
+             "environment={wind_ned_mps: [0, 3, 0], turbulence: light, seed: 1}", "duration_s=40").frame
+    drift = np.hypot(df.x_m_meas - df.x_m, df.y_m_meas - df.y_m)
+    assert df.nav_gps_resets.iloc[-1] >= 1 and drift[df.t_s > 25].max() < 0.5

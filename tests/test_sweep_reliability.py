@@ -229,7 +229,9 @@ def test_a_lost_scheduler_is_one_line_and_keeps_the_rows(tmp_path):
         worker = subprocess.Popen([dask, "worker", address, "--nthreads", "1", "--no-dashboard"],
                                   stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
         out = tmp_path / "lost"
-        proc = _cli("--vary", "environment.seed=1:200:200", "--set", "duration_s=5", "--scheduler", address,
+        # 200 flights of 60 s: ~30 s of work on an idle machine, so that the scheduler dies mid-sweep, after the first
+        # part (written after 5 s)
+        proc = _cli("--vary", "environment.seed=1:200:200", "--set", "duration_s=60", "--scheduler", address,
                     "--out", str(out))
         deadline = time.monotonic() + 90
         while time.monotonic() < deadline and not list((out / "sweep.parts").glob("part-*.parquet")):

@@ -8,8 +8,10 @@ flights can run in worker processes.
 
 from __future__ import annotations
 
+import contextlib
 import math
 import time
+import warnings
 from collections.abc import Callable
 from dataclasses import dataclass
 from operator import itemgetter
@@ -59,6 +61,15 @@ def make_sensors(sc: Scenario, dt_s: float):
 
     seed = sc.sensors.seed if sc.sensors.seed is not None else sc.environment.seed + 1_000_003
     return Sensors(config, seed, dt_s, events=sc.sensors.sensor_events())
+
+
+@contextlib.contextmanager
+def _no_fragmentation_warning():
+    """The recorder's frame holds each column in its own block on purpose (no copy of the recording); pandas warns
+    about 'a highly fragmented frame' when columns are added to one of 100 or more (a flight with the filter's)."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", pd.errors.PerformanceWarning)
+        yield
 
 
 def _one_line_summary(e: BaseException) -> str:
@@ -213,8 +224,9 @@ class FlightLoop:
     def _frame(self) -> pd.DataFrame:
         frame = self.recorder.frame()
         # The common tracking errors, from the recorded position and the path's geometry (the same for every law)
-        frame["path_s_m"], frame["cross_track_m"] = track_errors(self.path, frame["x_m"].to_numpy(),
-                                                                 frame["y_m"].to_numpy())
+        s, e = track_errors(self.path, frame["x_m"].to_numpy(), frame["y_m"].to_numpy())
+        with _no_fragmentation_warning():
+            frame["path_s_m"], frame["cross_track_m"] = s, e
         return frame
 
     def _metrics(self, frame: pd.DataFrame, wall: float) -> dict:
@@ -236,8 +248,9 @@ class FlightLoop:
         loop_wall = time.perf_counter() - self._loop0 if self._loop0 is not None else 0.0
         frame = self._frame()
         try:
-            for name, column in (ctl.flight_columns(frame) if ctl is not None else {}).items():
-                frame[name] = column  # in place: the recorded columns are not copied
+            with _no_fragmentation_warning():
+                for name, column in (ctl.flight_columns(frame) if ctl is not None else {}).items():
+                    frame[name] = column  # in place: the recorded columns are not copied
         except Exception as e:  # noqa: BLE001 - the flight is kept; its diagnostics are missing
             self._late_fault(e)
         metrics = self._metrics(frame, wall=time.perf_counter() - self._wall0)

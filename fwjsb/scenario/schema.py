@@ -261,7 +261,7 @@ class SensorEventSpec(Section):
 
     kind: Literal["gps_outage", "mag_disturbance", "gyro_bias_step"] = num(
         ..., doc="gps_outage: no GPS for the window; mag_disturbance: vector (gauss, body axes) added to the "
-        "magnetometer for the window; gyro_bias_step: vector (rad/s) added to the gyro bias from start_s on")
+        "magnetometer for the window; gyro_bias_step: vector (rad/s) added to the gyro bias for the window")
     start_s: Number = num(..., ge=0.0, le=1e6, doc="when it starts (flight time)")
     duration_s: Number | None = num(None, gt=0.0, le=1e6, doc="how long it lasts; null: to the end")
     vector: tuple[Number, Number, Number] = num((0.0, 0.0, 0.0), doc="the disturbance or the bias step, body x, y, z")
@@ -528,6 +528,20 @@ def _check_consistency(sc: Scenario) -> None:
         raise InputError("duration_s", f"duration x guidance rate = {sc.guidance_steps:,} recorded rows; at most "
                          f"{MAX_RECORDED_ROWS:,} (~360 MB): shorten the flight or lower "
                          "controller.guidance_rate_hz")
+    config = sc.sensors.config()
+    if config is not None and config.imu_rate_hz < sc.guidance_rate_hz:
+        raise InputError("sensors.overrides.imu_rate_hz", f"{config.imu_rate_hz:g} Hz is slower than the guidance "
+                         f"rate ({sc.guidance_rate_hz:g} Hz): the IMU is integrated over every guidance step, and a "
+                         "slower IMU is not modelled")
+    if config is not None and config.estimator == "ekf":
+        from fwjsb.sensors.ekf import MAX_HORIZON_STEPS
+
+        steps = int(round(config.gps_delay_s * sc.guidance_rate_hz))
+        if steps > MAX_HORIZON_STEPS:  # each step re-propagates the present through them (fwjsb/sensors/ekf.py)
+            raise InputError("sensors.overrides.gps_delay_s", f"{config.gps_delay_s:g} s at {sc.guidance_rate_hz:g} "
+                             f"Hz is {steps} guidance steps behind the present; the navigation filter's fusion "
+                             f"horizon holds at most {MAX_HORIZON_STEPS} (as EKF2_DELAY_MAX bounds EKF2's buffers): "
+                             "shorten the delay, lower the guidance rate, or use sensors.estimator: fill_in")
     env = sc.environment
     if not kind.has_air_mass and (any(env.wind_vector_ned_mps) or env.turbulence != "none"):
         key = ("environment.turbulence" if not any(env.wind_vector_ned_mps) else

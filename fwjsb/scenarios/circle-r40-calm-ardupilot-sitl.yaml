@@ -3,8 +3,8 @@ description: |
   circle-r40-calm flown on what an autopilot measures: the sensors and estimates of ArduPilot SITL's
   (fwjsb/sensors/presets.py: IMU at 1 kHz, GPS 5 Hz, 100 ms late, pitot 2 Pa uniform on V^2 / 1.99 at 10 Hz and
   low-passed, baro 0.2 m uniform), read through the navigation filter (fwjsb/sensors/ekf.py), for the law and its
-  inner loops, instead of the true state. Measured: cross-track RMS 0.0354 m, max 0.108 m, airspeed RMS 0.0289 m/s.
-  The base's bounds hold with these sensors.
+  inner loops, instead of the true state. Measured: cross-track RMS 0.0346 m, max 0.107 m, airspeed RMS 0.029 m/s. The
+  base's bounds hold with these sensors.
 plant: jsbsim
 duration_s: 120
 initial: {x_m: 0, y_m: -50, altitude_m: 100, airspeed_mps: 13, heading_deg: 0, s0_m: null}

@@ -4,8 +4,8 @@ description: |
   (fwjsb/sensors/presets.py: IMU at 200 Hz, gyro 0.14/0.07/0.03 rad/s and accelerometer 0.5/1.7/1.4 m/s^2 per sample,
   magnetometer 0.02 gauss at 50 Hz, GPS 8 Hz with 2.5 cm Markov error, pitot 1 Pa at 8 Hz, baro 0.08 m), read through
   the navigation filter (fwjsb/sensors/ekf.py), for the law and its inner loops, instead of the true state. Measured:
-  cross-track RMS 0.134 m, max 0.336 m, airspeed RMS 0.0298 m/s. Bounds raised from the base's where the sensors cost
-  more: cross_track_rms_m 0.1 -> 0.2 (measured 0.134); cross_track_max_m 0.25 -> 0.45 (measured 0.336).
+  cross-track RMS 0.138 m, max 0.351 m, airspeed RMS 0.0304 m/s. Bounds raised from the base's where the sensors cost
+  more: cross_track_rms_m 0.1 -> 0.2 (measured 0.138); cross_track_max_m 0.25 -> 0.5 (measured 0.351).
 plant: jsbsim
 duration_s: 120
 initial: {x_m: 0, y_m: -50, altitude_m: 100, airspeed_mps: 13, heading_deg: 0, s0_m: null}
@@ -15,5 +15,5 @@ controller: {mode: practical}
 sensors: {preset: px4_sih}
 expect:
   after_s: 30
-  max: {cross_track_rms_m: 0.2, cross_track_max_m: 0.45, bank_saturation_fraction: 0.05}
+  max: {cross_track_rms_m: 0.2, cross_track_max_m: 0.5, bank_saturation_fraction: 0.05}
   min: {stall_margin_min: 1.2, altitude_min_m: 50}

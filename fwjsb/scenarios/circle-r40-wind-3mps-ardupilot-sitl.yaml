@@ -3,7 +3,7 @@ description: |
   circle-r40-wind-3mps flown on what an autopilot measures: the sensors and estimates of ArduPilot SITL's
   (fwjsb/sensors/presets.py: IMU at 1 kHz, GPS 5 Hz, 100 ms late, pitot 2 Pa uniform on V^2 / 1.99 at 10 Hz and
   low-passed, baro 0.2 m uniform), read through the navigation filter (fwjsb/sensors/ekf.py), for the law and its
-  inner loops, instead of the true state. Measured: cross-track RMS 0.255 m, max 0.448 m, airspeed RMS 0.0292 m/s. The
+  inner loops, instead of the true state. Measured: cross-track RMS 0.255 m, max 0.449 m, airspeed RMS 0.0293 m/s. The
   base's bounds hold with these sensors.
 plant: jsbsim
 duration_s: 120

@@ -3,8 +3,8 @@ description: |
   figure-eight flown on what an autopilot measures: the sensors and estimates of PX4 SIH's (fwjsb/sensors/presets.py:
   IMU at 200 Hz, gyro 0.14/0.07/0.03 rad/s and accelerometer 0.5/1.7/1.4 m/s^2 per sample, magnetometer 0.02 gauss at
   50 Hz, GPS 8 Hz with 2.5 cm Markov error, pitot 1 Pa at 8 Hz, baro 0.08 m), read through the navigation filter
-  (fwjsb/sensors/ekf.py), for the law and its inner loops, instead of the true state. Measured: cross-track RMS 0.234
-  m, max 0.615 m, airspeed RMS 0.0298 m/s. The base's bounds hold with these sensors.
+  (fwjsb/sensors/ekf.py), for the law and its inner loops, instead of the true state. Measured: cross-track RMS 0.236
+  m, max 0.609 m, airspeed RMS 0.0299 m/s. The base's bounds hold with these sensors.
 plant: jsbsim
 duration_s: 120
 initial: {x_m: -10, y_m: 0, altitude_m: 100, airspeed_mps: 13, heading_deg: 0, s0_m: null}

@@ -60,6 +60,11 @@ ATT, VEL, POS, GYRO_BIAS, ACCEL_BIAS, WIND = (slice(0, 3), slice(3, 6), slice(6,
                                               slice(15, 17))
 STATE_NAMES = ("att_x", "att_y", "att_z", "vel_n", "vel_e", "vel_d", "pos_n", "pos_e", "pos_d", "gyro_bias_x",
                "gyro_bias_y", "gyro_bias_z", "accel_bias_x", "accel_bias_y", "accel_bias_z", "wind_n", "wind_e")
+# The most guidance steps the fusion horizon may lag the present by (the scenario check refuses more): every step
+# re-propagates the present through them, so a 10 s delay at 2 kHz would cost 20,000 propagations a step
+MAX_HORIZON_STEPS = 128
+# GPS refused this long: reset to it (a choice of the order of EKF2's timeouts, e.g. EKF2_NOAID_TOUT)
+GPS_RESET_AFTER_S = 5.0
 AIR_DATA = [3, 4, 5, 15, 16]  # the error-state entries the airspeed depends on: velocity and wind
 SIDESLIP = [0, 1, 2, 3, 4, 5, 15, 16]  # and the sideslip: attitude too
 MIN_VARIANCE = 1e-12  # floor of P's diagonal: rounding must not make a variance negative
@@ -200,6 +205,9 @@ class NavigationFilter:
         self._q_rates[ACCEL_BIAS] = t.accel_bias_walk_mps2_sqrt_s ** 2
         self._q_rates[WIND] = t.wind_walk_mps_sqrt_s ** 2
         self.rejected = 0  # measurements the innovation gate refused
+        self.accepted = 0
+        self.resets = 0  # position and velocity resets to the GPS after it was refused too long (fuse_gps)
+        self._gps_refused_since: float | None = None
 
     # --- state --------------------------------------------------------------------------------------------------
     def reset(self, q: Quat, v: Vec3, p: Vec3, gyro_bias: Vec3 = (0.0, 0.0, 0.0),
@@ -281,6 +289,7 @@ class NavigationFilter:
         if not s > 0.0 or innovation * innovation > self.tuning.gate_sigma ** 2 * s:
             self.rejected += 1
             return False
+        self.accepted += 1
         k = pht / s
         self.P -= k[:, None] * pht
         self._inject(k * innovation)
@@ -295,13 +304,37 @@ class NavigationFilter:
         self.accel_bias = (self.accel_bias[0] + x[12], self.accel_bias[1] + x[13], self.accel_bias[2] + x[14])
         self.wind = (self.wind[0] + x[15], self.wind[1] + x[16])
 
-    def fuse_gps(self, pos_ne: tuple[float, float], vel_ned: Vec3) -> None:
+    def fuse_gps(self, pos_ne: tuple[float, float], vel_ned: Vec3, t_s: float = 0.0) -> None:
+        """GPS position and velocity. Refused by the gate for longer than GPS_RESET_AFTER_S (a long outage in gusts,
+        a heading gone wrong), the filter resets its horizontal position and its velocity to the GPS, as EKF2 does
+        after its GNSS timeout (its reset of position and velocity to the measurement), rather than refusing the
+        GPS for ever."""
         t = self.tuning
         r_pos, r_vel, r_down = t.gps_pos_noise_m ** 2, t.gps_vel_noise_mps ** 2, t.gps_vel_down_noise_mps ** 2
+        accepted = self.accepted
         for i in range(2):
             self._fuse_state(6 + i, 1.0, pos_ne[i] - self.p[i], r_pos)
         for i, r in ((0, r_vel), (1, r_vel), (2, r_down)):
             self._fuse_state(3 + i, 1.0, vel_ned[i] - self.v[i], r)
+        if self.accepted - accepted == 5:
+            self._gps_refused_since = None
+            return
+        if self._gps_refused_since is None:
+            self._gps_refused_since = t_s
+        elif t_s - self._gps_refused_since > GPS_RESET_AFTER_S:
+            self._reset_to_gps(pos_ne, vel_ned, r_pos, (r_vel, r_vel, r_down))
+            self._gps_refused_since = None
+
+    def _reset_to_gps(self, pos_ne, vel_ned, r_pos: float, r_vel) -> None:
+        """Position (north, east) and velocity set to the GPS's, their covariance to its noise, uncorrelated."""
+        self.p = (pos_ne[0], pos_ne[1], self.p[2])
+        self.v = tuple(vel_ned)
+        P = self.P
+        for index, variance in ((6, r_pos), (7, r_pos), (3, r_vel[0]), (4, r_vel[1]), (5, r_vel[2])):
+            P[index, :] = 0.0
+            P[:, index] = 0.0
+            P[index, index] = variance
+        self.resets += 1
 
     def fuse_baro(self, height_m: float) -> None:
         self._fuse_state(8, -1.0, height_m + self.p[2], self.tuning.baro_noise_m ** 2)

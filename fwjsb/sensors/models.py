@@ -378,7 +378,7 @@ class MagneticField:
 class SensorEvent:
     """An estimator fault (a scenario's sensors.events): from start_s for duration_s (inf: to the end).
     gps_outage: no GPS sample; mag_disturbance: `vector` gauss added to the magnetometer's body axes; gyro_bias_step:
-    `vector` rad/s added to the gyro bias (it stays: duration_s is ignored)."""
+    `vector` rad/s added to the gyro bias for the window."""
 
     kind: str
     start_s: float
@@ -450,13 +450,20 @@ class _Imu:
 # The floors of the filter's noise figures where a sensor's figure is 0 (perfect sensors): the filter must still
 # admit what its own models leave out (the trapezoidal position step, a sideslip the rudder loop leaves, the wind's
 # changes), and a zero variance would make its gain singular.
-FILTER_FLOORS = dict(gyro_noise_rad_sqrt_s=1e-5, accel_noise_mps_sqrt_s=1e-3, gyro_bias_walk_rad_s_sqrt_s=1e-6,
-                     accel_bias_walk_mps2_sqrt_s=1e-5, gps_pos_noise_m=0.02, gps_vel_noise_mps=0.02,
-                     gps_vel_down_noise_mps=0.02, baro_noise_m=0.02, mag_noise_gauss=1e-4, airspeed_noise_mps=0.05)
+# The bias walks' floors keep the bias states able to learn a bias that appears in flight (a gyro_bias_step) on a
+# preset whose gyro has none; the magnetometer's floor keeps a few tenths of a degree of heading error inside the gate
+# on a preset whose magnetometer has no noise.
+FILTER_FLOORS = dict(gyro_noise_rad_sqrt_s=1e-5, accel_noise_mps_sqrt_s=1e-3, gyro_bias_walk_rad_s_sqrt_s=1e-4,
+                     accel_bias_walk_mps2_sqrt_s=1e-4, gps_pos_noise_m=0.02, gps_vel_noise_mps=0.02,
+                     gps_vel_down_noise_mps=0.02, baro_noise_m=0.02, mag_noise_gauss=2e-3, airspeed_noise_mps=0.05)
+INITIAL_GYRO_BIAS_FLOOR_RAD_S = 0.002  # ~0.1 deg/s: an in-flight start knows its gyro bias only this well
 WIND_WALK_MPS_SQRT_S = 0.05  # EKF2_WIND_NSD's default: the wind's changes the filter allows for
 BETA_NOISE_RAD = 0.02  # the sideslip the rudder loop leaves: < 0.5 deg in steady wind, 0.8 deg RMS in light turbulence
 INITIAL_SD = dict(initial_tilt_rad=math.radians(0.5), initial_yaw_rad=math.radians(2.0), initial_vel_mps=0.2,
                   initial_pos_m=0.5, initial_wind_mps=1.0)  # an in-flight start; EKF2_ANGERR_INIT 0.1 rad on the ground
+
+
+MAX_VARIANCE_INFLATION = 16.0  # at most 4x the sigma
 
 
 def _markov_variance_inflation(tau_s: float, period_s: float) -> float:
@@ -466,7 +473,9 @@ def _markov_variance_inflation(tau_s: float, period_s: float) -> float:
     if tau_s <= 0.0:
         return 1.0
     a = math.exp(-period_s / tau_s)
-    return (1.0 + a) / (1.0 - a)
+    # capped: an error correlated for ever (a constant bias) cannot be averaged out at all, and an unbounded
+    # inflation would make the filter ignore an accurate GPS (100 m of assumed noise for a 2.5 cm error)
+    return min((1.0 + a) / (1.0 - a), MAX_VARIANCE_INFLATION)
 
 
 def filter_tuning(c: SensorConfig, dt_s: float, airspeed_mps: float) -> FilterTuning:
@@ -492,14 +501,14 @@ def filter_tuning(c: SensorConfig, dt_s: float, airspeed_mps: float) -> FilterTu
     tuned["accel_noise_mps_sqrt_s"] = tuple(max(per_step_sigma(s, c.imu_rate_hz, dt_s) * math.sqrt(dt_s), floor_a)
                                             for s in (c.accel_noise_x_mps2, c.accel_noise_y_mps2, c.accel_noise_z_mps2))
     return FilterTuning(**tuned, wind_walk_mps_sqrt_s=WIND_WALK_MPS_SQRT_S, beta_noise_rad=BETA_NOISE_RAD,
-                        initial_gyro_bias_rad_s=max(c.gyro_bias_turn_on_rad_s, 1e-4),
+                        initial_gyro_bias_rad_s=max(c.gyro_bias_turn_on_rad_s, INITIAL_GYRO_BIAS_FLOOR_RAD_S),
                         initial_accel_bias_mps2=max(c.accel_bias_turn_on_mps2, 1e-3), **INITIAL_SD)
 
 
 NAV_COLUMNS = ("nav_wind_north_mps", "nav_wind_east_mps", "nav_gyro_bias_x_rad_s", "nav_gyro_bias_y_rad_s",
                "nav_gyro_bias_z_rad_s", "nav_accel_bias_x_mps2", "nav_accel_bias_y_mps2", "nav_accel_bias_z_mps2",
                "imu_gyro_bias_x_rad_s", "imu_gyro_bias_y_rad_s", "imu_gyro_bias_z_rad_s", "imu_accel_bias_x_mps2",
-               "imu_accel_bias_y_mps2", "imu_accel_bias_z_mps2",
+               "imu_accel_bias_y_mps2", "imu_accel_bias_z_mps2", "nav_gate_refusals", "nav_gps_resets",
                *(f"nav_sd_{name}_{unit}" for name, unit in zip(STATE_NAMES, (
                    "rad", "rad", "rad", "mps", "mps", "mps", "m", "m", "m", "rad_s", "rad_s", "rad_s", "mps2", "mps2",
                    "mps2", "mps", "mps"), strict=True)))
@@ -568,8 +577,8 @@ class Sensors:
             self._start_filter(true_state, wind_ned_mps)
 
     def _start_filter(self, s: ReducedState, wind_ned_mps) -> None:
-        """The filter's first estimate: the truth plus an error drawn from its initial covariance (an autopilot
-        that has been flying a while, with the tuning's initial standard deviations)."""
+        """The filter's first estimate: the truth (and the IMU's true biases) plus an error drawn from its initial
+        covariance (an autopilot that has been flying a while, with the tuning's initial standard deviations)."""
         tuning = filter_tuning(self.config, self.dt_s, s.v_mps)
         self.filter = NavigationFilter(tuning, self.field.ned)
         draw = self._rand["filter"].draw
@@ -579,7 +588,10 @@ class Sensors:
         v = tuple(vi + t.initial_vel_mps * draw() for vi in true_velocity_ned_mps(s))
         p = (s.x_m + t.initial_pos_m * draw(), s.y_m + t.initial_pos_m * draw(), -s.h_m + t.initial_pos_m * draw())
         wind = (wind_ned_mps[0] + t.initial_wind_mps * draw(), wind_ned_mps[1] + t.initial_wind_mps * draw())
-        self.filter.reset(q, v, p, wind_ne=wind)
+        # the biases too: the IMU's true turn-on biases, known to the initial standard deviations
+        gyro_bias = tuple(b + t.initial_gyro_bias_rad_s * draw() for b in self._imu.gyro_bias)
+        accel_bias = tuple(b + t.initial_accel_bias_mps2 * draw() for b in self._imu.accel_bias)
+        self.filter.reset(q, v, p, gyro_bias, accel_bias, wind)
         self._horizon: deque = deque()  # per step since the horizon: (imu sample, dt, samples taken then)
 
     # --- the sensors, each at its rate ------------------------------------------------------------------------------
@@ -631,10 +643,10 @@ class Sensors:
         return any(e.kind == kind and e.active(t_s) for e in self.events)
 
     def _event_vector(self, kind: str, t_s: float) -> tuple[float, float, float]:
-        """The sum of the vectors of the events of this kind acting now (a bias step acts from its start on)."""
+        """The sum of the vectors of the events of this kind acting now."""
         total = [0.0, 0.0, 0.0]
         for e in self.events:
-            if e.kind == kind and (e.active(t_s) or (kind == "gyro_bias_step" and t_s >= e.start_s)):
+            if e.kind == kind and e.active(t_s):
                 for i in range(3):
                     total[i] += e.vector[i]
         return tuple(total)
@@ -691,7 +703,7 @@ class Sensors:
             f.predict(da, dv, dt)
             self._fuse(samples)
         if "gps" in new:  # the GPS measures the truth of the horizon's time (its delay ago)
-            f.fuse_gps(*new["gps"])
+            f.fuse_gps(*new["gps"], t_s=s.t_s)
         q, v, p = f.present((entry["imu"][0], entry["imu"][1], dt) for entry, dt in self._horizon)
         phi, theta, psi = euler_from_quat(q)
         rates_accel = self._rates_and_accel(s, f.gyro_bias, f.accel_bias)
@@ -728,10 +740,12 @@ class Sensors:
             thrust_n=s.thrust_n, accel_x_mps2=accel_x)
 
     def nav_row(self) -> tuple:
-        """The filter's wind and biases, the IMU's true biases and the filter's standard deviations (NAV_COLUMNS)."""
+        """The filter's wind and biases, the IMU's true biases, the measurements its gate has refused and its resets
+        to the GPS so far, and its standard deviations (NAV_COLUMNS; they are the fusion horizon's: the GPS delay
+        ago, where the covariance is computed)."""
         if not self.uses_filter:
             return ()
         f, imu = self.filter, self._imu
         return (*f.wind, *f.gyro_bias, *f.accel_bias,
                 *(imu.gyro_bias[i] + imu.extra_gyro_bias[i] for i in range(3)), *imu.accel_bias,
-                *f.standard_deviations())
+                float(f.rejected), float(f.resets), *f.standard_deviations())
