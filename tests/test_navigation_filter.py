@@ -201,7 +201,6 @@ def test_bad_estimator_and_event_blocks_are_one_located_line():
              "vector"),
             (["sensors={preset: px4_sih, events: [{kind: gps_outage, start_s: 1, duration_s: -2}]}"],
              r"sensors\.events\[0\]\.duration_s"),
-            (["sensors={preset: px4_sih, overrides: {imu_rate_hz: 0.001}}"], "sensors.overrides.imu_rate_hz"),
             (["sensors={preset: px4_sih, overrides: {gps_delay_s: 10}}"],  # 400 steps of re-propagation a step
              "sensors.overrides.gps_delay_s: 10 s at 40 Hz is 400 guidance steps behind the present")):
         with pytest.raises(InputError, match=match):
@@ -245,3 +244,13 @@ def test_after_an_outage_in_gusts_the_filter_resets_to_the_gps_instead_of_refusi
              "environment={wind_ned_mps: [0, 3, 0], turbulence: light, seed: 1}", "duration_s=40").frame
     drift = np.hypot(df.x_m_meas - df.x_m, df.y_m_meas - df.y_m)
     assert df.nav_gps_resets.iloc[-1] >= 1 and drift[df.t_s > 25].max() < 0.5
+
+
+def test_the_filter_flies_the_papers_point_mass_model_at_1_khz_on_a_200_hz_imu():
+    """Guidance faster than PX4 SIH's IMU: each step gets one sample's noise (models.per_step_sigma); the flight is
+    accepted and flies."""
+    flight = fly(SCENARIO_DIR / "paper-sec4-reduced.yaml", "sensors.preset=px4_sih", "controller.mode=practical",
+                 "duration_s=3")
+    df = flight.frame
+    assert flight.metrics["fault"] is None and np.isfinite(df.filter(like="nav_sd_").to_numpy()).all()
+    assert np.hypot(df.x_m_meas - df.x_m, df.y_m_meas - df.y_m).iloc[-1] < 0.5

@@ -529,10 +529,6 @@ def _check_consistency(sc: Scenario) -> None:
                          f"{MAX_RECORDED_ROWS:,} (~360 MB): shorten the flight or lower "
                          "controller.guidance_rate_hz")
     config = sc.sensors.config()
-    if config is not None and config.imu_rate_hz < sc.guidance_rate_hz:
-        raise InputError("sensors.overrides.imu_rate_hz", f"{config.imu_rate_hz:g} Hz is slower than the guidance "
-                         f"rate ({sc.guidance_rate_hz:g} Hz): the IMU is integrated over every guidance step, and a "
-                         "slower IMU is not modelled")
     if config is not None and config.estimator == "ekf":
         from fwjsb.sensors.ekf import MAX_HORIZON_STEPS
 

@@ -394,7 +394,9 @@ EVENT_KINDS = ("gps_outage", "mag_disturbance", "gyro_bias_step")
 
 def per_step_sigma(per_sample_sigma: float, rate_hz: float, dt_s: float) -> float:
     """The noise of the mean of a source's samples over one step: per-sample sigma / sqrt(f dt), at least one
-    sample per step (a rate of inf: the figure is per guidance step)."""
+    sample per step (a rate of inf: the figure is per guidance step). An IMU slower than the guidance (the paper's
+    1 kHz point-mass flights on PX4 SIH's 200 Hz IMU) gives each step one sample's noise: held samples are not
+    modelled."""
     samples = rate_hz * dt_s
     return per_sample_sigma / math.sqrt(samples) if math.isfinite(samples) and samples > 1.0 else per_sample_sigma
 
