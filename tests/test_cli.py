@@ -127,3 +127,33 @@ def test_report_writes_the_papers_figures(flown, tmp_path):
     assert r.returncode == 0, r.stderr
     names = {p.name for p in (tmp_path / "rep").iterdir()}
     assert {"airspeed.png", "thrust.png", "angles.png", "tau.png", "omega.png", "path.png"} <= names
+
+
+def test_compare_off_a_terminal_names_each_flight_by_scenario_and_law_in_its_progress_lines(tmp_path, monkeypatch,
+                                                                                            capsys):
+    """Progress lines (fwjsb/cli/progress.py: every LINE_EVERY_S off a terminal, here every update) name the flight
+    and the law, and the command's own task counts the flights."""
+    from fwjsb.cli import main as cli
+    from fwjsb.cli import progress
+    from fwjsb.core.resources import SCENARIO_DIR
+
+    monkeypatch.setattr(progress, "LINE_EVERY_S", 0.0)
+    scenario = str(SCENARIO_DIR / "circle-r40-calm.yaml")
+    code = cli.main(["compare", scenario, "--laws", "flores,l1_tecs", "--set", "duration_s=2", "--out",
+                     str(tmp_path / "cmp"), "--no-rrd"])
+    err = capsys.readouterr().err
+    assert code == 0, err
+    assert "circle-r40-calm / l1_tecs: 2/2 s flown (100 %)" in err and "compare: 2/2 flights (100 %)" in err
+
+
+def test_live_progress_on_a_terminal_draws_rich_bars_and_leaves_no_line(monkeypatch):
+    import io
+
+    from fwjsb.cli.progress import Progress
+
+    stream = io.StringIO()
+    with Progress(stream, live=True) as bars:
+        task = bars.add("a flight", 10.0, "s flown")
+        for k in range(11):
+            task.update(float(k))
+    assert "a flight: " not in stream.getvalue()  # no plain lines: the bars are rich's, removed at the end

@@ -278,11 +278,25 @@ def test_a_full_disk_mid_sweep_names_the_file_says_resume_and_leaves_no_temporar
     assert sorted(done["index"]) == list(range(6))
 
 
-def test_progress_says_rate_and_time_left():
-    stream = io.StringIO()
-    show = sweep.progress_printer(stream, every_s=0.0001)
-    show(250, 1000, 3, 50.0)
-    assert "flights 250/1,000, 3 with a fault, 5.00/s, 50s flown, ~2m30s left" in stream.getvalue()
+def test_progress_off_a_terminal_is_a_line_every_few_seconds_with_done_total_elapsed_and_time_left(monkeypatch):
+    from fwjsb.cli import progress
+    from fwjsb.cli.sweep import flights_progress
+
+    clock = [1000.0]
+    monkeypatch.setattr(progress.time, "monotonic", lambda: clock[0])
+    stream = io.StringIO()  # not a terminal
+    with progress.Progress(stream) as bars:
+        show = flights_progress(bars)
+        show(1, 1000, 0, 1.0)
+        clock[0] += 2.0
+        show(100, 1000, 0, 2.0)  # within the 5 s: nothing
+        assert stream.getvalue() == ""
+        clock[0] += 48.0
+        show(250, 1000, 3, 50.0)
+        show(1000, 1000, 3, 200.0)  # the end of a task that printed: a last line
+    lines = stream.getvalue().splitlines()
+    assert lines[0] == "sweep: 250/1,000 flights (25 %), 50s elapsed, ~2m30s left, 3 with a fault"
+    assert lines[1].startswith("sweep: 1,000/1,000 flights (100 %)") and len(lines) == 2
 
 
 def test_parts_with_different_columns_and_kinds_merge_into_one_table(tmp_path):

@@ -6,6 +6,7 @@ import os
 import sys
 from pathlib import Path
 
+from fwjsb.cli import progress
 from fwjsb.cli.common import fly_and_keep, fmt, run_dirs, warn_about
 from fwjsb.cli.stop import EXIT_INPUT, EXIT_MISSED, EXIT_OK, STOP, check_stop
 from fwjsb.core.errors import InputError
@@ -15,6 +16,12 @@ def _check_one(sc, out: Path | None, rrd: bool) -> tuple[dict, str, str | None, 
     """Fly one scenario of `check` (in this process or a worker): (metrics, status, run dir, a Rerun writer stuck)."""
     flight, out = fly_and_keep(sc, out, rrd)
     return flight.metrics, flight.status, (os.fsdecode(out) if out is not None else None), STOP.abandon
+
+
+def _check_one_quietly(sc, out: Path | None, rrd: bool):
+    """_check_one in a worker process: no bar of its own (two processes' bars would share one line)."""
+    with progress.silenced():
+        return _check_one(sc, out, rrd)
 
 
 def _fly_in_order(scenarios, outs, rrd: bool, jobs: int):
@@ -33,7 +40,7 @@ def _fly_in_order(scenarios, outs, rrd: bool, jobs: int):
 
     pool = ProcessPoolExecutor(max_workers=jobs, mp_context=multiprocessing.get_context("fork"))
     try:
-        futures = [pool.submit(_check_one, sc, out, rrd) for sc, out in zip(scenarios, outs, strict=True)]
+        futures = [pool.submit(_check_one_quietly, sc, out, rrd) for sc, out in zip(scenarios, outs, strict=True)]
         for future in futures:
             while True:
                 if STOP():
@@ -76,40 +83,44 @@ def cmd_check(args) -> int:
     infeasible = known_misses = 0
     print(f"{'scenario':32} {'metric':28} {'bound':>12} {'value':>12}  result")
     turns = [warn_about(sc).turn for sc in scenarios]
-    # strict=False: the flights stop early on a signal, and what finished is reported
-    for sc, path, turn, (metrics, status, out, abandon) in zip(
-            scenarios, args.scenarios, turns, _fly_in_order(scenarios, outs, not args.no_rrd, jobs), strict=False):
-        STOP.abandon = STOP.abandon or abandon
-        if status == "interrupted":
-            break
-        if turn:
-            infeasible += 1
-            print(f"{sc.name:32} INFEASIBLE: {turn}")
-        baseline = baselines.get(sc.name)
-        verdict = regression.evaluate(sc, metrics, os.fsdecode(path), baseline if baseline_dir else None, out)
-        verdicts.append(verdict)
-        for metric, bound, value, passed in verdict.bounds:
-            print(f"{sc.name:32} {metric:28} {bound:>12} {fmt(value):>12}  {'pass' if passed else 'MISS'}")
-        if verdict.note:
-            print(f"{sc.name:32} ({verdict.note})")
-        if baseline_dir and baseline is None:
-            print(f"{sc.name:32} (no baseline in {baseline_dir}: drift not checked)")
-        for d in verdict.drift:
-            if d.worse or d.better:
-                word = "WORSE" if d.worse else "better"
-                print(f"{sc.name:32} {'drift ' + d.metric:28} {fmt(d.baseline):>12} {fmt(d.value):>12}  {word} "
-                      f"(baseline -> now, allowed {d.allowed})")
-        if not sc.expect.has_bounds:
-            print(f"{sc.name:32} (no bounds: checked only that the flight ends without a fault)")
-        if sc.expect.known_miss and not verdict.bounds_passed:
-            known_misses += 1
-            print(f"{sc.name:32} known miss (expect.known_miss): {sc.expect.known_miss}")
-        elif sc.expect.known_miss:
-            print(f"{sc.name:32} meets its bounds although marked known_miss: remove the mark?")
-        if out is not None:
-            print(f"{sc.name:32} wrote {out}")
-        if save_dir is not None:
-            print(f"{sc.name:32} baseline saved: {regression.save_baseline(save_dir, sc, metrics)}")
+    with progress.Progress() as bars:  # one bar for the command (each flight's own too, when flown here)
+        overall = bars.add(f"check ({jobs} job{'s' if jobs > 1 else ''})", len(scenarios), "scenarios")
+        results = _fly_in_order(scenarios, outs, not args.no_rrd, jobs)
+        # strict=False: the flights stop early on a signal, and what finished is reported
+        for k, (sc, path, turn, (metrics, status, out, abandon)) in enumerate(zip(
+                scenarios, args.scenarios, turns, results, strict=False)):
+            overall.update(k + 1)
+            STOP.abandon = STOP.abandon or abandon
+            if status == "interrupted":
+                break
+            if turn:
+                infeasible += 1
+                print(f"{sc.name:32} INFEASIBLE: {turn}")
+            baseline = baselines.get(sc.name)
+            verdict = regression.evaluate(sc, metrics, os.fsdecode(path), baseline if baseline_dir else None, out)
+            verdicts.append(verdict)
+            for metric, bound, value, passed in verdict.bounds:
+                print(f"{sc.name:32} {metric:28} {bound:>12} {fmt(value):>12}  {'pass' if passed else 'MISS'}")
+            if verdict.note:
+                print(f"{sc.name:32} ({verdict.note})")
+            if baseline_dir and baseline is None:
+                print(f"{sc.name:32} (no baseline in {baseline_dir}: drift not checked)")
+            for d in verdict.drift:
+                if d.worse or d.better:
+                    word = "WORSE" if d.worse else "better"
+                    print(f"{sc.name:32} {'drift ' + d.metric:28} {fmt(d.baseline):>12} {fmt(d.value):>12}  {word} "
+                          f"(baseline -> now, allowed {d.allowed})")
+            if not sc.expect.has_bounds:
+                print(f"{sc.name:32} (no bounds: checked only that the flight ends without a fault)")
+            if sc.expect.known_miss and not verdict.bounds_passed:
+                known_misses += 1
+                print(f"{sc.name:32} known miss (expect.known_miss): {sc.expect.known_miss}")
+            elif sc.expect.known_miss:
+                print(f"{sc.name:32} meets its bounds although marked known_miss: remove the mark?")
+            if out is not None:
+                print(f"{sc.name:32} wrote {out}")
+            if save_dir is not None:
+                print(f"{sc.name:32} baseline saved: {regression.save_baseline(save_dir, sc, metrics)}")
     failed_write = None
     for option, path, text in (("--junit", args.junit, regression.junit_xml), ("--json", args.json,
                                                                                regression.json_report)):

@@ -9,19 +9,6 @@ from fwjsb.cli.stop import STOP
 from fwjsb.core.errors import InputError
 from fwjsb.evaluation.regression import format_value as fmt
 
-
-def progress(label: str):
-    if not sys.stderr.isatty():
-        return None
-
-    def show(fraction: float) -> None:
-        n = int(30 * fraction)
-        sys.stderr.write(f"\r{label} [{'#' * n}{'.' * (30 - n)}] {100 * fraction:3.0f}%")
-        sys.stderr.flush()
-
-    return show
-
-
 SUMMARY = ("cross_track_rms_m", "cross_track_max_m", "along_track_rms_m", "airspeed_rms_mps", "settling_time_s",
            "bank_saturation_fraction", "altitude_change_m", "sim_time_s", "wall_time_s")
 
@@ -41,13 +28,18 @@ def print_summary(flight, out: Path | None) -> None:
         print(f"  wrote {out}")
 
 
-def fly(sc):
+def fly(sc, label: str | None = None):
+    """One flight with its progress (fwjsb/cli/progress.py): a bar on a terminal, a line every few seconds
+    elsewhere; `label` names it (compare: scenario / law)."""
+    from fwjsb.cli import progress
     from fwjsb.flight.loop import run
 
-    show = progress(sc.name) if sc.guidance_steps > 2_000 else None
-    flight = run(sc, on_progress=show, should_stop=STOP)
-    if show:
-        sys.stderr.write("\r" + " " * 60 + "\r")
+    if progress.disabled():
+        return run(sc, should_stop=STOP)
+    with progress.joined() as p:
+        task = p.add(label or sc.name, sc.duration_s, "s flown")
+        flight = run(sc, on_progress=lambda fraction: task.update(fraction * sc.duration_s), should_stop=STOP)
+        task.update(sc.duration_s)
     return flight
 
 

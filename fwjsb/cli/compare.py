@@ -6,6 +6,7 @@ import sys
 from pathlib import Path
 
 from fwjsb.cli.common import fly
+from fwjsb.cli.progress import Progress
 from fwjsb.cli.stop import EXIT_FAULT, EXIT_OK, STOP
 
 
@@ -17,7 +18,17 @@ def cmd_compare(args) -> int:
     plan = compare.plan_flights(args.scenarios, laws, args.set)  # every flight validated before DIR is claimed
     out = normalise_out(args.out) if args.out is not None else default_run_dir(Path("runs"), "compare")
     tmp = claim_run_dir(out)  # DIR.incomplete first: a run killed mid-way leaves it, plainly marked
-    flights = compare.fly_all(args.scenarios, laws, args.set, fly=fly, should_stop=STOP, plan=plan)
+    with Progress() as bars:
+        every = bars.add("compare", len(plan), "flights")
+        flown = []
+
+        def fly_one(sc):
+            flight = fly(sc, label=f"{sc.name} / {sc.controller.law}")
+            flown.append(flight)
+            every.update(len(flown))
+            return flight
+
+        flights = compare.fly_all(args.scenarios, laws, args.set, fly=fly_one, should_stop=STOP, plan=plan)
     interrupted = STOP() or any(f.status == "interrupted" for _, _, f in flights)
     print(compare.markdown(compare.table(flights)))
     try:

@@ -6,8 +6,22 @@ import os
 import sys
 from pathlib import Path
 
+from fwjsb.cli.progress import Progress
 from fwjsb.cli.stop import EXIT_FAULT, EXIT_OK, STOP
 from fwjsb.core.errors import InputError
+
+
+def flights_progress(bars: Progress):
+    """The sweep's progress(done, total, failed, elapsed) as one task of `bars`: a bar on a terminal, a line every
+    few seconds elsewhere, with the flights that faulted."""
+    task = []
+
+    def show(done: int, total: int, failed: int, elapsed: float) -> None:
+        if not task:
+            task.append(bars.add("sweep", total, "flights"))
+        task[0].update(done, note=f"{failed:,} with a fault")
+
+    return show
 
 
 def cmd_sweep(args) -> int:
@@ -46,10 +60,11 @@ def cmd_sweep(args) -> int:
         if STOP():
             return _interrupted_before_flying()
         print(f"sweep: {plan.size:,} flights ({', '.join(plan.laws)}) into {out}", file=sys.stderr)
-        df = sweep.run_sweep(plan, out, keep=keep, resume=args.resume, should_stop=STOP,
-                             progress=sweep.progress_printer(), client=client, specs=specs,
-                             columns=sweep_report.columns_needed(plan),
-                             notice=lambda text: print(f"fwjsb: {text}", file=sys.stderr))
+        with Progress() as bars:
+            df = sweep.run_sweep(plan, out, keep=keep, resume=args.resume, should_stop=STOP,
+                                 progress=flights_progress(bars), client=client, specs=specs,
+                                 columns=sweep_report.columns_needed(plan),
+                                 notice=lambda text: print(f"fwjsb: {text}", file=sys.stderr))
     finally:
         sweep.close_client(client)
     if not len(df):

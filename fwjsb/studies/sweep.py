@@ -34,7 +34,6 @@ import json
 import math
 import os
 import re
-import sys
 import time
 import uuid
 from collections import deque
@@ -762,34 +761,3 @@ def _fly(client, specs: Flights, todo: np.ndarray, writer, folder: Path, keep, s
         for future in pending:
             future.cancel()
         writer.flush()
-
-
-def progress_printer(stream=sys.stderr, every_s: float | None = None):
-    """Flights done, their rate and the time left: on a terminal a line rewritten in place, elsewhere (a log) a
-    line every 30 s."""
-    every_s = every_s if every_s is not None else (0.0 if stream.isatty() else 30.0)
-    shown = {"at": -math.inf}
-
-    def show(done: int, total: int, failed: int, elapsed: float) -> None:
-        if done < total and time.monotonic() - shown["at"] < every_s:
-            return
-        shown["at"] = time.monotonic()
-        rate = done / elapsed if elapsed > 0 else math.nan
-        left = (total - done) / rate if rate > 0 else math.nan
-        text = (f"flights {done:,}/{total:,}, {failed:,} with a fault, {rate:.2f}/s, {_duration(elapsed)} flown, "
-                f"~{_duration(left)} left")
-        if every_s == 0.0:
-            stream.write("\r" + text + "   " + ("\n" if done == total else ""))
-        else:
-            stream.write(text + "\n")
-        stream.flush()
-
-    return show
-
-
-def _duration(seconds: float) -> str:
-    if not math.isfinite(seconds):
-        return "?"
-    seconds = int(round(seconds))
-    h, rest = divmod(seconds, 3600)
-    return f"{h}h{rest // 60:02d}m" if h else (f"{rest // 60}m{rest % 60:02d}s" if rest >= 60 else f"{rest}s")
