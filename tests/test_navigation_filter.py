@@ -20,7 +20,7 @@ from fwjsb.sensors.ekf import (
     quat_log,
     quat_multiply,
 )
-from fwjsb.sensors.models import true_velocity_ned_mps
+from tools.nav_filter_table import anees_samples
 
 CIRCLE = SCENARIO_DIR / "circle-r40-calm.yaml"
 LINE = SCENARIO_DIR / "line-offset-30m.yaml"
@@ -29,16 +29,6 @@ WHITE_GPS = "sensors.overrides={gps_pos_tau_s: 0, gps_vel_tau_s: 0}"  # the filt
 
 def fly(path, *sets):
     return run(load_scenario(path, list(sets)))
-
-
-def errors(st, f):
-    """(attitude, velocity, position) error of the filter's state against the truth, in its error-state terms."""
-    qt = quat_from_euler(st.phi_rad, st.theta_rad, st.psi_rad)
-    qe = f.q
-    att = np.array(quat_log(quat_multiply((qe[0], -qe[1], -qe[2], -qe[3]), qt)))
-    vel = np.array(true_velocity_ned_mps(st)) - np.array(f.v)
-    pos = np.array((st.x_m, st.y_m, -st.h_m)) - np.array(f.p)
-    return att, vel, pos
 
 
 def test_with_perfect_sensors_the_estimate_is_the_truth_with_no_gps_delay_lag():
@@ -57,29 +47,6 @@ def test_with_perfect_sensors_the_estimate_is_the_truth_with_no_gps_delay_lag():
     assert np.hypot(raw.x_m_meas - raw.x_m, raw.y_m_meas - raw.y_m).mean() > 1.0  # the raw GPS: delayed and held
 
 
-def anees(path, *sets, seeds=20, duration_s=30.0, every=8):
-    """The average NEES over the seeds of attitude, velocity and position (3 dof each), at every `every` steps after
-    the first 5 s."""
-    runs = []
-    for seed in range(1, seeds + 1):
-        sc = load_scenario(path, [f"sensors={{preset: px4_sih, seed: {seed}}}", WHITE_GPS, f"duration_s={duration_s}",
-                                  *sets])
-        loop = FlightLoop(sc)
-        loop.reset()
-        k, rows = 0, []
-        while not loop.done:
-            st, _ = loop.observe()
-            f = loop.sensors.filter
-            if k % every == 0 and st.t_s >= 5.0:
-                P = f.P
-                rows.append([float(e @ np.linalg.solve(P[s, s], e))
-                             for e, s in zip(errors(st, f), (slice(0, 3), slice(3, 6), slice(6, 9)), strict=True)])
-            loop.step()
-            k += 1
-        runs.append(rows)
-    return np.mean(np.array(runs), axis=0)  # (samples, 3)
-
-
 # chi-square 95 % band of the sum of 20 NEES of 3 dof (60 dof), divided by 20
 BAND_20_SEEDS = (40.482 / 20.0, 83.298 / 20.0)
 
@@ -91,7 +58,7 @@ def test_the_filter_is_consistent_its_nees_inside_the_chi_square_band_over_20_se
     Markov GPS the position NEES is ~5.5, docs/sensors.md). At least 85 % of the samples of each ANEES inside the 95 %
     band, and its time average inside too."""
     lo, hi = BAND_20_SEEDS
-    a = anees(path, f"environment.wind_ned_mps=[0, {wind}, 0]")
+    a = anees_samples(path, [WHITE_GPS, f"environment.wind_ned_mps=[0, {wind}, 0]"])
     for i, name in enumerate(("attitude", "velocity", "position")):
         inside = np.mean((a[:, i] >= lo) & (a[:, i] <= hi))
         assert inside >= 0.85 and lo <= a[:, i].mean() <= hi, (name, inside, a[:, i].mean())

@@ -17,8 +17,7 @@ from fwjsb.core.resources import SCENARIO_DIR
 from fwjsb.flight.loop import FlightLoop, run
 from fwjsb.outputs.markdown import replace_block
 from fwjsb.scenario.loader import load_scenario
-from fwjsb.sensors.ekf import quat_from_euler, quat_log, quat_multiply
-from fwjsb.sensors.models import true_velocity_ned_mps
+from fwjsb.sensors.models import filter_errors
 
 DOC = Path(__file__).resolve().parents[1] / "docs" / "sensors.md"
 SCENARIO = SCENARIO_DIR / "circle-r40-wind-3mps.yaml"
@@ -51,29 +50,31 @@ def error_table() -> str:
     return "\n".join(out)
 
 
-def anees(sets: list[str], seeds: int = 20, duration_s: float = 30.0) -> tuple[float, float, float]:
-    """The time-averaged ANEES of attitude, velocity and position (3 dof each: 3 when consistent)."""
+def anees_samples(path: Path, sets: list[str], seeds: int = 20, duration_s: float = 30.0,
+                  every: int = 8) -> np.ndarray:
+    """The average NEES over the seeds of attitude, velocity and position (3 dof each: 3 when consistent) on PX4
+    SIH's sensors, at every `every` guidance steps from 5 s on: an array (samples, 3)."""
     runs = []
     for seed in range(1, seeds + 1):
-        loop = FlightLoop(load_scenario(SCENARIO_DIR / "circle-r40-calm.yaml",
-                                        [f"sensors={{preset: px4_sih, seed: {seed}}}", f"duration_s={duration_s}",
-                                         *sets]))
+        loop = FlightLoop(load_scenario(path, [f"sensors={{preset: px4_sih, seed: {seed}}}",
+                                               f"duration_s={duration_s}", *sets]))
         loop.reset()
         rows, k = [], 0
         while not loop.done:
             st, _ = loop.observe()
             f = loop.sensors.filter
-            if k % 8 == 0 and st.t_s >= 5.0:
-                qt, qe = quat_from_euler(st.phi_rad, st.theta_rad, st.psi_rad), f.q
-                errors = (np.array(quat_log(quat_multiply((qe[0], -qe[1], -qe[2], -qe[3]), qt))),
-                          np.array(true_velocity_ned_mps(st)) - np.array(f.v),
-                          np.array((st.x_m, st.y_m, -st.h_m)) - np.array(f.p))
+            if k % every == 0 and st.t_s >= 5.0:
                 rows.append([float(e @ np.linalg.solve(f.P[s, s], e)) for e, s in zip(
-                    errors, (slice(0, 3), slice(3, 6), slice(6, 9)), strict=True)])
+                    filter_errors(st, f), (slice(0, 3), slice(3, 6), slice(6, 9)), strict=True)])
             loop.step()
             k += 1
         runs.append(rows)
-    return tuple(float(x) for x in np.mean(np.array(runs), axis=(0, 1)))
+    return np.mean(np.array(runs), axis=0)
+
+
+def anees(sets: list[str]) -> tuple[float, float, float]:
+    """anees_samples on the R = 40 m calm circle, averaged over time."""
+    return tuple(float(x) for x in anees_samples(SCENARIO_DIR / "circle-r40-calm.yaml", sets).mean(axis=0))
 
 
 def consistency_table() -> str:

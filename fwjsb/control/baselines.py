@@ -154,9 +154,11 @@ class NpfgTecsSpec(_AutopilotSpec):
     gains: NpfgTecsGainsSpec = Field(default_factory=NpfgTecsGainsSpec)
 
 
-def _overrides(gains: Section, prefix: str, names) -> dict:
-    """{name: value} for the gains `prefix + name` the scenario set."""
-    return {name: value for name in names if (value := getattr(gains, prefix + name)) is not None}
+def _overrides(gains: Section, prefix: str) -> dict:
+    """{name: value} for the gains `prefix + name` the scenario set: each gain of the block is named after the
+    parameter it sets (tecs_time_const_s -> TECSParams.time_const_s)."""
+    return {key[len(prefix):]: value for key in type(gains).model_fields
+            if key.startswith(prefix) and (value := getattr(gains, key)) is not None}
 
 
 # --------------------------------------------------------------------------------------------------
@@ -240,9 +242,7 @@ def tecs_params(sc, airframe: Airframe, v_ref: float) -> TECSParams:
         p = replace(p, throttle_cruise=fig["throttle_cruise"], climb_max_mps=fig["climb_max_mps"],
                     sink_min_mps=fig["sink_min_mps"], airspeed_min_mps=v_min, airspeed_cruise_mps=v_cruise,
                     airspeed_max_mps=v_max)
-    return replace(p, **_overrides(sc.controller.gains, "tecs_", (
-        "time_const_s", "thr_damp", "integ_gain", "ptch_damp", "spd_weight", "rll2thr", "climb_max_mps",
-        "sink_min_mps", "sink_max_mps", "vert_acc_mps2", "throttle_cruise")))
+    return replace(p, **_overrides(sc.controller.gains, "tecs_"))
 
 
 def px4_tecs_params(sc, airframe: Airframe, v_ref: float) -> PX4TECSParams:
@@ -259,10 +259,7 @@ def px4_tecs_params(sc, airframe: Airframe, v_ref: float) -> PX4TECSParams:
                     climb_max_mps=fig["climb_max_mps"],
                     sink_min_mps=fig["sink_min_mps"], airspeed_min_mps=v_min, airspeed_trim_mps=v_trim,
                     airspeed_max_mps=v_max)
-    return replace(p, **_overrides(sc.controller.gains, "tecs_", (
-        "alt_time_const_s", "tas_time_const_s", "hrate_ff", "thr_damping", "thr_integ", "pitch_integ", "ptch_damp",
-        "rll2thr", "spd_weight", "climb_max_mps", "sink_min_mps", "sink_max_mps", "vert_acc_mps2",
-        "ste_rate_time_const_s", "seb_rate_ff", "throttle_trim")))
+    return replace(p, **_overrides(sc.controller.gains, "tecs_"))
 
 
 # --------------------------------------------------------------------------------------------------
@@ -487,7 +484,7 @@ class NpfgTecsLaw(_AutopilotLaw):
 
 def l1_params(sc) -> L1Params:
     p = L1Params() if sc.controller.tuning == "published" else replace(L1Params(), period_s=RETUNED_L1_PERIOD_S)
-    return replace(p, **_overrides(sc.controller.gains, "l1_", ("period_s", "damping", "xtrack_i")))
+    return replace(p, **_overrides(sc.controller.gains, "l1_"))
 
 
 def npfg_params(sc, airframe: Airframe, v_ref: float) -> NPFGParams:
@@ -496,7 +493,7 @@ def npfg_params(sc, airframe: Airframe, v_ref: float) -> NPFGParams:
         p = replace(p, period_s=RETUNED_NPFG_PERIOD_S,
                     roll_time_constant_s=roll_time_constant_s(sc.controller.roll_time_constant_s),
                     airspeed_max_mps=_retuned_airspeeds(airframe, v_ref)[2])
-    return replace(p, **_overrides(sc.controller.gains, "npfg_", ("period_s", "damping", "roll_time_constant_s")))
+    return replace(p, **_overrides(sc.controller.gains, "npfg_"))
 
 
 def build_l1_tecs(setup: LawSetup) -> L1TecsLaw:

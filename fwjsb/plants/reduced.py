@@ -76,6 +76,7 @@ class ReducedPlant:
         self.iyy = airframe.iyy_kg_m2 if iyy_kg_m2 is None else iyy_kg_m2
         self.disturbance = disturbance
         self.x = (0.0,) * 8
+        self._forces_at, self._forces = None, (0.0, 0.0)  # _lift_drag's: the state they belong to, and they
         self.t_s = 0.0
         self._cmd = Command(0.0, 0.0, 0.0, 0.0)
         self.actuators = None  # the point-mass model takes T, tau and omega directly
@@ -97,12 +98,21 @@ class ReducedPlant:
                 v * math.cos(psi), v * math.sin(psi),  # eq. model_lateral
                 cmd.omega_rad_s + self.disturbance(t), v * math.sin(gamma))
 
+    def _lift_drag(self) -> tuple[float, float]:
+        """The aerodynamic lift and drag (N, unscaled) at the present state, computed once per state: observe() and
+        power_state() both need them at each guidance step."""
+        if self._forces_at is not self.x:
+            v, gamma, theta = self.x[0], self.x[1], self.x[2]
+            self._forces = self.airframe.lift_drag_n(theta - gamma, v, self.rho)
+            self._forces_at = self.x
+        return self._forces
+
     def observe(self) -> ReducedState:
         v, gamma, theta, q, x, y, psi, h = self.x
         alpha = theta - gamma
         # the specific force along the body x axis (thrust along it; drag and lift along and across the velocity,
         # which is alpha below it): what an accelerometer would read
-        lift, drag = self.airframe.lift_drag_n(alpha, v, self.rho)
+        lift, drag = self._lift_drag()
         accel_x = (self._cmd.thrust_n - drag * self.drag_scale * math.cos(alpha)
                    + lift * self.lift_scale * math.sin(alpha)) / self.m
         return ReducedState(t_s=self.t_s, v_mps=v, gamma_rad=gamma, theta_rad=theta, q_rad_s=q,
@@ -115,8 +125,7 @@ class ReducedPlant:
     def power_state(self) -> tuple[float, float, float, float]:
         """(nan, nan, nan, load factor): the point-mass model has no motor; its load factor is lift over weight,
         L / (m g), as JSBSim's forces/load-factor on the 6-DOF plant (the thrust's normal part is not in it)."""
-        v, gamma, theta = self.x[0], self.x[1], self.x[2]
-        lift, _ = self.airframe.lift_drag_n(theta - gamma, v, self.rho)
+        lift, _ = self._lift_drag()
         return (math.nan, math.nan, math.nan, lift * self.lift_scale / (self.m * self.g))
 
     def on_ground(self) -> bool:

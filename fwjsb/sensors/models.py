@@ -507,6 +507,17 @@ def filter_tuning(c: SensorConfig, dt_s: float, airspeed_mps: float) -> FilterTu
                         initial_accel_bias_mps2=max(c.accel_bias_turn_on_mps2, 1e-3), **INITIAL_SD)
 
 
+def filter_errors(true_state: ReducedState, nav: NavigationFilter) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(attitude, velocity, position) error of the filter's state against the truth, in its error-state terms
+    (q_true = q Exp(dtheta), NED velocity and position): what its covariance's first 9 rows describe."""
+    s, qe = true_state, nav.q
+    qt = quat_from_euler(s.phi_rad, s.theta_rad, s.psi_rad)
+    attitude = np.array(quat_log(quat_multiply((qe[0], -qe[1], -qe[2], -qe[3]), qt)))
+    velocity = np.array(true_velocity_ned_mps(s)) - np.array(nav.v)
+    position = np.array((s.x_m, s.y_m, -s.h_m)) - np.array(nav.p)
+    return attitude, velocity, position
+
+
 NAV_COLUMNS = ("nav_wind_north_mps", "nav_wind_east_mps", "nav_gyro_bias_x_rad_s", "nav_gyro_bias_y_rad_s",
                "nav_gyro_bias_z_rad_s", "nav_accel_bias_x_mps2", "nav_accel_bias_y_mps2", "nav_accel_bias_z_mps2",
                "imu_gyro_bias_x_rad_s", "imu_gyro_bias_y_rad_s", "imu_gyro_bias_z_rad_s", "imu_accel_bias_x_mps2",
