@@ -174,9 +174,10 @@ def test_a_sweep_file_is_validated_like_a_scenario(tmp_path):
 
 def test_ctrl_c_keeps_a_valid_parquet_and_resume_completes_it(tmp_path):
     out = tmp_path / "int"
-    # 12 flights of 300 s: ~10 s on an idle machine, so that the first part (written after 5 s) arrives mid-sweep
+    # 12 flights of 1200 s: ~17 s on an idle machine (a 300 s flight takes 0.36 s there: the sweep ended before the
+    # first part, written after 5 s), so that the interrupt comes mid-sweep
     args = [sys.executable, "-m", "fwjsb.cli", "sweep", CIRCLE, "--vary", "environment.seed=1:12:12", "--set",
-            "duration_s=300", "--workers", "1", "--out", str(out)]
+            "duration_s=1200", "--workers", "1", "--out", str(out)]
     proc = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     deadline = time.monotonic() + 60
     while time.monotonic() < deadline:  # wait until some flights are written (a part, as they arrive), then interrupt

@@ -84,8 +84,9 @@ def test_flights_are_submitted_in_windows_and_rows_written_as_they_come(tmp_path
 def test_a_sweep_killed_outright_keeps_its_parts_and_resume_merges_them(tmp_path):
     """SIGKILL: no merge ran. --resume counts the parts' rows as flown (and ignores a half-written part)."""
     out = tmp_path / "k"
-    # 20 flights of 200 s: ~10 s on an idle machine, so that the first part (written after 5 s) comes mid-sweep
-    proc = _cli("--vary", "environment.seed=1:20:20", "--set", "duration_s=200", "--workers", "1", "--out", str(out))
+    # 20 flights of 600 s: ~14 s on an idle machine (200 s flights, 0.24 s each, could end before the first part,
+    # written after 5 s), so that the kill comes mid-sweep
+    proc = _cli("--vary", "environment.seed=1:20:20", "--set", "duration_s=600", "--workers", "1", "--out", str(out))
     deadline = time.monotonic() + 90
     while time.monotonic() < deadline and not list((out / "sweep.parts").glob("part-*.parquet")):
         time.sleep(0.2)
@@ -95,7 +96,7 @@ def test_a_sweep_killed_outright_keeps_its_parts_and_resume_merges_them(tmp_path
     assert parts and not (out / "sweep.parquet").exists()
     kept = pd.concat([pd.read_parquet(p) for p in parts])
     (out / "sweep.parts" / "part-999999.parquet.tmp").write_bytes(b"half a file")  # killed while writing a part
-    done = _cli("--vary", "environment.seed=1:20:20", "--set", "duration_s=200", "--workers", "1", "--out", str(out),
+    done = _cli("--vary", "environment.seed=1:20:20", "--set", "duration_s=600", "--workers", "1", "--out", str(out),
                 "--resume")
     _, err = done.communicate(timeout=300)
     assert done.returncode == 0, err
