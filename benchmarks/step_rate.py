@@ -25,7 +25,7 @@ import jsbsim
 
 from fwjsb.core.states import Command
 from fwjsb.flight.loop import run
-from fwjsb.outputs.rerun import write_rrd
+from fwjsb.outputs.viewer.files import write_rrd
 from fwjsb.plants.jsbsim.plant import InitialState, InnerLoopSettings, JSBSimPlant
 from fwjsb.scenario.loader import scenario_from_data
 
@@ -95,7 +95,7 @@ def closed_loop(guidance_hz: float, inner: str, out_dir: str, rate_hz: float = 1
     t0 = time.perf_counter()
     flight = run(SCENARIO.model_copy(update={"controller": controller, "rate_hz": rate_hz}))
     assert flight.status == "completed", f"the benchmark flight ended early: {flight.fault}"
-    write_rrd(Path(out_dir) / "bench.rrd", "bench", flight.frame, flight.path.sample(), 100.0)
+    write_rrd(Path(out_dir) / "bench.rrd", flight)
     steps = SCENARIO.duration_s * rate_hz
     return steps / (time.perf_counter() - t0), steps / flight.metrics["loop_wall_time_s"]
 

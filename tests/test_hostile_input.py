@@ -257,7 +257,7 @@ def test_a_full_disk_while_writing_keeps_what_was_written_and_names_it(tmp_path,
     def full(*args, **kwargs):
         raise OSError(errno.ENOSPC, "No space left on device")
 
-    monkeypatch.setattr("fwjsb.outputs.rerun.write_rrd", full)
+    monkeypatch.setattr("fwjsb.outputs.viewer.files.write_rrd", full)
     with pytest.raises(output.OutputError) as e:
         output.finish_run(flight, tmp, out, rrd=True)
     assert str(tmp) in str(e.value) and "could not write flight.rrd (No space left on device)" in str(e.value)

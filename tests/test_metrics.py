@@ -9,7 +9,7 @@ import pytest
 from fwjsb.control.flores import flores_metrics
 from fwjsb.evaluation.metrics import check_expectations, compute_metrics
 from fwjsb.flight.recorder import COLUMNS
-from fwjsb.outputs.rerun import _quaternions_enu_from_euler
+from fwjsb.outputs.viewer.flight_log import quaternions_enu_from_euler as _quaternions_enu_from_euler
 from fwjsb.scenario.schema import ExpectSpec
 
 

@@ -7,30 +7,31 @@ import sys
 from pathlib import Path
 
 from fwjsb.cli import progress
-from fwjsb.cli.common import fly_and_keep, fmt, run_dirs, warn_about
+from fwjsb.cli.common import fly_and_keep, fmt, live_target, run_dirs, warn_about
 from fwjsb.cli.stop import EXIT_INPUT, EXIT_MISSED, EXIT_OK, STOP, check_stop
 from fwjsb.core.errors import InputError
 
 
-def _check_one(sc, out: Path | None, rrd: bool) -> tuple[dict, str, str | None, bool]:
-    """Fly one scenario of `check` (in this process or a worker): (metrics, status, run dir, a Rerun writer stuck)."""
-    flight, out = fly_and_keep(sc, out, rrd)
+def _check_one(sc, out: Path | None, rrd: bool, live=None) -> tuple[dict, str, str | None, bool]:
+    """Fly one scenario of `check` (in this process or a worker): (metrics, status, run dir, a Rerun writer stuck).
+    live: LiveRuns (a worker streams its flights itself)."""
+    flight, out = fly_and_keep(sc, out, rrd, live)
     return flight.metrics, flight.status, (os.fsdecode(out) if out is not None else None), STOP.abandon
 
 
-def _check_one_quietly(sc, out: Path | None, rrd: bool):
+def _check_one_quietly(sc, out: Path | None, rrd: bool, live=None):
     """_check_one in a worker process: no bar of its own (two processes' bars would share one line)."""
     with progress.silenced():
-        return _check_one(sc, out, rrd)
+        return _check_one(sc, out, rrd, live)
 
 
-def _fly_in_order(scenarios, outs, rrd: bool, jobs: int):
+def _fly_in_order(scenarios, outs, rrd: bool, jobs: int, live=None):
     """Yield each scenario's _check_one result in the given order; with jobs > 1 flights run in worker processes,
     still reported in order. On SIGINT/SIGTERM (the parent's flag) the workers are stopped and the flights not yet
     finished are not reported: the caller reports what finished."""
     if jobs <= 1:
         for sc, out in zip(scenarios, outs, strict=True):
-            yield _check_one(sc, out, rrd)
+            yield _check_one(sc, out, rrd, live)
             if STOP():
                 return
         return
@@ -40,7 +41,7 @@ def _fly_in_order(scenarios, outs, rrd: bool, jobs: int):
 
     pool = ProcessPoolExecutor(max_workers=jobs, mp_context=multiprocessing.get_context("fork"))
     try:
-        futures = [pool.submit(_check_one_quietly, sc, out, rrd) for sc, out in zip(scenarios, outs, strict=True)]
+        futures = [pool.submit(_check_one_quietly, sc, out, rrd, live) for sc, out in zip(scenarios, outs, strict=True)]
         for future in futures:
             while True:
                 if STOP():
@@ -79,13 +80,29 @@ def cmd_check(args) -> int:
     if args.jobs is not None and not 1 <= args.jobs <= 256:
         raise InputError("--jobs", f"must be within 1-256, got {args.jobs}")
     jobs = args.jobs or min(len(scenarios), os.cpu_count() or 1)
+    target, viewer = live_target(args)
+    try:
+        return _check(args, scenarios, outs, jobs, baselines, baseline_dir, save_dir, target)
+    finally:
+        if viewer is not None:
+            viewer.serve_until_stopped()
+
+
+def _check(args, scenarios, outs, jobs, baselines, baseline_dir, save_dir, target) -> int:
+    from fwjsb.evaluation import regression
+
+    live = None
+    if target is not None:
+        from fwjsb.outputs.viewer.live import LiveRuns
+
+        live = LiveRuns(target)
     verdicts = []
     infeasible = known_misses = 0
     print(f"{'scenario':32} {'metric':28} {'bound':>12} {'value':>12}  result")
     turns = [warn_about(sc).turn for sc in scenarios]
     with progress.Progress() as bars:  # one bar for the command (each flight's own too, when flown here)
         overall = bars.add(f"check ({jobs} job{'s' if jobs > 1 else ''})", len(scenarios), "scenarios")
-        results = _fly_in_order(scenarios, outs, not args.no_rrd, jobs)
+        results = _fly_in_order(scenarios, outs, not args.no_rrd, jobs, live)
         # strict=False: the flights stop early on a signal, and what finished is reported
         for k, (sc, path, turn, (metrics, status, out, abandon)) in enumerate(zip(
                 scenarios, args.scenarios, turns, results, strict=False)):

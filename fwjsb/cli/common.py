@@ -28,19 +28,69 @@ def print_summary(flight, out: Path | None) -> None:
         print(f"  wrote {out}")
 
 
-def fly(sc, label: str | None = None):
+def fly(sc, label: str | None = None, live=None):
     """One flight with its progress (fwjsb/cli/progress.py): a bar on a terminal, a line every few seconds
-    elsewhere; `label` names it (compare: scenario / law)."""
+    elsewhere; `label` names it (compare: scenario / law). live: where it streams to while it flies (LiveRuns,
+    LiveComparison of fwjsb/outputs/viewer/live.py), or None."""
     from fwjsb.cli import progress
     from fwjsb.flight.loop import run
 
+    on_step = live.flight(sc) if live is not None else None
     if progress.disabled():
-        return run(sc, should_stop=STOP)
-    with progress.joined() as p:
-        task = p.add(label or sc.name, sc.duration_s, "s flown")
-        flight = run(sc, on_progress=lambda fraction: task.update(fraction * sc.duration_s), should_stop=STOP)
-        task.update(sc.duration_s)
+        flight = run(sc, should_stop=STOP, on_step=on_step)
+    else:
+        with progress.joined() as p:
+            task = p.add(label or sc.name, sc.duration_s, "s flown")
+            flight = run(sc, on_progress=lambda fraction: task.update(fraction * sc.duration_s), should_stop=STOP,
+                         on_step=on_step)
+            task.update(sc.duration_s)
+    if on_step is not None:
+        live.finished(flight, on_step)
     return flight
+
+
+def speed_arg(text: str) -> float | None:
+    """--speed: a multiple of real time (1, 10, 0.5), or max (as fast as it flies)."""
+    import argparse
+
+    if text.strip().lower() == "max":
+        return None
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a speed: {text!r:.40} (1 = real time, 10, or max)") from None
+    if not 0.01 <= value <= 1000.0:
+        raise argparse.ArgumentTypeError(f"must be within 0.01-1000 x real time, or max; got {text}")
+    return value
+
+
+def live_args(sp, speed: bool = True) -> None:
+    live = sp.add_mutually_exclusive_group()
+    live.add_argument("--live", action="store_true", help="stream to a viewer while flying: start one (the web "
+                      "viewer when there is no display; its URL is printed)")
+    live.add_argument("--connect", metavar="ADDRESS", help="stream to a running Rerun viewer while flying: PORT, "
+                      "HOST:PORT or rerun+http://HOST:PORT/proxy (start one with `rerun`)")
+    if speed:
+        sp.add_argument("--speed", type=speed_arg, default=False, metavar="X", help="with --live/--connect: fly at X "
+                        "times real time (default 1), or max (as fast as it goes)")
+
+
+def live_target(args):
+    """(LiveTarget, the viewer started or None) from --live/--connect/--speed; (None, None) when not streaming."""
+    speed = getattr(args, "speed", False)  # False: not given
+    if not (args.live or args.connect):
+        if speed is not False:
+            raise InputError("--speed", "paces a streamed flight: give it with --live or --connect")
+        return None, None
+    speed = 1.0 if speed is False else speed
+    from fwjsb.outputs.viewer.live import LiveTarget
+
+    if args.connect is not None:
+        return LiveTarget.parse(args.connect, speed), None
+    from fwjsb.cli.view import LiveViewer
+
+    viewer = LiveViewer()
+    return LiveTarget.parse(viewer.address, speed, "--live"), viewer
 
 
 def run_dirs(scenarios, out_arg) -> list[Path]:
@@ -62,17 +112,17 @@ def run_dirs(scenarios, out_arg) -> list[Path]:
     return outs
 
 
-def fly_and_keep(sc, out: Path | None, rrd: bool):
+def fly_and_keep(sc, out: Path | None, rrd: bool, live=None):
     """Fly one scenario; with `out`, claim DIR.incomplete first and write the flight there whatever happens."""
     from fwjsb.outputs.rundir import finish_run, start_run
 
     tmp = start_run(out, sc) if out is not None else None
-    flight = fly(sc)
+    flight = fly(sc, live=live)
     if tmp is not None:
         try:
             out = finish_run(flight, tmp, out, rrd=rrd)
         finally:
-            rerun_sink = sys.modules.get("fwjsb.outputs.rerun")  # imported only if an .rrd was written (0.4 s of rerun)
+            rerun_sink = sys.modules.get("fwjsb.outputs.viewer.files")  # imported only if an .rrd was written
             if rerun_sink is not None and rerun_sink.abandoned_streams:  # a stuck writer would hang the exit
                 print_summary(flight, None)
                 STOP.abandon = True

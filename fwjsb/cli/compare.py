@@ -5,36 +5,55 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from fwjsb.cli.common import fly
+from fwjsb.cli.common import fly, live_target
 from fwjsb.cli.progress import Progress
 from fwjsb.cli.stop import EXIT_FAULT, EXIT_OK, STOP
 
 
 def cmd_compare(args) -> int:
-    from fwjsb.outputs.rundir import OutputError, claim_run_dir, default_run_dir, move_into_place, normalise_out
+    from fwjsb.outputs.rundir import default_run_dir, normalise_out
     from fwjsb.studies import compare
 
     laws = compare.parse_laws(args.laws)
     plan = compare.plan_flights(args.scenarios, laws, args.set)  # every flight validated before DIR is claimed
     out = normalise_out(args.out) if args.out is not None else default_run_dir(Path("runs"), "compare")
+    target, viewer = live_target(args)
+    try:
+        return _compare(args, laws, plan, out, target)
+    finally:
+        if viewer is not None:
+            viewer.serve_until_stopped()
+
+
+def _compare(args, laws, plan, out, target) -> int:
+    from fwjsb.outputs.rundir import OutputError, claim_run_dir, move_into_place
+    from fwjsb.studies import compare
+
+    live = None
+    if target is not None:
+        from fwjsb.outputs.viewer.live import LiveComparison
+
+        live = LiveComparison(target, laws)
     tmp = claim_run_dir(out)  # DIR.incomplete first: a run killed mid-way leaves it, plainly marked
     with Progress() as bars:
         every = bars.add("compare", len(plan), "flights")
         flown = []
 
         def fly_one(sc):
-            flight = fly(sc, label=f"{sc.name} / {sc.controller.law}")
+            flight = fly(sc, label=f"{sc.name} / {sc.controller.law}", live=live)
             flown.append(flight)
             every.update(len(flown))
             return flight
 
         flights = compare.fly_all(args.scenarios, laws, args.set, fly=fly_one, should_stop=STOP, plan=plan)
+    if live is not None:
+        live.close()
     interrupted = STOP() or any(f.status == "interrupted" for _, _, f in flights)
     print(compare.markdown(compare.table(flights)))
     try:
         compare.write(tmp, flights, rrd=not args.no_rrd)
     except OSError as e:
-        rerun_sink = sys.modules.get("fwjsb.outputs.rerun")
+        rerun_sink = sys.modules.get("fwjsb.outputs.viewer.files")
         if rerun_sink is not None and rerun_sink.abandoned_streams:  # a stuck writer would hang the exit
             STOP.abandon = True
         raise OutputError(str(tmp), f"could not write the comparison ({e.strerror or e}); the flights' table is "

@@ -11,6 +11,7 @@ import os
 import sys
 
 from fwjsb.cli import aircraft, check, compare, listing, report, run, sweep, validate, view
+from fwjsb.cli.common import live_args
 from fwjsb.cli.stop import EXIT_INPUT, EXIT_OK, STOP, Interrupted, check_stop
 from fwjsb.core.errors import InputError
 
@@ -47,6 +48,7 @@ def build_parser() -> argparse.ArgumentParser:
     viewer.add_argument("--spawn", action="store_true", help="open the Rerun viewer afterwards")
     viewer.add_argument("--serve-web", action="store_true", help="serve the web viewer on 127.0.0.1 afterwards")
     viewer.add_argument("--no-rrd", action="store_true", help="do not write flight.rrd")
+    live_args(r)
     r.set_defaults(func=run.cmd_run)
 
     c = sub.add_parser("check", help="fly scenarios and compare with their expect blocks (exit 1 on a miss)")
@@ -61,6 +63,7 @@ def build_parser() -> argparse.ArgumentParser:
                    "than its tolerance (expect.drift; defaults: docs/testing.md)")
     c.add_argument("--jobs", type=int, metavar="N", help="flights at once (default: one per core, at most one per "
                    "scenario); the output keeps the scenarios' order")
+    live_args(c)
     c.set_defaults(func=check.cmd_check)
 
     cp = sub.add_parser("compare", help="fly several laws on the same scenarios and tabulate them",
@@ -72,6 +75,7 @@ def build_parser() -> argparse.ArgumentParser:
     cp.add_argument("--out", metavar="DIR", help="output directory (default runs/compare-<timestamp>/); never "
                     "overwritten")
     cp.add_argument("--no-rrd", action="store_true", help="do not write comparison.rrd")
+    live_args(cp)
     cp.set_defaults(func=compare.cmd_compare)
 
     sw = sub.add_parser("sweep", help="many flights over varied keys, on Dask (a local cluster or a scheduler)",
@@ -91,6 +95,7 @@ def build_parser() -> argparse.ArgumentParser:
     sw.add_argument("--out", metavar="DIR", help="output directory (default runs/sweep-<timestamp>/)")
     sw.add_argument("--resume", action="store_true", help="fly only what DIR/sweep.parquet is missing")
     sw.add_argument("--keep", metavar="rrd,parquet", help="keep each flight's run directory in DIR/flights/")
+    live_args(sw, speed=False)
     plugin_arg(sw)
     sw.set_defaults(func=sweep.cmd_sweep)
 

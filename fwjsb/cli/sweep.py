@@ -26,7 +26,7 @@ def flights_progress(bars: Progress):
 
 def cmd_sweep(args) -> int:
     from fwjsb.outputs.rundir import default_run_dir, normalise_out
-    from fwjsb.studies import sweep, sweep_report
+    from fwjsb.studies import sweep
 
     plan = sweep.plan_from_args(args.scenario, args.vary, args.laws, args.runs, args.seed, args.set)
     keep = tuple(k.strip() for k in args.keep.split(",") if k.strip()) if args.keep else ()
@@ -55,6 +55,24 @@ def cmd_sweep(args) -> int:
     if keep and (out / "flights").exists() and not (out / "flights").is_dir():
         raise InputError("--keep", f"{out / 'flights'} exists and is not a directory")
     sweep.quiet_dask_logs()
+    from fwjsb.cli.common import live_target
+
+    target, viewer = live_target(args)
+    try:
+        return _sweep(args, plan, specs, keep, out, target)
+    finally:
+        if viewer is not None:
+            viewer.serve_until_stopped()
+
+
+def _sweep(args, plan, specs, keep, out, target) -> int:
+    from fwjsb.studies import sweep, sweep_report
+
+    live = None
+    if target is not None:
+        from fwjsb.outputs.viewer.live import LiveSweep
+
+        live = LiveSweep(target, f"**sweep** of {args.scenario} ({plan.size:,} flights: {', '.join(plan.laws)})")
     client = sweep.start_client(args.workers, args.scheduler, len(specs), should_stop=STOP)  # before DIR is made
     try:
         if STOP():
@@ -64,9 +82,11 @@ def cmd_sweep(args) -> int:
             df = sweep.run_sweep(plan, out, keep=keep, resume=args.resume, should_stop=STOP,
                                  progress=flights_progress(bars), client=client, specs=specs,
                                  columns=sweep_report.columns_needed(plan),
-                                 notice=lambda text: print(f"fwjsb: {text}", file=sys.stderr))
+                                 notice=lambda text: print(f"fwjsb: {text}", file=sys.stderr), live=live)
     finally:
         sweep.close_client(client)
+        if live is not None:
+            live.close()
     if not len(df):
         print(f"fwjsb: no flight finished; {out} holds the plan (sweep.yaml): `--resume` flies it", file=sys.stderr)
         return STOP.exit_code if STOP() else EXIT_FAULT

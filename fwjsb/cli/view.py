@@ -80,6 +80,64 @@ def open_viewer(rrd: Path, web: bool = False, bind: str = "127.0.0.1", port: int
     return EXIT_OK
 
 
+class LiveViewer:
+    """A viewer a command started for its live flights (`--live`): the native one with a display, else the web viewer,
+    whose URL is printed. After the flights, a web viewer serves them until Ctrl-C (wait())."""
+
+    def __init__(self, bind: str = "127.0.0.1", web: bool = False):
+        import subprocess
+        import tempfile
+
+        grpc_port = _free_port(bind, "--bind", 0)
+        self.web = web or not os.environ.get("DISPLAY") and not os.environ.get("WAYLAND_DISPLAY")
+        self.log = tempfile.TemporaryFile("w+", errors="backslashreplace")
+        host = f"[{bind}]" if ":" in bind else bind
+        if self.web:
+            web_port = _free_port(bind, "--bind", 0)
+            command = [sys.executable, "-m", "rerun", "--serve-web", "--bind", bind, "--web-viewer-port",
+                       str(web_port), "--port", str(grpc_port)]
+        else:
+            command = [sys.executable, "-m", "rerun", "--bind", bind, "--port", str(grpc_port)]
+        self.process = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=self.log, start_new_session=True)
+        self.address = f"{host}:{grpc_port}"
+        _wait_listening(bind, grpc_port, self.process, self.log)
+        if self.web:
+            url = viewer_url(host, web_port, grpc_port)
+            print(f"streaming to the web viewer: open\n  {url}\n  from another machine, forward both ports: ssh -L "
+                  f"{web_port}:localhost:{web_port} -L {grpc_port}:localhost:{grpc_port} <this machine>", flush=True)
+        else:
+            print(f"streaming to the Rerun viewer (started, listening on {self.address})", flush=True)
+
+    def serve_until_stopped(self) -> None:
+        """A web viewer serves what was streamed until Ctrl-C (stopped at once if the command was); a native one is
+        the user's window to close."""
+        if not self.web or self.process.poll() is not None:
+            return
+        if not STOP() and sys.exc_info()[0] is None:
+            print("the flights are done; the web viewer keeps serving them (Ctrl-C to stop)", flush=True)
+            _wait_forwarding_signals(self.process)
+        else:
+            _signal_group(self.process, signal.SIGTERM)
+
+
+def _wait_listening(bind: str, port: int, process, log, wait_s: float = 15.0) -> None:
+    """Until the viewer started listens on `port` (one line if it exits or never does)."""
+    import socket
+    import time
+
+    deadline = time.monotonic() + wait_s
+    while time.monotonic() < deadline:
+        if process.poll() is not None:
+            raise InputError("--live", f"the Rerun viewer exited with code {process.returncode}: {_last_line(log)}")
+        try:
+            with socket.create_connection((bind, port), timeout=0.5):
+                return
+        except OSError:
+            time.sleep(0.1)
+    _signal_group(process, signal.SIGTERM)
+    raise InputError("--live", f"the Rerun viewer started did not listen on port {port} within {wait_s:g} s")
+
+
 def viewer_url(host: str, web_port: int, grpc_port: int) -> str:
     """The page with the address of the recording's gRPC relay in it (`?url=`), as Rerun prints it: the page alone
     does not know where the recording is."""

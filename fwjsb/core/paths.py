@@ -93,17 +93,32 @@ def track_errors(path: Path, x_m: np.ndarray, y_m: np.ndarray) -> tuple[np.ndarr
     the line extending it (s < 0 or s > length), and the cross-track is the distance to that line, as the errors
     are defined everywhere else in this module.
     """
-    if isinstance(path, _TabulatedPath):
-        return path.track_errors(np.asarray(x_m, dtype=float), np.asarray(y_m, dtype=float))
-    n = len(x_m)
-    s_out, e_out = np.empty(n), np.empty(n)
-    hint = None
-    for i, (x, y) in enumerate(zip(np.asarray(x_m).tolist(), np.asarray(y_m).tolist(), strict=True)):
-        s = path.closest_s(x, y, s_hint=hint)
-        s_out[i] = s
-        e_out[i] = path.frenet(s, x, y)[1]
-        hint = s
-    return s_out, e_out
+    return TrackErrors(path)(x_m, y_m)
+
+
+class TrackErrors:
+    """track_errors() a piece of a flight at a time (the live viewer gets a few rows at a time): each piece's search
+    starts where the last one's ended, so the pieces' values are those of one call on all the rows, bit for bit."""
+
+    def __init__(self, path: Path):
+        self.path = path
+        self._last = None  # the previous sample's closest s (a table index on a tabulated path); None: none yet
+
+    def __call__(self, x_m, y_m) -> tuple[np.ndarray, np.ndarray]:
+        x, y = np.asarray(x_m, dtype=float), np.asarray(y_m, dtype=float)
+        if isinstance(self.path, _TabulatedPath):
+            s_out, e_out, self._last = self.path.track_errors(x, y, self._last)
+            return s_out, e_out
+        n = len(x)
+        s_out, e_out = np.empty(n), np.empty(n)
+        hint, path = self._last, self.path
+        for i, (xi, yi) in enumerate(zip(x.tolist(), y.tolist(), strict=True)):
+            s = path.closest_s(xi, yi, s_hint=hint)
+            s_out[i] = s
+            e_out[i] = path.frenet(s, xi, yi)[1]
+            hint = s
+        self._last = hint
+        return s_out, e_out
 
 
 @dataclass(frozen=True)
@@ -221,8 +236,9 @@ class _TabulatedPath(Path):
                 return s
         return self.closest_s(x, y, s_hint=s_prev)
 
-    def track_errors(self, x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """track_errors() on the table: the nearest table point searched within a quarter of the path around the
+    def track_errors(self, x: np.ndarray, y: np.ndarray, i_prev: int | None = None):
+        """(s, cross-track, the last nearest table index) of track_errors() on the table, the search starting near
+        table index `i_prev` (None: anywhere): the nearest table point searched within a quarter of the path around the
         previous one (a loop over the samples), then each position projected on the table's segment on either side
         of it (vectorised). The table is dense (<= 0.5 m), so the projection is the closest point to within a
         millimetre."""
@@ -234,7 +250,6 @@ class _TabulatedPath(Path):
         cx, cy = pts[coarse, 0], pts[coarse, 1]
         px, py = pts[:m, 0], pts[:m, 1]
         nearest = np.empty(len(x), dtype=np.int64)
-        i_prev = None
         for k, (xk, yk) in enumerate(zip(x.tolist(), y.tolist(), strict=True)):
             if i_prev is not None:
                 if self.closed:
@@ -282,7 +297,7 @@ class _TabulatedPath(Path):
             best_d2 = np.where(better, d2, best_d2)
             s_out = np.where(better, s_here, s_out)
             e_out = np.where(better, cross, e_out)
-        return s_out, e_out
+        return s_out, e_out, i_prev
 
     def _wrap_diff(self, a, b):
         d = a - (b % self.length_m if self.closed else b)

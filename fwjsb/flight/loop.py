@@ -285,8 +285,11 @@ class FlightLoop:
 
 
 def run(scenario: Scenario, on_progress: Callable[[float], None] | None = None,
-        should_stop: Callable[[], bool] | None = None) -> Flight:
-    """Fly the scenario with its law. Faults end the flight early; the recorded part is returned either way."""
+        should_stop: Callable[[], bool] | None = None, on_step: Callable[[FlightLoop], None] | None = None) -> Flight:
+    """Fly the scenario with its law. Faults end the flight early; the recorded part is returned either way.
+
+    on_progress(fraction) about 100 times a flight; should_stop() before every step (True: interrupted); on_step(loop)
+    after every step (the live viewer, fwjsb/outputs/viewer/live.py: it reads loop.recorder)."""
     loop = FlightLoop(scenario)
     loop.reset()
     progress_every = max(1, loop.n_guidance // 100)
@@ -296,6 +299,8 @@ def run(scenario: Scenario, on_progress: Callable[[float], None] | None = None,
             break
         k = loop.steps_done
         loop.step()
+        if on_step is not None:
+            on_step(loop)
         if on_progress is not None and k % progress_every == 0 and not loop.done:
             on_progress(k / loop.n_guidance)
     return loop.finish()

@@ -96,6 +96,12 @@ class Recorder:
             return float(self._block[self._in_block - 1, 0])
         return float(self._data[0, self._stored - 1]) if self._stored else 0.0
 
+    def columns_since(self, start: int) -> dict[str, np.ndarray]:
+        """The rows from `start` on, a view of each column (the live viewer's next piece; valid until the next
+        append). Moving the packed rows into the columns early changes no value."""
+        self._flush()
+        return {name: self._data[j, start:self._stored] for j, name in enumerate(self.columns)}
+
     def frame(self) -> pd.DataFrame:
         """The recorded rows as a DataFrame over the same memory (no copy)."""
         self._flush()

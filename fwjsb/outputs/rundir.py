@@ -127,10 +127,9 @@ def finish_run(flight, tmp: Path, out: Path, rrd: bool = True) -> Path:
                                 compression="zstd", use_dictionary=False)
         if rrd:
             step = "flight.rrd"
-            from fwjsb.outputs.rerun import write_rrd
+            from fwjsb.outputs.viewer.files import write_rrd
 
-            write_rrd(tmp / "flight.rrd", flight.scenario.name, flight.frame, flight.path.sample(),
-                      flight.scenario.initial.altitude_m)
+            write_rrd(tmp / "flight.rrd", flight)
     except OSError as e:  # disk full, I/O error, the directory removed under us
         if step != "metrics.json":
             remove_quietly(tmp / step)

@@ -211,10 +211,8 @@ def write(out: Path, flights, rrd: bool = True) -> list[Path]:
         for _, law, flight in items:
             flight.frame.to_parquet(out / "flights" / name / f"{law}.parquet", index=False, compression="zstd")
     if rrd and flights:
-        from fwjsb.outputs.rerun import write_comparison_rrd
+        from fwjsb.outputs.viewer.files import write_comparison_rrd
 
-        write_comparison_rrd(out / "comparison.rrd", {
-            (flight.scenario.name, law): (flight.frame, flight.path.sample(), flight.scenario.initial.altitude_m)
-            for _, law, flight in flights})
+        write_comparison_rrd(out / "comparison.rrd", [(law, flight) for _, law, flight in flights])
         written.append(out / "comparison.rrd")
     return written

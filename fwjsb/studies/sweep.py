@@ -393,8 +393,9 @@ def _set_key(data: dict, key: str, value, where: str) -> None:
 _WORKER_FLIGHTS = {"count": 0}  # flights this process has flown (what a worker's caches have seen)
 
 
-def fly_one(spec: FlightSpec, keep: tuple[str, ...] = (), keep_dir: str | None = None) -> dict:
-    """Fly one flight; its row. A fault is a row with its fault; an exception is a row with internal_error."""
+def fly_one(spec: FlightSpec, keep: tuple[str, ...] = (), keep_dir: str | None = None, track: bool = False) -> dict:
+    """Fly one flight; its row. A fault is a row with its fault; an exception is a row with internal_error. track: the
+    row also carries "_track", the flight's positions decimated (for a sweep streamed to a viewer; never stored)."""
     from fwjsb.evaluation.metrics import check_expectations
     from fwjsb.flight.loop import run
 
@@ -414,6 +415,8 @@ def fly_one(spec: FlightSpec, keep: tuple[str, ...] = (), keep_dir: str | None =
         if name not in row and isinstance(value, int | float | type(None)) and not isinstance(value, bool):
             row[name] = math.nan if value is None else float(value)
     row["keep_error"] = ""
+    if track:
+        row["_track"] = decimated_track(flight.frame)
     if keep and keep_dir:
         from fwjsb.outputs.rundir import finish_run, start_run
 
@@ -423,6 +426,16 @@ def fly_one(spec: FlightSpec, keep: tuple[str, ...] = (), keep_dir: str | None =
         except (OSError, InputError) as e:
             row["keep_error"] = str(e)[:300]
     return row
+
+
+TRACK_POINTS = 200  # a streamed sweep's tracks: enough to see a flight's shape, ~5 kB a flight
+
+
+def decimated_track(frame, points: int = TRACK_POINTS) -> np.ndarray:
+    """(x north, y east, h) at about `points` rows of a flight, the first and last included."""
+    n = len(frame)
+    idx = np.unique(np.linspace(0, n - 1, min(n, points)).astype(int)) if n else np.empty(0, dtype=int)
+    return np.column_stack([frame["x_m"].to_numpy()[idx], frame["y_m"].to_numpy()[idx], frame["h_m"].to_numpy()[idx]])
 
 
 def _peak_rss_mb() -> float:
@@ -618,7 +631,7 @@ def batch_for(flight_s: list[float], window: int) -> int:
 
 
 def fly_batch(plan_flights: Flights, indices: list[int], keep: tuple[str, ...], keep_dir: str | None,
-              fly=None) -> list[dict]:
+              fly=None, track: bool = False) -> list[dict]:
     """A task: several flights of the plan in a row on one worker, a row each. The worker builds each flight from
     its index (the plan travels with the task, a few kB, not each flight's scenario: the driver then holds nothing
     per flight, and a message stays small). An unexpected exception in one flight is that flight's internal_error
@@ -627,7 +640,7 @@ def fly_batch(plan_flights: Flights, indices: list[int], keep: tuple[str, ...], 
     for index in indices:
         spec = plan_flights[index]
         try:
-            rows.append((fly or fly_one)(spec, keep, keep_dir))
+            rows.append(fly(spec, keep, keep_dir) if fly is not None else fly_one(spec, keep, keep_dir, track))
         except Exception as e:  # noqa: BLE001 - a bug in one flight is its row, not the batch's
             rows.append(lost_row(spec, f"{type(e).__name__}: {e}", lost=False))
     return rows
@@ -639,7 +652,7 @@ NO_WORKERS_NOTICE_S = 5.0  # say that the scheduler has no workers once it has h
 def run_sweep(plan: Plan, folder: Path, workers: int | None = None, scheduler: str | None = None,
               keep: tuple[str, ...] = (), resume: bool = False, should_stop=None, progress=None,
               fly=None, client=None, specs: Flights | None = None, columns: list[str] | None = None,
-              notice=None) -> pd.DataFrame:
+              notice=None, live=None) -> pd.DataFrame:
     """Fly what is missing from DIR (its sweep.parquet and parts); returns the rows, sorted by index (interrupted:
     those that finished), `columns` only if given.
 
@@ -648,8 +661,9 @@ def run_sweep(plan: Plan, folder: Path, workers: int | None = None, scheduler: s
     they arrive (sweep_store.RowWriter), so memory does not grow with the plan. fly: the function a worker runs per
     flight (default fly_one; importable by the workers). client: a Dask client to use (else one is started from
     workers / scheduler, and closed at the end). specs: flights(plan), if the caller has it. notice(text): a line for
-    the user (no workers on the scheduler). The returned frame's attrs["scheduler_lost"] says the scheduler went away
-    mid-sweep."""
+    the user (no workers on the scheduler). live: add(row, track) for every finished flight (the viewer: its tracks
+    travel back with the rows, and are not stored). The returned frame's attrs["scheduler_lost"] says the scheduler
+    went away mid-sweep."""
     from fwjsb.studies import sweep_store as store
 
     specs = specs if specs is not None else flights(plan)
@@ -678,7 +692,7 @@ def run_sweep(plan: Plan, folder: Path, workers: int | None = None, scheduler: s
         if len(todo) and not (should_stop is not None and should_stop()):
             client = client or start_client(workers, scheduler, len(todo), should_stop)
             lost_scheduler = _fly(client, specs, todo, store.RowWriter(folder), folder, keep, should_stop, progress,
-                                  fly or fly_one, scheduler, notice)
+                                  fly, scheduler, notice, live)
     finally:
         try:
             if ours:
@@ -693,7 +707,7 @@ def run_sweep(plan: Plan, folder: Path, workers: int | None = None, scheduler: s
 
 
 def _fly(client, specs: Flights, todo: np.ndarray, writer, folder: Path, keep, should_stop, progress, fly,
-         scheduler, notice) -> bool:
+         scheduler, notice, live) -> bool:
     """Submit the flights of `todo` in windows, write their rows as they finish. Returns whether the scheduler was
     lost. Always writes what arrived (a full disk: the part that failed is named, with how to go on)."""
     from distributed import wait
@@ -727,7 +741,7 @@ def _fly(client, specs: Flights, todo: np.ndarray, writer, folder: Path, keep, s
             window = window_for(threads)
             while next_todo < len(todo) and len(pending) < window:
                 batch = [int(i) for i in todo[next_todo:next_todo + batch_for(recent_s, window)]]
-                pending[client.submit(fly_batch, specs, batch, keep, keep_dir, fly, pure=False,
+                pending[client.submit(fly_batch, specs, batch, keep, keep_dir, fly, live is not None, pure=False,
                                       key=f"fwjsb-flights-{token}-{batch[0]}")] = batch
                 next_todo += len(batch)
             try:
@@ -749,7 +763,10 @@ def _fly(client, specs: Flights, todo: np.ndarray, writer, folder: Path, keep, s
                 except Exception as e:  # noqa: BLE001 - the task's unexpected error is its flights' rows
                     rows = [lost_row(specs[i], f"{type(e).__name__}: {e}", lost=False) for i in batch]
                 for row in rows:
+                    track = row.pop("_track", None)
                     writer.add(row)
+                    if live is not None:
+                        live.add(row, track)
                     failed += row["fault"] != "none"
                     if "flight_wall_s" in row:
                         recent_s.append(row["flight_wall_s"])

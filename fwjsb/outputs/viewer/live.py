@@ -1,0 +1,308 @@
+"""Flights streamed to a Rerun viewer while they fly (`--live`, `--connect ADDRESS`, `--speed`).
+
+    target = LiveTarget.parse("localhost:9876", speed=10.0)   # a running viewer; LiveTarget.start() starts one
+    live = LiveFlight(target, scenario)                        # one recording, the flight's blueprint
+    flight = run(scenario, on_step=live)                       # streamed as it flies, paced at 10x real time
+    live.finish(flight)
+
+The recording streamed is the one flight.rrd holds (flight_log.FlightLog logs both, a piece at a time): the same
+entities, rows and values. Pieces go out every SEND_EVERY_S of wall time. A viewer that goes away mid-flight is said
+once and then left alone: the flight goes on, and its files are written as without a viewer. Nothing here runs for a
+flight that is not streamed (run()'s on_step is None).
+"""
+
+from __future__ import annotations
+
+import os
+import socket
+import sys
+import time
+from dataclasses import dataclass
+from urllib.parse import urlsplit
+
+import numpy as np
+
+os.environ.setdefault("RUST_LOG", "off")  # Rerun's Rust side would print a line per failed send to a viewer gone
+import rerun as rr  # noqa: E402
+
+from fwjsb.core.errors import InputError  # noqa: E402
+from fwjsb.core.paths import TrackErrors  # noqa: E402
+from fwjsb.outputs.viewer.files import status_line  # noqa: E402
+from fwjsb.outputs.viewer.flight_log import FlightLog, legend, log_desired, top  # noqa: E402
+from fwjsb.outputs.viewer.panels import (  # noqa: E402
+    OUTCOME_COLOURS,
+    SWEEP_METRICS,
+    comparison_blueprint,
+    flight_blueprint,
+    law_colour,
+    sweep_blueprint,
+)
+
+SEND_EVERY_S = 0.1  # wall time between pieces: smooth at real time, ~2 % of a flight flown as fast as it goes
+ALIVE_EVERY_S = 1.0  # how often the stream is asked whether the viewer is still there
+FINAL_FLUSH_S = 10.0
+CONNECT_WAIT_S = 15.0  # a viewer this command starts has this long to listen
+
+
+@dataclass(frozen=True)
+class LiveTarget:
+    """Where the flights go (a viewer's gRPC address, rerun+http://HOST:PORT/proxy) and how fast they fly there:
+    `speed` x real time, None as fast as they go. Picklable: check --jobs workers stream on their own."""
+
+    url: str
+    speed: float | None = None
+
+    @staticmethod
+    def parse(address: str, speed: float | None = None, option: str = "--connect") -> LiveTarget:
+        """A viewer's address: PORT, HOST:PORT, or a rerun+http:// URL; checked to answer now (one line if not)."""
+        text = address.strip()
+        if text.isdigit():
+            text = f"127.0.0.1:{text}"
+        if "://" not in text:
+            text = f"rerun+http://{text}/proxy"
+        parts = urlsplit(text)
+        if parts.scheme not in ("rerun", "rerun+http", "rerun+https") or not parts.hostname:
+            raise InputError(option, f"{address!r:.80} is not a viewer address (PORT, HOST:PORT or "
+                             "rerun+http://HOST:PORT/proxy)")
+        try:
+            port = parts.port or 9876
+        except ValueError:
+            raise InputError(option, f"{address!r:.80}: the port is not a number within 1-65535") from None
+        if parts.path not in ("/proxy", "/relay"):
+            text = f"{parts.scheme}://{parts.netloc}/proxy"
+        _probe(parts.hostname, port, option)
+        return LiveTarget(text, speed)
+
+
+def _probe(host: str, port: int, option: str) -> None:
+    try:
+        with socket.create_connection((host, port), timeout=3.0):
+            pass
+    except OSError as e:
+        raise InputError(option, f"no viewer answers at {host}:{port} ({e.strerror or type(e).__name__}); start "
+                         "one with `rerun` (or leave the option out to have fwjsb start one)") from None
+
+
+class _Stream:
+    """A recording streamed to the target, which may go away: then it is said once and nothing more is sent."""
+
+    def __init__(self, target: LiveTarget, recording_id: str, blueprint, say=None):
+        self.target, self.say = target, say or (lambda text: print(f"fwjsb: {text}", file=sys.stderr, flush=True))
+        self.rec = rr.RecordingStream(application_id="fwjsb", recording_id=recording_id)
+        self.rec.connect_grpc(target.url, default_blueprint=blueprint)
+        self.gone = False
+        self._asked = time.perf_counter()
+
+    def alive(self, where: str) -> bool:
+        """False once the viewer is gone (asked every ALIVE_EVERY_S; a slow viewer is not a gone one)."""
+        now = time.perf_counter()
+        if not self.gone and now - self._asked >= ALIVE_EVERY_S:
+            self._asked = now
+            self._check(where, 0.05)
+        return not self.gone
+
+    def _check(self, where: str, timeout_s: float) -> None:
+        try:
+            self.rec.flush(timeout_sec=timeout_s)
+        except RuntimeError as e:
+            if "timed out" not in str(e).lower():
+                self.gone = True
+                self.say(f"the viewer at {self.target.url} went away {where}: the flights go on without it, and "
+                         "their files are written as usual")
+
+    def drop(self, why: str) -> None:
+        if not self.gone:
+            self.gone = True
+            self.say(f"{why}: the flights go on without the viewer, and their files are written as usual")
+
+    def close(self, where: str) -> None:
+        if not self.gone:
+            self._check(where, FINAL_FLUSH_S)
+        self.rec.disconnect()
+
+
+class LiveFlight:
+    """run()'s on_step: streams the rows as they are recorded, paced at the target's speed. finish(flight) after."""
+
+    def __init__(self, target: LiveTarget, scenario, stream: _Stream | None = None, prefix: str = "",
+                 law: str | None = None, colour_index: int = 0, on_start=None):
+        self.target, self.scenario = target, scenario
+        self.stream = stream or _Stream(target, f"{scenario.name}-{time.strftime('%H%M%S')}", None)
+        self.own_stream = stream is None
+        self.prefix, self.law, self.colour_index = prefix, law, colour_index
+        self.on_start = on_start  # on_start(log): a comparison's blueprint grows as each flight starts
+        self.log: FlightLog | None = None
+        self.sent = 0  # rows streamed
+        self._tracker = None
+        self._wall0 = self._last_send = None
+
+    def __call__(self, loop) -> None:
+        try:
+            self._step(loop)
+        except Exception as e:  # noqa: BLE001 - the viewer's trouble never ends a flight
+            self.stream.drop(f"streaming failed at t = {loop.t_s:.1f} s ({type(e).__name__}: {str(e)[:120]})")
+
+    def _step(self, loop) -> None:
+        now = time.perf_counter()
+        if self._wall0 is None:
+            self._wall0 = self._last_send = now
+            self._tracker = TrackErrors(loop.path)
+        if self.target.speed is not None:  # paced: never ahead of speed x real time
+            ahead = loop.t_s / self.target.speed - (now - self._wall0)
+            if ahead > 0.002:
+                time.sleep(ahead)
+                now = time.perf_counter()
+        if now - self._last_send >= SEND_EVERY_S or loop.done:
+            self._last_send = now
+            self._send(loop)
+
+    def _send(self, loop) -> None:
+        if not self.stream.alive(f"at t = {loop.t_s:.1f} s of {self.scenario.name}"):
+            return
+        cols = loop.recorder.columns_since(self.sent)
+        n = len(cols["t_s"])
+        if not n:
+            return
+        cols["path_s_m"], cols["cross_track_m"] = self._tracker(cols["x_m"], cols["y_m"])
+        if loop.ctl is not None:  # the law's post-flight columns, each row from its own (Controller.flight_columns)
+            try:
+                import pandas as pd
+
+                cols.update(loop.ctl.flight_columns(pd.DataFrame(cols, copy=False)))
+            except Exception:  # noqa: BLE001 - the panel is missing live; the flight and its files are not
+                pass
+        if self.log is None:
+            self._start(loop, cols)
+        self.log.rows(cols)
+        self.sent += n
+
+    def _start(self, loop, cols) -> None:
+        rec, sc = self.stream.rec, self.scenario
+        colour = law_colour(self.colour_index)
+        self.log = FlightLog(rec, self.prefix, sc, cols.keys(), self.law, colour, loop.v_ref)
+        if self.own_stream:
+            rec.send_blueprint(flight_blueprint([p for p, _ in self.log.panels]))
+            rec.log("/world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
+            log_desired(rec, "", sc, loop.path, loop.v_ref, float(cols["h_m"][0]))
+            self.log.start(legend(sc, [(sc.controller.label, 0)]))
+        else:
+            self.log.start("")
+        if self.on_start is not None:
+            self.on_start(self, loop, cols)
+
+    def finish(self, flight) -> None:
+        """The rows not yet sent and how the flight ended; the stream closed if it is this flight's own."""
+        try:
+            self._finish(flight)
+        except Exception as e:  # noqa: BLE001 - the flight is kept whatever the viewer does
+            self.stream.drop(f"streaming the end of {flight.scenario.name} failed ({type(e).__name__})")
+
+    def _finish(self, flight) -> None:
+        if self.log is not None and not self.stream.gone and self.sent < len(flight.frame):
+            cols = {name: flight.frame[name].to_numpy()[self.sent:] for name in flight.frame.columns}
+            self.log.rows(cols)
+            self.sent = len(flight.frame)
+        if self.log is not None and self.own_stream and not self.stream.gone:
+            sc = flight.scenario
+            self.log.end(legend(sc, [(sc.controller.label, 0)], status_line(flight)))
+        if self.own_stream:
+            self.stream.close(f"before the end of {flight.scenario.name}")
+
+
+class LiveRuns:
+    """run's and check's flights: a recording each, with the flight's blueprint. Picklable (check --jobs workers)."""
+
+    def __init__(self, target: LiveTarget):
+        self.target = target
+
+    def flight(self, scenario) -> LiveFlight:
+        return LiveFlight(self.target, scenario)
+
+    def finished(self, flight, live: LiveFlight) -> None:
+        live.finish(flight)
+
+    def close(self) -> None:
+        pass
+
+
+class LiveComparison:
+    """compare's flights into one recording, /<scenario>/<law>/..., its blueprint grown as each flight starts."""
+
+    def __init__(self, target: LiveTarget, laws: list[str]):
+        self.target, self.laws = target, laws
+        self.stream = _Stream(target, f"comparison-{time.strftime('%H%M%S')}", None)
+        self.flights: dict[str, list[tuple[str, list]]] = {}  # scenario -> (law, panels) as they started
+        self.done: list = []
+
+    def flight(self, scenario) -> LiveFlight:
+        law = scenario.controller.law
+        return LiveFlight(self.target, scenario, self.stream, f"/{scenario.name}/{law}", law, self.laws.index(law),
+                          on_start=lambda live, loop, cols: self._started(live, loop, cols, law))
+
+    def _started(self, live: LiveFlight, loop, cols, law: str) -> None:
+        sc, rec = live.scenario, self.stream.rec
+        if sc.name not in self.flights:
+            self.flights[sc.name] = []
+            rec.log(f"/{sc.name}", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
+            log_desired(rec, f"/{sc.name}", sc, loop.path, loop.v_ref, float(cols["h_m"][0]))
+        self.flights[sc.name].append((law, [p for p, _ in live.log.panels]))
+        names = list(self.flights)
+        rec.send_blueprint(comparison_blueprint(
+            names, {n: [law for law, _ in self.flights[n]] for n in names},
+            {n: list(dict.fromkeys(p for _, panels in self.flights[n] for p in panels)) for n in names}))
+
+    def finished(self, flight, live: LiveFlight) -> None:
+        live.finish(flight)
+        self.done.append((flight.scenario.controller.law, flight))
+        sc = flight.scenario
+        if not self.stream.gone:
+            mine = [(lw, f) for lw, f in self.done if f.scenario.name == sc.name]
+            status = "\n".join(f"- {lw}: {status_line(f)}" for lw, f in mine)
+            self.stream.rec.log(f"/{sc.name}/legend", rr.TextDocument(
+                legend(sc, [(lw, self.laws.index(lw)) for lw, _ in mine], status),
+                media_type=rr.MediaType.MARKDOWN), static=True)
+
+    def close(self) -> None:
+        self.stream.close("before the comparison's end")
+
+
+MAX_TRACKS = 2000  # then only their metrics (a viewer slows down with tens of thousands of entities)
+
+
+class LiveSweep:
+    """A sweep's finished flights as they arrive: each track coloured by outcome, its metrics against its index."""
+
+    def __init__(self, target: LiveTarget, title: str):
+        self.stream = _Stream(target, "sweep", sweep_blueprint())
+        self.tracks = 0
+        rec = self.stream.rec
+        rec.log("/world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
+        rec.log("/legend", rr.TextDocument(title + "\n\n- green: met its bounds\n- orange: missed one\n- red: faulted",
+                                           media_type=rr.MediaType.MARKDOWN), static=True)
+        for name, _ in SWEEP_METRICS:
+            for outcome, colour in OUTCOME_COLOURS.items():
+                rec.log(f"/metrics/{name}/{outcome}", rr.SeriesPoints(colors=[colour], names=[outcome],
+                                                                      marker_sizes=[2.0]), static=True)
+
+    def add(self, row: dict, track: np.ndarray | None) -> None:
+        if not self.stream.alive(f"after {self.tracks} flights"):
+            return
+        rec = self.stream.rec
+        outcome = "fault" if row.get("fault", "none") != "none" else ("passed" if row.get("passed") else "missed")
+        rec.set_time("flight", sequence=int(row["index"]))
+        for name, _ in SWEEP_METRICS:
+            value = row.get(name)
+            if isinstance(value, float) and value == value:
+                rec.log(f"/metrics/{name}/{outcome}", rr.Scalars(value))
+        if track is not None and len(track) > 1 and self.tracks < MAX_TRACKS:
+            self.tracks += 1
+            pts = np.column_stack([track[:, 1], track[:, 0], track[:, 2]]).astype(np.float32)  # NED + h -> ENU
+            colour = [OUTCOME_COLOURS[outcome]]
+            label = f"{row['index']}: {row.get('law', '')}"
+            rec.log(f"/world/flights/{row['index']:06d}", rr.LineStrips3D([pts], colors=colour, radii=[0.1],
+                                                                         labels=[label]), static=True)
+            rec.log(f"/top/flights/{row['index']:06d}", rr.LineStrips2D([top(pts)], colors=colour, radii=[0.3]),
+                    static=True)
+
+    def close(self) -> None:
+        self.stream.close("before the sweep's end")
