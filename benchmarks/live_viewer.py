@@ -26,7 +26,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 REF = "4542789"  # main before live streaming (issue 25's second part)
-ROUNDS = 5
+ROUNDS = 7
 FLIGHTS = 3  # per round and case; a round's figure is its best
 
 WORKER = r"""
@@ -49,14 +49,16 @@ for _ in range(int(sys.argv[4])):
         flight = run(sc)
     best = min(best, flight.metrics["loop_wall_time_s"] / flight.metrics["steps"])
 if case != "streamed":
+    try:
+        from fwjsb.outputs.viewer.files import write_rrd
+        write = lambda path: write_rrd(path, flight)
+    except ImportError:  # before: fwjsb/outputs/rerun.py
+        from fwjsb.outputs.rerun import write_rrd
+        write = lambda path: write_rrd(path, sc.name, flight.frame, flight.path.sample(), sc.initial.altitude_m)
     with tempfile.TemporaryDirectory() as d:
+        write(Path(d) / "warm.rrd")  # Rerun's first recording in a process starts its threads
         t0 = time.perf_counter()
-        try:
-            from fwjsb.outputs.viewer.files import write_rrd
-            write_rrd(Path(d) / "f.rrd", flight)
-        except ImportError:  # before: fwjsb/outputs/rerun.py
-            from fwjsb.outputs.rerun import write_rrd
-            write_rrd(Path(d) / "f.rrd", sc.name, flight.frame, flight.path.sample(), sc.initial.altitude_m)
+        write(Path(d) / "f.rrd")
         rrd = {"write_s": time.perf_counter() - t0, "bytes": (Path(d) / "f.rrd").stat().st_size,
                "rows": len(flight.frame)}
 print(json.dumps({"us_per_step": best * 1e6, "rrd": rrd}))

@@ -70,13 +70,24 @@ def override(scenario: Scenario, *settings: str) -> Scenario:
     return scenario_from_data(apply_overrides(scenario.to_dict(), list(settings)))
 
 
-def run(scenario: Scenario | str | os.PathLike | Mapping, on_progress=None, should_stop=None) -> Flight:
+def run(scenario: Scenario | str | os.PathLike | Mapping, on_progress=None, should_stop=None,
+        live: str | None = None, speed: float | None = 1.0) -> Flight:
     """Fly a scenario (or what `load` accepts) with its law; the Flight: .frame (a pandas DataFrame, one row per
     guidance step, columns `quantity_unit`), .metrics (a dict: cross_track_rms_m, settling_time_s, fault, ...),
     .status ("completed", "path_complete", "fault", "interrupted") and .fault. A fault ends the flight early and
-    what was flown is kept. For a step-by-step loop (an outside controller, a learned policy) use FlightLoop."""
+    what was flown is kept. For a step-by-step loop (an outside controller, a learned policy) use FlightLoop.
+
+    live: a running Rerun viewer's address (PORT, HOST:PORT or rerun+http://HOST:PORT/proxy) to stream the flight to
+    as it flies, at `speed` x real time (None: as fast as it goes), as `fwjsb run --connect ADDRESS --speed` does."""
     sc = scenario if isinstance(scenario, Scenario) else load(scenario)
-    return _run(sc, on_progress=on_progress, should_stop=should_stop)
+    if live is None:
+        return _run(sc, on_progress=on_progress, should_stop=should_stop)
+    from fwjsb.outputs.viewer.live import LiveFlight, LiveTarget
+
+    streamed = LiveFlight(LiveTarget.parse(live, speed, "live"), sc)
+    flight = _run(sc, on_progress=on_progress, should_stop=should_stop, on_step=streamed)
+    streamed.finish(flight)
+    return flight
 
 
 def save(flight: Flight, out: str | os.PathLike, rrd: bool = True) -> Path:

@@ -205,3 +205,29 @@ def test_track_errors_piece_by_piece_are_those_of_one_call_bit_for_bit(name):
     got = [pieces(x[a:b], y[a:b]) for a, b in zip(cuts[:-1], cuts[1:], strict=True)]
     assert np.array_equal(np.concatenate([g[0] for g in got]), whole[0])
     assert np.array_equal(np.concatenate([g[1] for g in got]), whole[1])
+
+
+def test_a_script_streams_with_run_live_and_a_stepped_loop_the_same_way(server, tmp_path):
+    import fwjsb as api
+    from fwjsb.outputs.viewer.live import LiveFlight, LiveTarget
+
+    sc = api.load("line-offset-30m", ["duration_s=3"])
+    flight = api.run(sc, live=str(server.port), speed=None)
+    server.stop()
+    assert rows_of(content(server.path), "/telemetry/airspeed") == len(flight.frame) == 120
+    other = Server(tmp_path / "stepped.rrd")  # one recording per server file: its reader keeps one
+    try:
+        loop = api.FlightLoop(api.load("circle-r40-calm", ["duration_s=2"]))
+        live = LiveFlight(LiveTarget.parse(str(other.port)), loop.scenario)
+        loop.reset()
+        while not loop.done:
+            loop.step()
+            live(loop)
+        live.finish(loop.finish())
+        other.stop()
+        assert rows_of(content(other.path), "/telemetry/airspeed") == 80
+    finally:
+        if other.process.poll() is None:
+            other.stop(signal.SIGKILL)
+    with pytest.raises(api.InputError, match="live: no viewer answers"):
+        api.run(sc, live="1")

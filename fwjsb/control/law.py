@@ -51,7 +51,8 @@ class Controller(Protocol):
         """One guidance step."""
 
     def flight_columns(self, frame: pd.DataFrame) -> dict[str, np.ndarray]:
-        """Columns computed after the flight from the recorded ones (the paper's Lyapunov function): {} for none."""
+        """Columns computed after the flight from the recorded ones (the paper's Lyapunov function): {} for none.
+        Each row from its own row: the live viewer calls this on each piece of rows as they are flown."""
 
     def flight_metrics(self, frame: pd.DataFrame, common: dict) -> dict[str, float]:
         """The law's own metrics, beside `common`, the ones every law gets (fwjsb/evaluation/metrics.py; after_s and

@@ -22,6 +22,7 @@ from fwjsb.outputs.viewer.panels import DESIRED_COLOUR, TIMELINE, law_colour_nam
 
 CHUNK_ROWS = 4096  # rows per send_columns when a finished flight is logged (never one rr.log per step: ~100x more)
 DESIRED_POINTS_PER_LAP = 720
+UI_LINE, UI_TRACK = -1.0, -1.5  # radii in screen points (Rerun: negative), so that a 1 km path reads like a 50 m one
 
 
 def enu(x_north, y_east, h) -> np.ndarray:
@@ -114,9 +115,9 @@ def desired_path_enu(scenario, path, airspeed_ref_mps: float, h0_m: float) -> np
 
 def log_desired(rec, prefix: str, scenario, path, airspeed_ref_mps: float, h0_m: float) -> None:
     desired = desired_path_enu(scenario, path, airspeed_ref_mps, h0_m)
-    rec.log(f"{prefix}/world/desired_path", rr.LineStrips3D([desired], colors=[DESIRED_COLOUR], radii=[0.15]),
+    rec.log(f"{prefix}/world/desired_path", rr.LineStrips3D([desired], colors=[DESIRED_COLOUR], radii=[UI_LINE]),
             static=True)
-    rec.log(f"{prefix}/top/desired_path", rr.LineStrips2D([top(desired)], colors=[DESIRED_COLOUR], radii=[0.4],
+    rec.log(f"{prefix}/top/desired_path", rr.LineStrips2D([top(desired)], colors=[DESIRED_COLOUR], radii=[UI_LINE],
                                                           draw_order=0.0), static=True)
 
 
@@ -139,8 +140,8 @@ class FlightLog:
         label = self.law or ""
         rec.log(f"{p}/world/airplane/shape", rr.LineStrips3D(airplane_wireframe(), colors=[self.colour],
                                                              labels=[label] if label else None), static=True)
-        rec.log(f"{p}/world/track", rr.Points3D.from_fields(colors=[self.colour], radii=[0.12]), static=True)
-        rec.log(f"{p}/top/track", rr.Points2D.from_fields(colors=[self.colour], radii=[0.35], draw_order=10.0),
+        rec.log(f"{p}/world/track", rr.Points3D.from_fields(colors=[self.colour], radii=[UI_TRACK]), static=True)
+        rec.log(f"{p}/top/track", rr.Points2D.from_fields(colors=[self.colour], radii=[UI_TRACK], draw_order=10.0),
                 static=True)
         for panel, series in self.panels:
             names, colours, widths = series_style(series, self.law, self.colour)

@@ -28,7 +28,7 @@ import rerun as rr  # noqa: E402
 from fwjsb.core.errors import InputError  # noqa: E402
 from fwjsb.core.paths import TrackErrors  # noqa: E402
 from fwjsb.outputs.viewer.files import status_line  # noqa: E402
-from fwjsb.outputs.viewer.flight_log import FlightLog, legend, log_desired, top  # noqa: E402
+from fwjsb.outputs.viewer.flight_log import UI_LINE, FlightLog, legend, log_desired, top  # noqa: E402
 from fwjsb.outputs.viewer.panels import (  # noqa: E402
     OUTCOME_COLOURS,
     SWEEP_METRICS,
@@ -298,10 +298,9 @@ class LiveSweep:
             self.tracks += 1
             pts = np.column_stack([track[:, 1], track[:, 0], track[:, 2]]).astype(np.float32)  # NED + h -> ENU
             colour = [OUTCOME_COLOURS[outcome]]
-            label = f"{row['index']}: {row.get('law', '')}"
-            rec.log(f"/world/flights/{row['index']:06d}", rr.LineStrips3D([pts], colors=colour, radii=[0.1],
-                                                                         labels=[label]), static=True)
-            rec.log(f"/top/flights/{row['index']:06d}", rr.LineStrips2D([top(pts)], colors=colour, radii=[0.3]),
+            rec.log(f"/world/flights/{row['index']:06d}", rr.LineStrips3D([pts], colors=colour, radii=[UI_LINE]),
+                    static=True)
+            rec.log(f"/top/flights/{row['index']:06d}", rr.LineStrips2D([top(pts)], colors=colour, radii=[UI_LINE]),
                     static=True)
 
     def close(self) -> None:
