@@ -457,7 +457,7 @@ def test_two_web_viewers_side_by_side_and_a_port_in_use_is_one_line(a_run):
     assert f"ssh -L {ports[0]}:localhost:{ports[0]} -L " in outs[0][0]  # both ports to forward
 
 
-def test_view_opens_a_compare_folder_and_says_a_sweep_folder_has_no_recording(tmp_path):
+def test_view_opens_a_compare_folder_and_a_sweep_folder_and_says_when_there_is_no_recording(tmp_path):
     from fwjsb.cli.view import _rrd_of
 
     (tmp_path / "cmp").mkdir()
@@ -467,7 +467,9 @@ def test_view_opens_a_compare_folder_and_says_a_sweep_folder_has_no_recording(tm
     (tmp_path / "sw" / "sweep.parquet").write_bytes(b"PAR1")
     r = fwjsb("view", str(tmp_path / "sw"))
     assert_one_line_exit_2(r)
-    assert "a sweep folder holds no recording" in r.stderr
+    assert "this sweep folder holds no sweep.rrd" in r.stderr
+    (tmp_path / "sw" / "sweep.rrd").write_bytes(b"RRF2" + b"\0" * 16)
+    assert _rrd_of(tmp_path / "sw") == (tmp_path / "sw" / "sweep.rrd", "the sweep")
 
 
 @pytest.mark.parametrize("bind, expected", [

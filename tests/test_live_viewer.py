@@ -175,6 +175,11 @@ def test_a_sweep_streams_each_finished_flight(server, tmp_path):
     assert "_track" not in rows.columns  # the tracks travel to the viewer, not to the table
     streamed = sum(rows_of(got, e) for e in got if e.startswith("/metrics/cross_track_rms_m/"))
     assert streamed == 3
+    saved = content(tmp_path / "sw" / "sweep.rrd")  # written when the sweep ends: what `fwjsb view DIR` opens
+    assert sum(rows_of(saved, e) for e in saved if e.startswith("/metrics/cross_track_rms_m/")) == 3
+    for kind in ("passed", "missed", "fault"):  # the same outcome of each flight, streamed and saved
+        entity = f"/metrics/cross_track_rms_m/{kind}"
+        assert got.get(entity, {}).get("Scalars:scalars") == saved.get(entity, {}).get("Scalars:scalars")
 
 
 @pytest.mark.parametrize(("args", "message"), [

@@ -94,7 +94,16 @@ def _sweep(args, plan, specs, keep, out, target) -> int:
     (out / "summary.md").write_text(text)
     figures = sweep_report.figures(df, plan, out)
     print(text)
-    print(f"wrote {out / 'sweep.parquet'}, summary.md and {len(figures)} figure(s)")
+    from fwjsb.outputs.viewer.files import write_sweep_rrd
+
+    try:  # fwjsb view DIR opens it
+        write_sweep_rrd(out / "sweep.rrd", df, f"**sweep** of {args.scenario} ({len(df):,} flights: "
+                        f"{', '.join(plan.laws)})")
+        rrd = ", sweep.rrd"
+    except OSError as e:
+        print(f"fwjsb: sweep.rrd not written ({e.strerror or e}); the rows are in sweep.parquet", file=sys.stderr)
+        rrd = ""
+    print(f"wrote {out / 'sweep.parquet'}, summary.md{rrd} and {len(figures)} figure(s)")
     lost = int(df["lost"].sum()) if "lost" in df else 0
     if len(df) < plan.size or lost or df.attrs.get("scheduler_lost"):
         why = "the scheduler was lost; " if df.attrs.get("scheduler_lost") else "interrupted; " if STOP() else ""

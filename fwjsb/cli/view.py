@@ -13,7 +13,7 @@ from fwjsb.cli.stop import EXIT_INPUT, EXIT_OK, STOP
 from fwjsb.core.errors import InputError
 
 # what a folder's recording is called, by what wrote the folder
-RECORDINGS = (("flight.rrd", "the flight"), ("comparison.rrd", "the comparison"))
+RECORDINGS = (("flight.rrd", "the flight"), ("comparison.rrd", "the comparison"), ("sweep.rrd", "the sweep"))
 
 
 def _rrd_of(target: Path) -> tuple[Path, str]:
@@ -26,8 +26,8 @@ def _rrd_of(target: Path) -> tuple[Path, str]:
         found = [(target / name, kind) for name, kind in RECORDINGS if (target / name).is_file()]
         if not found:
             if (target / "sweep.parquet").is_file() or (target / "sweep.parts").is_dir():
-                raise InputError(os.fsdecode(target), "a sweep folder holds no recording (sweep.parquet, summary.md "
-                                 "and figures); fly one of its flights with fwjsb run to view it")
+                raise InputError(os.fsdecode(target), "this sweep folder holds no sweep.rrd (a sweep writes it when "
+                                 "it ends: this one has not, or is older); fly one of its flights with fwjsb run")
             raise InputError(os.fsdecode(target), "no flight.rrd or comparison.rrd there (was it made with --no-rrd?)")
         rrd, what = found[0]
     if not rrd.is_file():

@@ -14,7 +14,15 @@ from pathlib import Path
 import rerun as rr
 
 from fwjsb.outputs.viewer.flight_log import CHUNK_ROWS, FlightLog, legend, log_desired
-from fwjsb.outputs.viewer.panels import comparison_blueprint, flight_blueprint, law_colour
+from fwjsb.outputs.viewer.panels import (
+    OUTCOME_COLOURS,
+    SWEEP_METRICS,
+    comparison_blueprint,
+    flight_blueprint,
+    law_colour,
+    outcome,
+    sweep_blueprint,
+)
 
 FLUSH_CHUNKS = 8  # 32k rows (~14 min of flight at 40 Hz) between flushes
 FLUSH_TIMEOUT_S = 20.0  # a flush holds at most 32k rows (~13 MB, well under a second); this late, it has failed
@@ -95,6 +103,42 @@ def write_comparison_rrd(path: Path, flights: list[tuple[str, object]]) -> None:
         rec.log(f"/{sc}/legend", rr.TextDocument(legend(first.scenario, [(law, laws.index(law)) for law in laws_of[sc]],
                                                         "\n".join(f"- {line}" for line in lines)),
                                                  media_type=rr.MediaType.MARKDOWN), static=True)
+    flush(rec, path)
+    rec.disconnect()
+
+
+SWEEP_LEGEND = "\n\n- green: met its bounds\n- orange: missed one\n- red: faulted"
+
+
+def log_sweep_styles(rec, title: str) -> None:
+    """A sweep recording's legend and its metric series, one per outcome (the file's and the live view's)."""
+    rec.log("/legend", rr.TextDocument(title + SWEEP_LEGEND, media_type=rr.MediaType.MARKDOWN), static=True)
+    for name, _ in SWEEP_METRICS:
+        for kind, colour in OUTCOME_COLOURS.items():
+            rec.log(f"/metrics/{name}/{kind}", rr.SeriesPoints(colors=[colour], names=[kind], marker_sizes=[2.0]),
+                    static=True)
+
+
+def write_sweep_rrd(path: Path, rows, title: str) -> None:
+    """A finished sweep's flights (sweep.parquet's rows) in one recording: each metric against the flight's index,
+    by outcome, sent as columns (a million flights in seconds, not a log call each)."""
+    import numpy as np
+
+    _check_space(path, len(rows) // 20)
+    rec = rr.RecordingStream(application_id="fwjsb", recording_id="sweep")
+    rec.save(str(path), default_blueprint=sweep_blueprint(tracks=False))
+    log_sweep_styles(rec, title)
+    kinds = np.array([outcome(f, bool(p)) for f, p in zip(rows["fault"], rows["passed"], strict=True)])
+    index = rows["index"].to_numpy().astype(np.int64)
+    for name, _ in SWEEP_METRICS:
+        if name not in rows:
+            continue
+        values = rows[name].to_numpy(dtype=float)
+        for kind in OUTCOME_COLOURS:
+            pick = (kinds == kind) & np.isfinite(values)
+            if pick.any():
+                rec.send_columns(f"/metrics/{name}/{kind}", indexes=[rr.TimeColumn("flight", sequence=index[pick])],
+                                 columns=rr.Scalars.columns(scalars=values[pick]))
     flush(rec, path)
     rec.disconnect()
 

@@ -27,7 +27,7 @@ import rerun as rr  # noqa: E402
 
 from fwjsb.core.errors import InputError  # noqa: E402
 from fwjsb.core.paths import TrackErrors  # noqa: E402
-from fwjsb.outputs.viewer.files import status_line  # noqa: E402
+from fwjsb.outputs.viewer.files import log_sweep_styles, status_line  # noqa: E402
 from fwjsb.outputs.viewer.flight_log import UI_LINE, FlightLog, legend, log_desired, top  # noqa: E402
 from fwjsb.outputs.viewer.panels import (  # noqa: E402
     OUTCOME_COLOURS,
@@ -35,6 +35,7 @@ from fwjsb.outputs.viewer.panels import (  # noqa: E402
     comparison_blueprint,
     flight_blueprint,
     law_colour,
+    outcome,
     sweep_blueprint,
 )
 
@@ -277,27 +278,22 @@ class LiveSweep:
         self.tracks = 0
         rec = self.stream.rec
         rec.log("/world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
-        rec.log("/legend", rr.TextDocument(title + "\n\n- green: met its bounds\n- orange: missed one\n- red: faulted",
-                                           media_type=rr.MediaType.MARKDOWN), static=True)
-        for name, _ in SWEEP_METRICS:
-            for outcome, colour in OUTCOME_COLOURS.items():
-                rec.log(f"/metrics/{name}/{outcome}", rr.SeriesPoints(colors=[colour], names=[outcome],
-                                                                      marker_sizes=[2.0]), static=True)
+        log_sweep_styles(rec, title)
 
     def add(self, row: dict, track: np.ndarray | None) -> None:
         if not self.stream.alive(f"after {self.tracks} flights"):
             return
         rec = self.stream.rec
-        outcome = "fault" if row.get("fault", "none") != "none" else ("passed" if row.get("passed") else "missed")
+        kind = outcome(row.get("fault", "none"), bool(row.get("passed")))
         rec.set_time("flight", sequence=int(row["index"]))
         for name, _ in SWEEP_METRICS:
             value = row.get(name)
             if isinstance(value, float) and value == value:
-                rec.log(f"/metrics/{name}/{outcome}", rr.Scalars(value))
+                rec.log(f"/metrics/{name}/{kind}", rr.Scalars(value))
         if track is not None and len(track) > 1 and self.tracks < MAX_TRACKS:
             self.tracks += 1
             pts = np.column_stack([track[:, 1], track[:, 0], track[:, 2]]).astype(np.float32)  # NED + h -> ENU
-            colour = [OUTCOME_COLOURS[outcome]]
+            colour = [OUTCOME_COLOURS[kind]]
             rec.log(f"/world/flights/{row['index']:06d}", rr.LineStrips3D([pts], colors=colour, radii=[UI_LINE]),
                     static=True)
             rec.log(f"/top/flights/{row['index']:06d}", rr.LineStrips2D([top(pts)], colors=colour, radii=[UI_LINE]),

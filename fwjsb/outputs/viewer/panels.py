@@ -231,15 +231,22 @@ SWEEP_METRICS = (("cross_track_rms_m", "cross-track RMS (m)"), ("cross_track_max
                  ("energy_wh", "energy (Wh)"))
 
 
-def sweep_blueprint() -> rrb.Blueprint:
-    """A sweep as it flies: every finished flight's track (green passed, orange missed a bound, red faulted) and its
-    metrics against the flight's index."""
+def outcome(fault: str, passed: bool) -> str:
+    """A sweep's flight as the viewer colours it: faulted, met its bounds, or missed one."""
+    return "fault" if fault not in ("none", None) else ("passed" if passed else "missed")
+
+
+def sweep_blueprint(tracks: bool = True) -> rrb.Blueprint:
+    """A sweep: every finished flight's metrics against its index (green passed, orange missed a bound, red faulted)
+    and, streamed as it flies, each flight's track in the same colours (sweep.rrd, written after, keeps no tracks)."""
     metrics = [rrb.TimeSeriesView(origin=f"/metrics/{name}", name=title,
                                   time_ranges=rrb.VisibleTimeRange("flight", start=rrb.TimeRangeBoundary.infinite(),
                                                                    end=rrb.TimeRangeBoundary.infinite()))
                for name, title in SWEEP_METRICS]
+    legend = rrb.TextDocumentView(origin="/legend", name="legend")
+    if not tracks:
+        return rrb.Blueprint(rrb.Vertical(rrb.Grid(*metrics), legend, row_shares=[8, 1]), collapse_panels=True)
     return rrb.Blueprint(rrb.Horizontal(
         rrb.Vertical(rrb.Spatial3DView(origin="/world", name="tracks (east, north, up; m)"),
-                     rrb.Spatial2DView(origin="/top", name="top view (north up; m)"),
-                     rrb.TextDocumentView(origin="/legend", name="legend"), row_shares=[6, 4, 1.4]),
+                     rrb.Spatial2DView(origin="/top", name="top view (north up; m)"), legend, row_shares=[6, 4, 1.4]),
         rrb.Grid(*metrics), column_shares=[2, 3]), collapse_panels=True)
