@@ -182,8 +182,67 @@ def test_a_sweep_streams_each_finished_flight(server, tmp_path):
         assert got.get(entity, {}).get("Scalars:scalars") == saved.get(entity, {}).get("Scalars:scalars")
 
 
+def test_a_viewer_stopped_mid_flight_costs_a_bounded_wait_and_one_line(server, tmp_path):
+    proc = subprocess.Popen([*FWJSB, "run", str(SCENARIOS / "paper-circle.yaml"), "--set", "duration_s=16", "--out",
+                             str(tmp_path / "run"), "--connect", str(server.port), "--speed", "4"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=ROOT)
+    time.sleep(2.0)
+    os.killpg(server.process.pid, signal.SIGSTOP)  # there, but taking nothing
+    try:
+        t0 = time.monotonic()
+        out, err = proc.communicate(timeout=120)
+        waited = time.monotonic() - t0
+    finally:
+        os.killpg(server.process.pid, signal.SIGCONT)
+    assert proc.returncode == 0, out + err
+    assert "has taken nothing for 5 s" in err or "did not take the end" in err, err
+    # the flight's 4 s of wall time left, then at most the final flush and the close (live.FINAL_FLUSH_S,
+    # DISCONNECT_WAIT_S): not Rerun's own wait, which had no end
+    assert waited < 2.0 + 5.0 + 3.0 + 10.0
+    assert len(pd.read_parquet(tmp_path / "run" / "timeseries.parquet")) == 640
+
+
+class _Listener:
+    """A TCP listener that accepts and then says nothing (or answers `reply`): not a Rerun viewer."""
+
+    def __init__(self, reply: bytes = b""):
+        import threading
+
+        self.sock = socket.socket()
+        self.sock.bind(("127.0.0.1", 0))
+        self.sock.listen(8)
+        self.port, self.reply, self.conns = self.sock.getsockname()[1], reply, []
+        threading.Thread(target=self._serve, daemon=True).start()
+
+    def _serve(self):
+        while True:
+            try:
+                conn, _ = self.sock.accept()
+            except OSError:
+                return
+            self.conns.append(conn)
+            if self.reply:
+                conn.sendall(self.reply)
+
+
+@pytest.mark.parametrize(("reply", "message"), [
+    (b"", "accepted the connection but did not answer as a Rerun viewer within 3 s"),
+    (b"HTTP/1.0 400 Bad request\r\n\r\n", "but not as a Rerun viewer (no gRPC there)"),
+])
+def test_an_address_that_is_not_a_viewer_is_refused_before_flying(tmp_path, reply, message):
+    listener = _Listener(reply)
+    t0 = time.monotonic()
+    r = fwjsb("run", str(SCENARIOS / "paper-circle.yaml"), "--set", "duration_s=1", "--out", str(tmp_path / "r"),
+              "--connect", str(listener.port), timeout=60)
+    assert r.returncode == 2 and message in r.stderr and len(r.stderr.strip().splitlines()) == 1, r.stderr
+    assert time.monotonic() - t0 < 30 and not (tmp_path / "r").exists()
+
+
 @pytest.mark.parametrize(("args", "message"), [
     (["--connect", "1"], "--connect: no viewer answers at 127.0.0.1:1"),
+    (["--connect", ""], "--connect: a viewer's address is PORT, HOST:PORT"),
+    (["--connect", "0"], "--connect: '0': the port is not a number within 1-65535"),
+    (["--connect", "a" * 70 + ".com:80"], "is not a host name"),
     (["--connect", "http://x/"], "is not a viewer address"),
     (["--speed", "10"], "--speed: paces a streamed flight"),
     (["--live", "--speed", "0"], "--speed: must be within 0.01-1000"),
@@ -235,4 +294,9 @@ def test_a_script_streams_with_run_live_and_a_stepped_loop_the_same_way(server, 
         if other.process.poll() is None:
             other.stop(signal.SIGKILL)
     with pytest.raises(api.InputError, match="live: no viewer answers"):
-        api.run(sc, live="1")
+        api.run(sc, live=1)
+    with pytest.raises(api.InputError, match="live: a viewer's address is PORT"):
+        api.run(sc, live=[9876])
+    for bad in (0, -1, float("nan"), "10", 1e-6):
+        with pytest.raises(api.InputError, match="speed: must be None"):
+            api.run(sc, live="1", speed=bad)

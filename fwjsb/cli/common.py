@@ -78,7 +78,7 @@ def live_args(sp, speed: bool = True) -> None:
 def live_target(args):
     """(LiveTarget, the viewer started or None) from --live/--connect/--speed; (None, None) when not streaming."""
     speed = getattr(args, "speed", False)  # False: not given
-    if not (args.live or args.connect):
+    if not args.live and args.connect is None:
         if speed is not False:
             raise InputError("--speed", "paces a streamed flight: give it with --live or --connect")
         return None, None

@@ -55,7 +55,8 @@ class Task:
         rate = self.done / elapsed if elapsed > 0 else math.nan
         left = (self.total - self.done) / rate if rate > 0 else math.nan
         share = 100.0 * self.done / self.total if self.total > 0 else 100.0
-        done = f"{self.done:,.0f}/{self.total:,.0f}" + (f" {self.unit}" if self.unit else "")
+        digits = 0 if self.total >= 10 or self.total == int(self.total) else 1  # a 0.5 s flight is not "0/0 s"
+        done = f"{self.done:,.{digits}f}/{self.total:,.{digits}f}" + (f" {self.unit}" if self.unit else "")
         return (f"{self.label}: {done} ({share:.0f} %), {_duration(elapsed)} elapsed, ~{_duration(left)} left"
                 + (f", {note}" if note else ""))
 

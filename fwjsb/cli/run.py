@@ -14,7 +14,7 @@ def cmd_run(args) -> int:
     scenarios = [load_scenario(p, args.set) for p in args.scenarios]  # all validated before any flies
     check_stop()
     outs = run_dirs(scenarios, args.out)
-    if (args.live or args.connect) and (args.spawn or args.serve_web):
+    if (args.live or args.connect is not None) and (args.spawn or args.serve_web):
         raise InputError("--live" if args.live else "--connect", "streams to a viewer already: leave out "
                          f"{'--spawn' if args.spawn else '--serve-web'}")
     target, viewer = live_target(args)

@@ -41,8 +41,22 @@ from fwjsb.outputs.viewer.panels import (  # noqa: E402
 
 SEND_EVERY_S = 0.1  # wall time between pieces: smooth at real time, ~2 % of a flight flown as fast as it goes
 ALIVE_EVERY_S = 1.0  # how often the stream is asked whether the viewer is still there
-FINAL_FLUSH_S = 10.0
-CONNECT_WAIT_S = 15.0  # a viewer this command starts has this long to listen
+SILENT_FOR_S = 5.0  # a viewer that takes nothing for this long is not responding: nothing more is sent to it
+FINAL_FLUSH_S = 5.0  # at the end, what is still queued has this long to go out
+DISCONNECT_WAIT_S = 3.0  # then the connection this long to close; past it, it is left behind (see _Stream.close)
+PROBE_S = 3.0
+SPEEDS = (0.01, 1000.0)
+_abandoned: list = []  # streams whose connection would not close: kept, never dropped (dropping one blocks)
+
+
+def check_speed(speed, option: str = "--speed") -> float | None:
+    """None (as fast as it goes) or a multiple of real time within SPEEDS."""
+    if speed is None:
+        return None
+    if isinstance(speed, bool) or not isinstance(speed, int | float) or not SPEEDS[0] <= speed <= SPEEDS[1]:
+        raise InputError(option, f"must be None (as fast as it goes) or a number within {SPEEDS[0]:g}-{SPEEDS[1]:g} "
+                         f"(x real time), got {speed!r:.40}")
+    return float(speed)
 
 
 @dataclass(frozen=True)
@@ -54,48 +68,87 @@ class LiveTarget:
     speed: float | None = None
 
     @staticmethod
-    def parse(address: str, speed: float | None = None, option: str = "--connect") -> LiveTarget:
-        """A viewer's address: PORT, HOST:PORT, or a rerun+http:// URL; checked to answer now (one line if not)."""
+    def parse(address, speed: float | None = None, option: str = "--connect") -> LiveTarget:
+        """A viewer's address: PORT, HOST:PORT, or a rerun+http:// URL; checked to answer as a Rerun viewer now (one
+        line naming `option` if not)."""
+        if isinstance(address, int) and not isinstance(address, bool):
+            address = str(address)
+        if not isinstance(address, str) or not address.strip():
+            raise InputError(option, f"a viewer's address is PORT, HOST:PORT or rerun+http://HOST:PORT/proxy, got "
+                             f"{address!r:.60}")
+        speed = check_speed(speed, "speed" if option == "live" else "--speed")
         text = address.strip()
         if text.isdigit():
             text = f"127.0.0.1:{text}"
         if "://" not in text:
             text = f"rerun+http://{text}/proxy"
         parts = urlsplit(text)
-        if parts.scheme not in ("rerun", "rerun+http", "rerun+https") or not parts.hostname:
-            raise InputError(option, f"{address!r:.80} is not a viewer address (PORT, HOST:PORT or "
-                             "rerun+http://HOST:PORT/proxy)")
         try:
-            port = parts.port or 9876
+            host, port = parts.hostname, parts.port
         except ValueError:
             raise InputError(option, f"{address!r:.80}: the port is not a number within 1-65535") from None
-        if parts.path not in ("/proxy", "/relay"):
-            text = f"{parts.scheme}://{parts.netloc}/proxy"
-        _probe(parts.hostname, port, option)
-        return LiveTarget(text, speed)
+        if parts.scheme not in ("rerun", "rerun+http", "rerun+https") or not host:
+            raise InputError(option, f"{address!r:.80} is not a viewer address (PORT, HOST:PORT or "
+                             "rerun+http://HOST:PORT/proxy)")
+        port = 9876 if port is None else port
+        if not 1 <= port <= 65535:
+            raise InputError(option, f"{address!r:.80}: the port is not a number within 1-65535")
+        netloc = f"[{host}]:{port}" if ":" in host else f"{host}:{port}"
+        _probe(host, port, parts.scheme == "rerun+https", option)
+        return LiveTarget(f"{parts.scheme}://{netloc}/proxy", speed)
 
 
-def _probe(host: str, port: int, option: str) -> None:
+HTTP2_PREFACE = b"PRI * HTTP/2.0\r\n\r\nSM\r\n\r\n" + b"\x00\x00\x00\x04\x00\x00\x00\x00\x00"  # + empty SETTINGS
+
+
+def _probe(host: str, port: int, tls: bool, option: str) -> None:
+    """The address answers as a gRPC server: an HTTP/2 SETTINGS frame within PROBE_S of the client's preface. A
+    listener that accepts and says nothing (or speaks HTTP/1) is refused here: once streaming, Rerun would wait on it
+    for ever at the end."""
+    where = f"{host}:{port}"
     try:
-        with socket.create_connection((host, port), timeout=3.0):
-            pass
+        with socket.create_connection((host, port), timeout=PROBE_S) as raw:
+            conn = raw
+            if tls:
+                import ssl
+
+                context = ssl.create_default_context()
+                context.set_alpn_protocols(["h2"])
+                conn = context.wrap_socket(raw, server_hostname=host)
+            conn.settimeout(PROBE_S)
+            conn.sendall(HTTP2_PREFACE)
+            head = b""
+            while len(head) < 9:
+                got = conn.recv(9 - len(head))
+                if not got:
+                    break
+                head += got
+    except (UnicodeError, ValueError):
+        raise InputError(option, f"{host!r:.80} is not a host name") from None
+    except TimeoutError:
+        raise InputError(option, f"something at {where} accepted the connection but did not answer as a Rerun viewer "
+                         f"within {PROBE_S:g} s") from None
     except OSError as e:
-        raise InputError(option, f"no viewer answers at {host}:{port} ({e.strerror or type(e).__name__}); start "
-                         "one with `rerun` (or leave the option out to have fwjsb start one)") from None
+        what = "TLS failed" if type(e).__module__ == "ssl" else (e.strerror or type(e).__name__)
+        raise InputError(option, f"no viewer answers at {where} ({what}); start one with `rerun` (or use --live "
+                         "to have fwjsb start one)") from None
+    if len(head) < 9 or head[3] != 0x04:  # a frame header: 3 bytes of length, then the type; 0x04 is SETTINGS
+        raise InputError(option, f"something answers at {where}, but not as a Rerun viewer (no gRPC there)")
 
 
 class _Stream:
-    """A recording streamed to the target, which may go away: then it is said once and nothing more is sent."""
+    """A recording streamed to the target, which may go away or stop answering: then it is said once and nothing
+    more is sent."""
 
     def __init__(self, target: LiveTarget, recording_id: str, blueprint, say=None):
         self.target, self.say = target, say or (lambda text: print(f"fwjsb: {text}", file=sys.stderr, flush=True))
         self.rec = rr.RecordingStream(application_id="fwjsb", recording_id=recording_id)
         self.rec.connect_grpc(target.url, default_blueprint=blueprint)
         self.gone = False
-        self._asked = time.perf_counter()
+        self._asked = self._answered = time.perf_counter()
 
     def alive(self, where: str) -> bool:
-        """False once the viewer is gone (asked every ALIVE_EVERY_S; a slow viewer is not a gone one)."""
+        """False once the viewer is gone, or has taken nothing for SILENT_FOR_S (asked every ALIVE_EVERY_S)."""
         now = time.perf_counter()
         if not self.gone and now - self._asked >= ALIVE_EVERY_S:
             self._asked = now
@@ -105,21 +158,34 @@ class _Stream:
     def _check(self, where: str, timeout_s: float) -> None:
         try:
             self.rec.flush(timeout_sec=timeout_s)
+            self._answered = time.perf_counter()
         except RuntimeError as e:
             if "timed out" not in str(e).lower():
-                self.gone = True
-                self.say(f"the viewer at {self.target.url} went away {where}: the flights go on without it, and "
-                         "their files are written as usual")
+                self.drop(f"the viewer at {self.target.url} went away {where}")
+            elif time.perf_counter() - self._answered > SILENT_FOR_S:
+                self.drop(f"the viewer at {self.target.url} has taken nothing for {SILENT_FOR_S:g} s {where}")
 
     def drop(self, why: str) -> None:
         if not self.gone:
             self.gone = True
-            self.say(f"{why}: the flights go on without the viewer, and their files are written as usual")
+            self.say(f"{why}: the flights go on without it, and their files are written as usual")
 
     def close(self, where: str) -> None:
+        """What is queued gets FINAL_FLUSH_S to go out and the connection DISCONNECT_WAIT_S to close. A connection that
+        does not close (a viewer stopped, not gone) is left behind, and Rerun's exit handler, which would wait on it
+        for ever, is unregistered: the program ends on time, and that viewer misses the end."""
+        import threading
+
         if not self.gone:
             self._check(where, FINAL_FLUSH_S)
-        self.rec.disconnect()
+        closing = threading.Thread(target=self.rec.disconnect, daemon=True, name="fwjsb-viewer-disconnect")
+        closing.start()
+        closing.join(DISCONNECT_WAIT_S)
+        if closing.is_alive():
+            _abandoned.append(self.rec)
+            rr.unregister_shutdown()
+            if not self.gone:
+                self.drop(f"the viewer at {self.target.url} did not take the end of the stream {where}")
 
 
 class LiveFlight:
