@@ -1,4 +1,4 @@
-"""The `fwjsb` command: run, check, compare, validate, list, view, report, aircraft, schema.
+"""The `fwjsb` command: run, check, compare, sweep, tune, validate, list, view, report, aircraft, schema.
 
 Exit codes: 0 ok, 1 bounds missed (check), 2 bad input, 3 flight fault, 130/143 interrupted by
 SIGINT/SIGTERM (what was flown is still written). Bad input is one line naming the file and the key.
@@ -10,7 +10,7 @@ import argparse
 import os
 import sys
 
-from fwjsb.cli import aircraft, check, compare, listing, report, run, sweep, validate, view
+from fwjsb.cli import aircraft, check, compare, listing, report, run, sweep, tune, validate, view
 from fwjsb.cli.common import live_args
 from fwjsb.cli.stop import EXIT_INPUT, EXIT_OK, STOP, Interrupted, check_stop
 from fwjsb.core.errors import InputError
@@ -98,6 +98,18 @@ def build_parser() -> argparse.ArgumentParser:
     live_args(sw, speed=False)
     plugin_arg(sw)
     sw.set_defaults(func=sweep.cmd_sweep)
+
+    tu = sub.add_parser("tune", help="search a law's gains on a training set of flights (Optuna on Dask)",
+                        description="Search the gains a law declares tunable to minimise a cost over the training "
+                        "flights of a tune file; write DIR/tuned.yaml (a gains file: controller.gains_from), "
+                        "history.parquet, held_out.parquet, summary.md and figures (docs/tuning.md).")
+    tu.add_argument("tune_file", metavar="TUNE_FILE", help="a tune file (YAML: law, train, held_out, budget, cost)")
+    tu.add_argument("--out", metavar="DIR", help="output directory (default runs/tune-<law>-<timestamp>/)")
+    tu.add_argument("--resume", action="store_true", help="continue the study in DIR (its study.log)")
+    tu.add_argument("--workers", type=int, help="local Dask workers (default: one per core)")
+    tu.add_argument("--scheduler", metavar="ADDRESS", help="an existing Dask scheduler, e.g. tcp://10.0.0.5:8786")
+    plugin_arg(tu)
+    tu.set_defaults(func=tune.cmd_tune)
 
     v = sub.add_parser("validate", help="check scenario files without flying them")
     scenario_args(v)

@@ -82,10 +82,10 @@ PX4_ROLL_SLEW_DEG_S = 90.0
 class TecsGainsSpec(Section):
     """ArduPilot's TECS parameters (AP_TECS names); null: the tuning's value."""
 
-    tecs_time_const_s: Number | None = num(None, ge=0.5, le=60.0, doc="TECS_TIME_CONST")
-    tecs_thr_damp: Number | None = num(None, ge=0.0, le=10.0, doc="TECS_THR_DAMP")
-    tecs_integ_gain: Number | None = num(None, ge=0.0, le=10.0, doc="TECS_INTEG_GAIN")
-    tecs_ptch_damp: Number | None = num(None, ge=0.0, le=10.0, doc="TECS_PTCH_DAMP")
+    tecs_time_const_s: Number | None = num(None, ge=0.5, le=60.0, doc="TECS_TIME_CONST", tune=(2.0, 10.0, "linear"))
+    tecs_thr_damp: Number | None = num(None, ge=0.0, le=10.0, doc="TECS_THR_DAMP", tune=(0.1, 1.5, "linear"))
+    tecs_integ_gain: Number | None = num(None, ge=0.0, le=10.0, doc="TECS_INTEG_GAIN", tune=(0.02, 0.5, "log"))
+    tecs_ptch_damp: Number | None = num(None, ge=0.0, le=10.0, doc="TECS_PTCH_DAMP", tune=(0.0, 1.0, "linear"))
     tecs_spd_weight: Number | None = num(None, ge=0.0, le=2.0, doc="TECS_SPDWEIGHT")
     tecs_rll2thr: Number | None = num(None, ge=0.0, le=100.0, doc="TECS_RLL2THR")
     tecs_climb_max_mps: Number | None = num(None, gt=0.0, le=30.0, doc="TECS_CLMB_MAX")
@@ -96,21 +96,21 @@ class TecsGainsSpec(Section):
 
 
 class L1TecsGainsSpec(TecsGainsSpec):
-    l1_period_s: Number | None = num(None, ge=1.0, le=60.0, doc="NAVL1_PERIOD")
-    l1_damping: Number | None = num(None, ge=0.3, le=1.5, doc="NAVL1_DAMPING")
-    l1_xtrack_i: Number | None = num(None, ge=0.0, le=0.1, doc="NAVL1_XTRACK_I")
+    l1_period_s: Number | None = num(None, ge=1.0, le=60.0, doc="NAVL1_PERIOD", tune=(4.0, 25.0, "linear"))
+    l1_damping: Number | None = num(None, ge=0.3, le=1.5, doc="NAVL1_DAMPING", tune=(0.6, 1.0, "linear"))
+    l1_xtrack_i: Number | None = num(None, ge=0.0, le=0.1, doc="NAVL1_XTRACK_I", tune=(0.0, 0.05, "linear"))
     wp_radius_m: Number | None = num(None, ge=0.0, le=1000.0, doc="WP_RADIUS (acceptance: min(WP_RADIUS, L1))")
 
 
 class Px4TecsGainsSpec(Section):
     """PX4's TECS parameters (src/lib/tecs, FW_T_* names); null: the tuning's value."""
 
-    tecs_alt_time_const_s: Number | None = num(None, ge=0.1, le=60.0, doc="FW_T_ALT_TC")
-    tecs_tas_time_const_s: Number | None = num(None, ge=0.1, le=60.0, doc="FW_T_TAS_TC")
+    tecs_alt_time_const_s: Number | None = num(None, ge=0.1, le=60.0, doc="FW_T_ALT_TC", tune=(2.0, 10.0, "linear"))
+    tecs_tas_time_const_s: Number | None = num(None, ge=0.1, le=60.0, doc="FW_T_TAS_TC", tune=(2.0, 10.0, "linear"))
     tecs_hrate_ff: Number | None = num(None, ge=0.0, le=1.0, doc="FW_T_HRATE_FF")
-    tecs_thr_damping: Number | None = num(None, ge=0.0, le=2.0, doc="FW_T_THR_DAMPING")
-    tecs_thr_integ: Number | None = num(None, ge=0.0, le=2.0, doc="FW_T_THR_INTEG")
-    tecs_pitch_integ: Number | None = num(None, ge=0.0, le=2.0, doc="FW_T_I_GAIN_PIT")
+    tecs_thr_damping: Number | None = num(None, ge=0.0, le=2.0, doc="FW_T_THR_DAMPING", tune=(0.05, 1.0, "linear"))
+    tecs_thr_integ: Number | None = num(None, ge=0.0, le=2.0, doc="FW_T_THR_INTEG", tune=(0.05, 1.0, "log"))
+    tecs_pitch_integ: Number | None = num(None, ge=0.0, le=2.0, doc="FW_T_I_GAIN_PIT", tune=(0.05, 1.0, "log"))
     tecs_ptch_damp: Number | None = num(None, ge=0.0, le=10.0, doc="FW_T_PTCH_DAMP")
     tecs_rll2thr: Number | None = num(None, ge=0.0, le=100.0, doc="FW_T_RLL2THR")
     tecs_spd_weight: Number | None = num(None, ge=0.0, le=2.0, doc="FW_T_SPDWEIGHT")
@@ -124,8 +124,8 @@ class Px4TecsGainsSpec(Section):
 
 
 class NpfgTecsGainsSpec(Px4TecsGainsSpec):
-    npfg_period_s: Number | None = num(None, ge=1.0, le=100.0, doc="NPFG_PERIOD")
-    npfg_damping: Number | None = num(None, gt=0.0, le=1.0, doc="NPFG_DAMPING")
+    npfg_period_s: Number | None = num(None, ge=1.0, le=100.0, doc="NPFG_PERIOD", tune=(4.0, 20.0, "linear"))
+    npfg_damping: Number | None = num(None, gt=0.0, le=1.0, doc="NPFG_DAMPING", tune=(0.5, 1.0, "linear"))
     npfg_roll_time_constant_s: Number | None = num(None, ge=0.0, le=5.0, doc="NPFG_ROLL_TC")
 
 

@@ -16,7 +16,7 @@ from typing import Any, ClassVar, Literal, NamedTuple, Protocol
 import numpy as np
 import pandas as pd
 
-from fwjsb.core.spec import Number, Section, num
+from fwjsb.core.spec import Number, Section, Text, num
 from fwjsb.core.states import Command, ReducedState
 
 
@@ -72,6 +72,8 @@ class LawSpec(Section):
     inner_loops: Literal["python", "jsbsim"] | None = num(
         None, doc="6-DOF: the inner loops as JSBSim components inside fdm.run() (faster) or in Python between "
         "steps (the reference); the two fly identical series. null: jsbsim, or python with elevator: tau")
+    gains_from: Text | None = num(None, doc="a gains file (what fwjsb tune writes), relative to the scenario's "
+                                  "folder: its gains fly, this block's gains over them (docs/tuning.md)")
     roll_time_constant_s: Number | None = num(
         None, ge=0.1, le=2.0, doc="6-DOF: the bank loop designed for this first-order time constant (ArduPlane's "
         "RLL2SRV_TCONST default 0.5, PX4's FW_R_TC 0.4); null: fwjsb's own loop (0.32 s, fwjsb/inner/design.py)")

@@ -29,14 +29,14 @@ from fwjsb.core.spec import Flag, Number, Section, num
 class FloresGainsSpec(Section):
     """Overrides of the law's gains (null: the mode's default; docs/practical-changes.md)."""
 
-    k_v: Number | None = num(None, ge=1e-3, le=1e4)
-    k_gamma: Number | None = num(None, ge=1e-3, le=1e4)
-    k_theta1: Number | None = num(None, ge=1e-3, le=1e4)
-    k_theta2: Number | None = num(None, ge=1e-3, le=1e4)
-    k_s: Number | None = num(None, ge=1e-3, le=1e4)
-    k_omega: Number | None = num(None, ge=1e-3, le=1e4)
-    psi_a_deg: Number | None = num(None, ge=0.1, le=90.0)
-    k_delta_per_m: Number | None = num(None, ge=1e-5, le=100.0)
+    k_v: Number | None = num(None, ge=1e-3, le=1e4, tune=(0.5, 20.0, "log"))
+    k_gamma: Number | None = num(None, ge=1e-3, le=1e4, tune=(0.2, 10.0, "log"))
+    k_theta1: Number | None = num(None, ge=1e-3, le=1e4, tune=(2.0, 50.0, "log"))
+    k_theta2: Number | None = num(None, ge=1e-3, le=1e4, tune=(1.0, 20.0, "log"))
+    k_s: Number | None = num(None, ge=1e-3, le=1e4, tune=(0.5, 10.0, "log"))
+    k_omega: Number | None = num(None, ge=1e-3, le=1e4, tune=(2.0, 60.0, "log"))
+    psi_a_deg: Number | None = num(None, ge=0.1, le=90.0, tune=(30.0, 88.0, "linear"))
+    k_delta_per_m: Number | None = num(None, ge=1e-5, le=100.0, tune=(0.005, 0.2, "log"))
 
 
 class ChangesSpec(Section):

@@ -6,6 +6,7 @@ them: strict numbers (`true` or `"20"` is not a number), frozen sections, unknow
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Annotated
 
 from pydantic import BaseModel, ConfigDict, Field, Strict
@@ -16,9 +17,32 @@ Flag = Annotated[bool, Strict()]
 Text = Annotated[str, Strict(), Field(max_length=2000)]
 
 
-def num(default, *, doc: str = "", **bounds):
-    """A field with bounds and its meaning: num(20.0, gt=0, doc="...")."""
-    return Field(default, description=doc or None, **bounds)
+def num(default, *, doc: str = "", tune: tuple[float, float, str] | None = None, **bounds):
+    """A field with bounds and its meaning: num(20.0, gt=0, doc="..."). tune=(low, high, "log" or "linear"): a gain
+    `fwjsb tune` may search, and the range it searches by default (within the bounds)."""
+    extra = {"tune": {"low": tune[0], "high": tune[1], "scale": tune[2]}} if tune is not None else None
+    return Field(default, description=doc or None, json_schema_extra=extra, **bounds)
+
+
+@dataclass(frozen=True)
+class Tunable:
+    """A gain `fwjsb tune` searches: its range and whether it is searched on a log scale."""
+
+    name: str
+    low: float
+    high: float
+    log: bool
+
+
+def tunables(section: type[BaseModel]) -> dict[str, Tunable]:
+    """The tunable fields of a gains section (num(..., tune=...)), by name, in declaration order."""
+    found = {}
+    for name, field in section.model_fields.items():
+        extra = field.json_schema_extra if isinstance(field.json_schema_extra, dict) else {}
+        if "tune" in extra:
+            t = extra["tune"]
+            found[name] = Tunable(name, float(t["low"]), float(t["high"]), t["scale"] == "log")
+    return found
 
 
 class Section(BaseModel):

@@ -193,6 +193,7 @@ def scenario_from_data(data: yamlio.Document | dict | Any, where_file: str = "")
         if not isinstance(payload, dict):
             raise InputError("document", f"must be a mapping of keys to values, got {show_value(payload)}")
         load_plugins(payload.get("plugins", ()))
+        payload = with_gains_from(payload, Path(where_file).parent if where_file else Path.cwd())
         try:
             return Scenario.model_validate(payload)
         except ValidationError as e:
@@ -203,6 +204,33 @@ def scenario_from_data(data: yamlio.Document | dict | Any, where_file: str = "")
         if where_file:
             raise InputError(f"{where_file}: {e.where}", e.what) from None
         raise
+
+
+def with_gains_from(payload: dict, folder: Path) -> dict:
+    """controller.gains_from: a gains file (what `fwjsb tune` writes: `law:` and a `gains:` mapping), relative to the
+    scenario's folder. Its gains fly, the scenario's own controller.gains over them; the resolved scenario carries
+    the gains themselves, not the file's name (a run folder's scenario.yaml flies without the file)."""
+    ctl = payload.get("controller")
+    if not isinstance(ctl, dict) or "gains_from" not in ctl:
+        return payload
+    ref = ctl["gains_from"]
+    if not isinstance(ref, str) or not ref.strip():
+        raise InputError("controller.gains_from", f"must name a gains file, got {show_value(ref)}")
+    path = Path(ref) if Path(ref).is_absolute() else folder / ref
+    try:
+        data = parse_yaml_text(read_input_file(path, "gains file")).data
+    except InputError as e:
+        raise InputError("controller.gains_from", f"{e.where}: {e.what}") from None
+    if not isinstance(data, dict) or not isinstance(data.get("gains"), dict):
+        raise InputError("controller.gains_from", f"{path}: must hold law: and a gains: mapping (what fwjsb tune "
+                         "writes)")
+    law = ctl.get("law", "flores")
+    if data.get("law") != law:
+        raise InputError("controller.gains_from", f"{path} holds gains of {show_value(data.get('law'))}, and this "
+                         f"controller is {show_value(law)}")
+    own = ctl.get("gains")
+    merged = {**data["gains"], **own} if isinstance(own, dict) else (data["gains"] if own is None else own)
+    return {**payload, "controller": {**{k: v for k, v in ctl.items() if k != "gains_from"}, "gains": merged}}
 
 
 def load_plugins(names) -> None:

@@ -1,0 +1,36 @@
+"""`fwjsb tune`: search one law's gains over a training set, judge them on a held-out set (docs/tuning.md)."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+from fwjsb.cli.progress import Progress
+from fwjsb.cli.stop import EXIT_OK, STOP
+from fwjsb.core.errors import InputError
+
+
+def cmd_tune(args) -> int:
+    from fwjsb.outputs.rundir import default_run_dir, normalise_out
+    from fwjsb.studies import sweep, tune
+
+    spec, folder = tune.load_tune_file(args.tune_file)
+    out = normalise_out(args.out) if args.out else default_run_dir(Path("runs"), f"tune-{spec.law}")
+    if out.exists() and not args.resume and not (out / "study.log").exists() and any(out.iterdir()):
+        raise InputError("--out", f"{out} exists and holds something else than a study")
+    if args.workers is not None and args.scheduler:
+        raise InputError("--workers", "give --workers (a local cluster) or --scheduler (an existing one), not both")
+    tune.check_out(out, args.resume)
+    sweep.quiet_dask_logs()
+    print(f"tune: {spec.law}, {len(tune.space(spec))} gains, {spec.budget_flights} flights "
+          f"({len(spec.train)} training, {len(spec.held_out)} held-out cases) into {out}", file=sys.stderr)
+    with Progress() as bars:
+        task = bars.add(f"tune {spec.law}", spec.budget_flights, "flights")
+        summary = tune.tune(spec, folder, out, workers=args.workers, scheduler=args.scheduler, resume=args.resume,
+                            should_stop=STOP, progress=lambda done, total: task.update(done))
+    print(tune.summary_markdown(summary))
+    if STOP():
+        print(f"fwjsb: interrupted: the study is in {out / 'study.log'}; --resume continues it", file=sys.stderr)
+        return STOP.exit_code
+    print(f"wrote {out} (tuned.yaml: name it in a scenario as controller.gains_from)")
+    return EXIT_OK

@@ -1,0 +1,374 @@
+"""`fwjsb tune`: one law's gains searched (Optuna) to minimise a cost over a training set of flights, then judged on
+flights it was not tuned on.
+
+    spec = load_tune_file("tune/flores.yaml")
+    result = tune(spec, Path("runs/tune-flores"))      # DIR/tuned.yaml: a gains file a scenario names (gains_from)
+
+The search space is what the law declares: every gain of its gains section marked num(..., tune=(low, high, scale))
+(fwjsb/core/spec.py), optionally fewer (`gains:`) or narrower (`ranges:`, never wider). A trial is one set of gains,
+flown on every training case in order; after each case its mean cost so far is reported, and a trial the median
+pruner finds hopeless flies no more cases. The budget is counted in flights, so that every law gets the same. The
+study lives in DIR/study.log (Optuna's journal storage): `--resume` continues it where it stopped. Trials are
+asked `batch` at a time and flown on Dask (a LocalCluster, or --scheduler), and told in trial order: for a seed, the
+same trials, the same flights, the same result.
+
+The cost of a flight: the metric (cross_track_rms_m by default) plus weight x bank and throttle saturation fractions
+plus weight x aileron total variation (control effort); a flight that faults costs `fault` instead. A trial's cost is
+the mean over the training cases.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+from typing import Literal
+
+import numpy as np
+import pandas as pd
+from pydantic import Field, ValidationError
+
+from fwjsb.core import yamlio
+from fwjsb.core.errors import InputError
+from fwjsb.core.spec import Integer, Number, Section, Text, Tunable, num, tunables
+
+STUDY = "fwjsb-tune"
+
+
+class CaseSpec(Section):
+    """A flight of the training or held-out set: a scenario file (relative to the tune file) or a shipped scenario's
+    name, and --set overrides (seeds, sensor presets, wind)."""
+
+    scenario: Text
+    set: list[Text] = Field(default_factory=list, max_length=100)
+
+
+class CostSpec(Section):
+    metric: Text = num("cross_track_rms_m", doc="the metric to minimise (any metric a flight reports)")
+    fault: Number = num(100.0, ge=0.0, doc="the cost of a flight that faults (or whose metric is NaN)")
+    bank_saturation: Number = num(10.0, ge=0.0, doc="x bank_saturation_fraction")
+    throttle_saturation: Number = num(10.0, ge=0.0, doc="x throttle_saturation_fraction")
+    effort: Number = num(0.0, ge=0.0, doc="x aileron_variation_per_s (control effort)")
+
+
+class TuneSpec(Section):
+    law: Text
+    controller: dict = Field(default_factory=dict, description="the law's other controller keys (mode, tuning, ...)")
+    gains: list[Text] | None = num(None, doc="the declared gains to search (null: all of them)")
+    ranges: dict[str, tuple[Number, Number]] = Field(default_factory=dict)
+    train: list[CaseSpec] = Field(min_length=1, max_length=100)
+    held_out: list[CaseSpec] = Field(default_factory=list, max_length=100)
+    budget_flights: Integer = num(100, ge=1, le=1_000_000)
+    sampler: Literal["tpe", "cmaes"] = "tpe"
+    seed: Integer = num(0, ge=0, le=2**32 - 1)
+    batch: Integer = num(4, ge=1, le=256, doc="trials flown at once")
+    pruning: bool = True
+    cost: CostSpec = Field(default_factory=CostSpec)
+
+
+def load_tune_file(path) -> tuple[TuneSpec, Path]:
+    """The validated tune file and its folder; bad input is one InputError naming the file and the key."""
+    from fwjsb.scenario.loader import _located, parse_yaml_text
+
+    name = str(path)
+    raw = yamlio.read_input_file(path, "tune file")
+    doc = parse_yaml_text(raw)
+    try:
+        if not isinstance(doc.data, dict):
+            raise InputError("document", "must be a mapping of keys to values")
+        try:
+            spec = TuneSpec.model_validate(doc.data)
+        except ValidationError as e:
+            raise _located(e, doc, TuneSpec) from None
+        space(spec)  # the law, its gains and the ranges
+    except InputError as e:
+        raise InputError(f"{name}: {e.where}", e.what) from None
+    return spec, Path(path).parent
+
+
+def declared(law: str) -> dict[str, Tunable]:
+    """The gains a law declares tunable, by name."""
+    from fwjsb.control.registry import LAWS, load_entry_points
+
+    load_entry_points()
+    if law not in LAWS:
+        raise InputError("law", f"unknown law {law!r:.40} (registered: {', '.join(LAWS)})")
+    field = LAWS[law].spec.model_fields.get("gains")
+    return tunables(field.annotation) if field is not None and isinstance(field.annotation, type) else {}
+
+
+def space(spec: TuneSpec) -> dict[str, Tunable]:
+    """The search space: the declared gains, those named in `gains:`, narrowed by `ranges:` (never widened)."""
+    found = declared(spec.law)
+    if not found:
+        raise InputError("law", f"{spec.law} declares no tunable gains (num(..., tune=...) in its gains section)")
+    names = spec.gains if spec.gains is not None else list(found)
+    for i, name in enumerate(names):
+        if name not in found:
+            raise InputError(f"gains.{i}", f"{name!r:.40} is not a tunable gain of {spec.law} (declared: "
+                             f"{', '.join(found)})")
+    chosen = {n: found[n] for n in names}
+    for name, (low, high) in spec.ranges.items():
+        if name not in chosen:
+            raise InputError(f"ranges.{name}", f"not among the gains searched ({', '.join(chosen)})")
+        t = chosen[name]
+        if not (t.low <= low < high <= t.high):
+            raise InputError(f"ranges.{name}", f"[{low:g}, {high:g}] is outside the declared range [{t.low:g}, "
+                             f"{t.high:g}] (or empty)")
+        if t.log and low <= 0:
+            raise InputError(f"ranges.{name}", "a log-scale range must be > 0")
+        chosen[name] = Tunable(name, float(low), float(high), t.log)
+    return chosen
+
+
+def case_scenario(case: CaseSpec, folder: Path, law: str, controller: dict, gains: dict, where: str):
+    """The scenario a case flies with `gains`: its file's, with the tuned law's controller block."""
+    from fwjsb.core.resources import SCENARIO_DIR
+    from fwjsb.scenario.loader import load_scenario
+    from fwjsb.studies.compare import law_block
+
+    source = Path(case.scenario)
+    candidate = source if source.is_absolute() else folder / source
+    shipped = SCENARIO_DIR / f"{source.stem}.yaml"
+    path = candidate if candidate.exists() or len(source.parts) > 1 or not shipped.is_file() else shipped
+    plain = [o for o in case.set if not o.startswith("controller")]
+    try:
+        own = load_scenario(path, plain)
+        block = {**law_block(law, own.controller), **controller, "law": law}
+        block["gains"] = {**block.get("gains", {}), **gains}
+        return load_scenario(path, [*case.set, f"controller={json.dumps(block)}"])
+    except InputError as e:
+        raise InputError(where, f"{e.where}: {e.what}") from None
+
+
+def flight_cost(metrics: dict, cost: CostSpec) -> float:
+    """One flight's cost (module docstring)."""
+    value = metrics.get(cost.metric, math.nan)
+    if metrics.get("fault") or value is None or not math.isfinite(value):
+        return cost.fault
+    extra = 0.0
+    for weight, name in ((cost.bank_saturation, "bank_saturation_fraction"),
+                         (cost.throttle_saturation, "throttle_saturation_fraction"),
+                         (cost.effort, "aileron_variation_per_s")):
+        v = metrics.get(name, math.nan)
+        if weight and v is not None and math.isfinite(v):
+            extra += weight * v
+    return float(value) + extra
+
+
+def fly_for_cost(scenario) -> dict:
+    """A worker's flight: its metrics (numbers and the fault), not its frame."""
+    from fwjsb.flight.loop import run
+
+    m = run(scenario).metrics
+    return {k: v for k, v in m.items() if isinstance(v, int | float | type(None)) or k == "fault"}
+
+
+def _sampler(spec: TuneSpec):
+    import optuna
+
+    if spec.sampler == "cmaes":
+        return optuna.samplers.CmaEsSampler(seed=spec.seed, warn_independent_sampling=False)
+    return optuna.samplers.TPESampler(seed=spec.seed)
+
+
+def _study(spec: TuneSpec, folder: Path, resume: bool):
+    import optuna
+    from optuna.storages import JournalStorage
+    from optuna.storages.journal import JournalFileBackend
+
+    optuna.logging.set_verbosity(optuna.logging.WARNING)
+    check_out(folder, resume)
+    storage = JournalStorage(JournalFileBackend(str(folder / "study.log")))
+    pruner = optuna.pruners.MedianPruner(n_startup_trials=max(4, spec.batch), n_warmup_steps=0) if spec.pruning \
+        else optuna.pruners.NopPruner()
+    study = optuna.create_study(study_name=STUDY, storage=storage, sampler=_sampler(spec), pruner=pruner,
+                                direction="minimize", load_if_exists=True)
+    what = json.dumps(spec.model_dump(exclude={"budget_flights"}), sort_keys=True, default=str)
+    if "spec" not in study.user_attrs:
+        study.set_user_attr("spec", what)
+    elif study.user_attrs["spec"] != what:
+        raise InputError("--resume", f"{folder} holds a study of another tune file (only budget_flights may change "
+                         "between a study and its resumption)")
+    for t in study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.RUNNING,)):
+        study.tell(t.number, state=optuna.trial.TrialState.FAIL)  # flown when the study stopped: not counted
+    return study
+
+
+def check_out(folder: Path, resume: bool) -> None:
+    """A new study into a folder without one; --resume into a folder with one."""
+    log = folder / "study.log"
+    if log.exists() and not resume:
+        raise InputError("--out", f"{folder} holds a study already; --resume continues it")
+    if resume and not log.exists():
+        raise InputError("--resume", f"{folder} holds no study to resume (no study.log)")
+
+
+def _suggest(trial, chosen: dict[str, Tunable]) -> dict[str, float]:
+    return {name: trial.suggest_float(name, t.low, t.high, log=t.log) for name, t in chosen.items()}
+
+
+def flights_flown(study) -> int:
+    import optuna
+
+    done = (optuna.trial.TrialState.COMPLETE, optuna.trial.TrialState.PRUNED)
+    return sum(int(t.user_attrs.get("flights", 0)) for t in study.get_trials(deepcopy=False, states=done))
+
+
+def tune(spec: TuneSpec, folder: Path, out: Path, client=None, workers: int | None = None,
+         scheduler: str | None = None, resume: bool = False, should_stop=None, progress=None) -> dict:
+    """Run (or continue) the study into `out`; returns the summary (also in out/summary.md, tuned.yaml,
+    history.parquet, held_out.parquet and the figures)."""
+
+    from fwjsb.studies.sweep import close_client, start_client
+
+    chosen = space(spec)
+    for i, case in enumerate([*spec.train, *spec.held_out]):  # every flight valid before anything flies
+        kind, k = ("train", i) if i < len(spec.train) else ("held_out", i - len(spec.train))
+        case_scenario(case, folder, spec.law, spec.controller, {}, f"{kind}.{k}")
+    out.mkdir(parents=True, exist_ok=True)
+    study = _study(spec, out, resume)
+    (out / "tune.yaml").write_text(yamlio.dump(spec.model_dump()))
+    own_client = client is None
+    client = client or start_client(workers, scheduler, spec.batch * len(spec.train), should_stop)
+    stopped = lambda: should_stop is not None and should_stop()  # noqa: E731
+    try:
+        while flights_flown(study) < spec.budget_flights and not stopped():
+            left = spec.budget_flights - flights_flown(study)
+            n = max(1, min(spec.batch, math.ceil(left / len(spec.train))))
+            trials = [study.ask() for _ in range(n)]
+            _fly_trials(study, trials, [_suggest(t, chosen) for t in trials], spec, folder, client, stopped)
+            if progress is not None:
+                progress(min(flights_flown(study), spec.budget_flights), spec.budget_flights)
+        summary = _report(study, spec, folder, out, chosen, client, stopped)
+    finally:
+        if own_client:
+            close_client(client)
+    return summary
+
+
+def _fly_trials(study, trials, gains: list[dict], spec: TuneSpec, folder: Path, client, stopped) -> None:
+    """The training cases in order for every trial of a batch; a pruned trial flies no more of them."""
+    import optuna
+
+    alive = list(range(len(trials)))
+    costs: list[list[float]] = [[] for _ in trials]
+    for k, case in enumerate(spec.train):
+        if stopped():
+            for i in alive:
+                study.tell(trials[i], state=optuna.trial.TrialState.FAIL)
+            return
+        futures = {i: client.submit(fly_for_cost, case_scenario(case, folder, spec.law, spec.controller, gains[i],
+                                                                f"train.{k}"), pure=False) for i in alive}
+        for i in list(alive):
+            metrics = futures[i].result()
+            costs[i].append(flight_cost(metrics, spec.cost))
+            trials[i].set_user_attr(f"cost_train_{k}", costs[i][-1])
+            trials[i].set_user_attr(f"fault_train_{k}", metrics.get("fault") or "none")
+            trials[i].set_user_attr("flights", len(costs[i]))
+            trials[i].report(float(np.mean(costs[i])), step=k)
+            if k < len(spec.train) - 1 and trials[i].should_prune():
+                study.tell(trials[i], state=optuna.trial.TrialState.PRUNED)
+                alive.remove(i)
+    for i in alive:
+        study.tell(trials[i], float(np.mean(costs[i])))
+
+
+def history(study) -> pd.DataFrame:
+    rows = []
+    for t in study.get_trials(deepcopy=False):
+        rows.append({"trial": t.number, "state": t.state.name.lower(),
+                     "cost": t.value if t.value is not None else math.nan,
+                     **{f"gain_{k}": v for k, v in t.params.items()}, **t.user_attrs})
+    return pd.DataFrame(rows)
+
+
+def _report(study, spec: TuneSpec, folder: Path, out: Path, chosen, client, stopped) -> dict:
+    """tuned.yaml, history.parquet, the held-out flights of the defaults and of the tuned gains, the figures."""
+    import optuna
+
+    df = history(study)
+    df.to_parquet(out / "history.parquet", index=False)
+    complete = [t for t in study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.COMPLETE,))]
+    summary: dict = {"law": spec.law, "trials": len(df), "complete": len(complete),
+                     "flights": flights_flown(study), "budget_flights": spec.budget_flights}
+    if not complete:
+        summary["best"] = None
+        return summary
+    best = study.best_trial
+    tuned = {k: float(v) for k, v in best.params.items()}
+    (out / "tuned.yaml").write_text(yamlio.dump({
+        "law": spec.law, "gains": tuned,
+        "tuned_by": {"cost": float(best.value), "trial": best.number, "trials": len(df),
+                     "flights": summary["flights"], "metric": spec.cost.metric, "sampler": spec.sampler,
+                     "seed": spec.seed, "train": [c.scenario for c in spec.train]}}))
+    summary.update(best=tuned, best_cost=float(best.value), best_trial=best.number)
+    rows = []
+    for kind, cases in (("train", spec.train), ("held_out", spec.held_out)):
+        for k, case in enumerate(cases):
+            for which, gains in (("default", {}), ("tuned", tuned)):
+                if stopped():
+                    break
+                sc = case_scenario(case, folder, spec.law, spec.controller, gains, f"{kind}.{k}")
+                m = client.submit(fly_for_cost, sc, pure=False).result()
+                rows.append({"set": kind, "case": k, "scenario": sc.name, "gains": which,
+                             "cost": flight_cost(m, spec.cost), spec.cost.metric: m.get(spec.cost.metric),
+                             "fault": m.get("fault") or "none"})
+    judged = pd.DataFrame(rows)
+    judged.to_parquet(out / "held_out.parquet", index=False)
+    summary["judged"] = judged
+    _figures(study, df, out)
+    (out / "summary.md").write_text(summary_markdown(summary))
+    return summary
+
+
+def summary_markdown(summary: dict) -> str:
+    lines = [f"# fwjsb tune: {summary['law']}", "",
+             f"{summary['trials']} trials ({summary['complete']} complete), {summary['flights']} of "
+             f"{summary['budget_flights']} flights", ""]
+    if summary.get("best") is None:
+        return "\n".join([*lines, "No trial completed."]) + "\n"
+    lines += [f"best: trial {summary['best_trial']}, cost {summary['best_cost']:.4g}", "",
+              "| gain | tuned |", "|---|---|", *[f"| {k} | {v:.4g} |" for k, v in summary["best"].items()], ""]
+    judged = summary["judged"]
+    if len(judged):
+        table = judged.groupby(["set", "gains"])["cost"].mean().unstack("gains")
+        lines += ["mean cost per set (training: what it was tuned on; held_out: what it was not)", "",
+                  "| set | default | tuned |", "|---|---|---|"]
+        lines += [f"| {s} | {r.get('default', math.nan):.4g} | {r.get('tuned', math.nan):.4g} |"
+                  for s, r in table.iterrows()]
+    return "\n".join(lines) + "\n"
+
+
+def _figures(study, df: pd.DataFrame, out: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(7, 4))
+    done = df[df["state"] == "complete"]
+    ax.plot(done["trial"], done["cost"], "o", ms=3, label="trial")
+    ax.plot(done["trial"], np.minimum.accumulate(done["cost"].to_numpy()), "-", label="best so far")
+    ax.set_xlabel("trial")
+    ax.set_ylabel("cost")
+    ax.set_yscale("log" if (done["cost"] > 0).all() else "linear")
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(out / "cost_vs_trial.png", dpi=110)
+    plt.close(fig)
+    try:
+        import optuna
+
+        importances = optuna.importance.get_param_importances(study)
+    except (RuntimeError, ValueError, ZeroDivisionError):
+        return  # too few complete trials, or one gain
+    if importances:
+        fig, ax = plt.subplots(figsize=(7, 0.4 * len(importances) + 1.2))
+        names = list(importances)[::-1]
+        ax.barh(names, [importances[n] for n in names])
+        ax.set_xlabel("importance (Optuna's PED-ANOVA)")
+        fig.tight_layout()
+        fig.savefig(out / "importances.png", dpi=110)
+        plt.close(fig)
+
