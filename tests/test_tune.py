@@ -114,6 +114,28 @@ def test_every_shipped_law_declares_its_tunable_gains_within_their_bounds():
             assert lo <= t.low and t.high <= hi, (law, name)
 
 
+def test_a_study_starts_at_the_untuned_gains_so_tuning_never_loses_on_the_training_set(tmp_path):
+    import fwjsb
+    from fwjsb.airframe.model import load_airframe
+    from fwjsb.control.references import design_airspeed_mps
+
+    for law in ("flores", "l1_tecs", "npfg_tecs"):  # every shipped default lies inside its declared range
+        block = "{law: flores, mode: practical}" if law == "flores" else f"{{law: {law}}}"  # the modes flown
+        sc = fwjsb.load("circle-r40-calm", [f"controller={block}"])
+        af = load_airframe(sc.aircraft)
+        values = sc.controller.gain_values(sc, af, design_airspeed_mps(sc, af))
+        for name, t in tune.declared(law).items():
+            assert t.low <= values[name] <= t.high, (law, name, values[name])
+    spec, folder = _spec(tmp_path, budget=6)
+    summary = tune.tune(spec, folder, tmp_path / "s", client=InlineClient())
+    history = pd.read_parquet(tmp_path / "s" / "history.parquet")
+    assert history.loc[0, "gain_k_delta_per_m"] == 0.025 and history.loc[0, "gain_k_omega"] == 20.25
+    judged = summary["judged"]
+    train = judged[judged["set"] == "train"].groupby("gains")["cost"].mean()
+    assert history.loc[0, "cost"] == pytest.approx(train["default"], rel=1e-12)  # trial 0 is the untuned flight
+    assert train["tuned"] <= train["default"]
+
+
 def test_the_tuned_gains_file_flies_the_metrics_the_study_measured_through_fwjsb_run(tmp_path):
     spec, folder = _spec(tmp_path, budget=6)
     summary = tune.tune(spec, folder, tmp_path / "s", client=InlineClient())

@@ -108,8 +108,8 @@ class Px4TecsGainsSpec(Section):
     tecs_alt_time_const_s: Number | None = num(None, ge=0.1, le=60.0, doc="FW_T_ALT_TC", tune=(2.0, 10.0, "linear"))
     tecs_tas_time_const_s: Number | None = num(None, ge=0.1, le=60.0, doc="FW_T_TAS_TC", tune=(2.0, 10.0, "linear"))
     tecs_hrate_ff: Number | None = num(None, ge=0.0, le=1.0, doc="FW_T_HRATE_FF")
-    tecs_thr_damping: Number | None = num(None, ge=0.0, le=2.0, doc="FW_T_THR_DAMPING", tune=(0.05, 1.0, "linear"))
-    tecs_thr_integ: Number | None = num(None, ge=0.0, le=2.0, doc="FW_T_THR_INTEG", tune=(0.05, 1.0, "log"))
+    tecs_thr_damping: Number | None = num(None, ge=0.0, le=2.0, doc="FW_T_THR_DAMPING", tune=(0.01, 1.0, "log"))
+    tecs_thr_integ: Number | None = num(None, ge=0.0, le=2.0, doc="FW_T_THR_INTEG", tune=(0.005, 0.5, "log"))
     tecs_pitch_integ: Number | None = num(None, ge=0.0, le=2.0, doc="FW_T_I_GAIN_PIT", tune=(0.05, 1.0, "log"))
     tecs_ptch_damp: Number | None = num(None, ge=0.0, le=10.0, doc="FW_T_PTCH_DAMP")
     tecs_rll2thr: Number | None = num(None, ge=0.0, le=100.0, doc="FW_T_RLL2THR")
@@ -146,12 +146,30 @@ class L1TecsSpec(_AutopilotSpec):
     law: Literal["l1_tecs"] = "l1_tecs"
     gains: L1TecsGainsSpec = Field(default_factory=L1TecsGainsSpec)
 
+    def gain_values(self, scenario, airframe, airspeed_ref_mps: float) -> dict[str, float]:
+        return _values(self.gains, {"l1_": l1_params(scenario), "tecs_": tecs_params(scenario, airframe,
+                                                                                      airspeed_ref_mps)})
+
 
 class NpfgTecsSpec(_AutopilotSpec):
     """controller.law: npfg_tecs, PX4 in auto mode: NPFG guidance and PX4's TECS, with PX4's setpoint slews."""
 
     law: Literal["npfg_tecs"] = "npfg_tecs"
     gains: NpfgTecsGainsSpec = Field(default_factory=NpfgTecsGainsSpec)
+
+    def gain_values(self, scenario, airframe, airspeed_ref_mps: float) -> dict[str, float]:
+        return _values(self.gains, {"npfg_": npfg_params(scenario, airframe, airspeed_ref_mps),
+                                    "tecs_": px4_tecs_params(scenario, airframe, airspeed_ref_mps)})
+
+
+def _values(gains: Section, params: dict) -> dict[str, float]:
+    """The parameters' values by the gains' names (the inverse of _overrides: prefix + field name)."""
+    found = {}
+    for key in type(gains).model_fields:
+        for prefix, p in params.items():
+            if key.startswith(prefix) and hasattr(p, key[len(prefix):]):
+                found[key] = float(getattr(p, key[len(prefix):]))
+    return found
 
 
 def _overrides(gains: Section, prefix: str) -> dict:

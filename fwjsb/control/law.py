@@ -78,6 +78,11 @@ class LawSpec(Section):
         None, ge=0.1, le=2.0, doc="6-DOF: the bank loop designed for this first-order time constant (ArduPlane's "
         "RLL2SRV_TCONST default 0.5, PX4's FW_R_TC 0.4); null: fwjsb's own loop (0.32 s, fwjsb/inner/design.py)")
 
+    def gain_values(self, scenario, airframe, airspeed_ref_mps: float) -> dict[str, float]:
+        """The gains this block flies, by its gains section's names (fwjsb tune's first trial starts there; {}:
+        unknown, the search starts anywhere)."""
+        return {}
+
     @property
     def elevator_mode(self) -> str:
         """How the 6-DOF elevator loop reads the command: track theta_d and q_d ("theta"), or the paper's tau."""

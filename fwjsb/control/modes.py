@@ -62,6 +62,11 @@ class FloresSpec(LawSpec):
     gains: FloresGainsSpec = Field(default_factory=FloresGainsSpec)
     changes: ChangesSpec = Field(default_factory=ChangesSpec)
 
+    def gain_values(self, scenario, airframe, airspeed_ref_mps: float) -> dict[str, float]:
+        g, _ = controller_settings(self, scenario.limits)
+        return {"k_v": g.k_v, "k_gamma": g.k_gamma, "k_theta1": g.k_theta1, "k_theta2": g.k_theta2, "k_s": g.k_s,
+                "k_omega": g.k_omega, "psi_a_deg": math.degrees(g.psi_a), "k_delta_per_m": g.k_delta}
+
     @property
     def elevator_mode(self) -> str:
         return self.elevator

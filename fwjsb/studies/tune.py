@@ -204,6 +204,18 @@ def check_out(folder: Path, resume: bool) -> None:
         raise InputError("--resume", f"{folder} holds no study to resume (no study.log)")
 
 
+def start_values(spec: TuneSpec, folder: Path, chosen: dict[str, Tunable]) -> dict[str, float]:
+    """The gains the law flies untuned (LawSpec.gain_values, on the first training case), within the ranges: where the
+    search starts, so that the tuned gains are never worse on the training set than the untuned ones."""
+    from fwjsb.airframe.model import load_airframe
+    from fwjsb.control.references import design_airspeed_mps
+
+    sc = case_scenario(spec.train[0], folder, spec.law, spec.controller, {}, "train.0")
+    airframe = load_airframe(sc.aircraft)
+    values = sc.controller.gain_values(sc, airframe, design_airspeed_mps(sc, airframe))
+    return {name: min(max(float(values[name]), t.low), t.high) for name, t in chosen.items() if name in values}
+
+
 def _suggest(trial, chosen: dict[str, Tunable]) -> dict[str, float]:
     return {name: trial.suggest_float(name, t.low, t.high, log=t.log) for name, t in chosen.items()}
 
@@ -229,6 +241,8 @@ def tune(spec: TuneSpec, folder: Path, out: Path, client=None, workers: int | No
     out.mkdir(parents=True, exist_ok=True)
     study = _study(spec, out, resume)
     (out / "tune.yaml").write_text(yamlio.dump(spec.model_dump()))
+    if not study.get_trials(deepcopy=False):
+        study.enqueue_trial(start_values(spec, folder, chosen))  # the first trial: the gains it flies untuned
     own_client = client is None
     client = client or start_client(workers, scheduler, spec.batch * len(spec.train), should_stop)
     stopped = lambda: should_stop is not None and should_stop()  # noqa: E731
