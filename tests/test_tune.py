@@ -163,3 +163,20 @@ def test_fwjsb_tune_runs_on_a_local_cluster_and_reports(tmp_path):
                             str(tmp_path / "out")], capture_output=True, text=True, timeout=60)
     assert again.returncode == 2 and "--resume continues it" in again.stderr
     assert len(again.stderr.strip().splitlines()) == 1
+
+
+@pytest.mark.parametrize(("gains_file", "message"), [
+    (None, "controller.gains_from: {dir}/nope.yaml: no such gains file"),
+    ("law: l1_tecs\ngains: {l1_period_s: 8}\n", "holds gains of 'l1_tecs', and this controller is 'flores'"),
+    ("gains: 3\n", "must hold law: and a gains: mapping"),
+    ("law: flores\ngains: {k_v: -1}\n", "controller.gains.k_v: must be >= 0.001"),
+])
+def test_a_bad_gains_file_is_one_line_naming_gains_from(tmp_path, gains_file, message):
+    name = "nope.yaml" if gains_file is None else "g.yaml"
+    if gains_file is not None:
+        (tmp_path / name).write_text(gains_file)
+    (tmp_path / "s.yaml").write_text(f"name: s\npath: {{type: circle}}\ncontroller: {{gains_from: {name}}}\n")
+    r = subprocess.run([sys.executable, "-m", "fwjsb.cli", "validate", str(tmp_path / "s.yaml")], capture_output=True,
+                       text=True)
+    assert r.returncode == 2 and message.format(dir=tmp_path) in r.stderr, r.stderr
+    assert len(r.stderr.strip().splitlines()) == 1

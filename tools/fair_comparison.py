@@ -107,7 +107,8 @@ def report(flights: pd.DataFrame, summaries: dict, seeds: int) -> tuple[str, str
     lines = [f"Each law tuned on the same 4 training flights with {budget} flights of budget (TPE, median pruning); "
              f"held-out: {n_cases} flights x {seeds} seeds; cost = cross-track RMS (m) + 10 x bank and throttle "
              "saturation fractions, a fault 100. Median [bootstrap 95 %].", "",
-             "| law | training: hand-tuned -> tuned | held-out: published | hand-tuned | tuned | faults (pub/hand/tuned) |",
+             "| law | training: hand-tuned -> tuned | held-out: published | hand-tuned | tuned "
+             "| faults (pub/hand/tuned) |",
              "|---|---|---|---|---|---|"]
     best = {}
     for law, summary in summaries.items():
@@ -127,7 +128,7 @@ def report(flights: pd.DataFrame, summaries: dict, seeds: int) -> tuple[str, str
     first, second = order[0], order[1]
     separable = best[first][2] < best[second][1]
     verdict = (f"With every law tuned by the same procedure and judged on flights none was tuned on, {first} ranks "
-               f"first (median cost {best[first][0]:.3g} m), then {', '.join(order[1:])}"
+               f"first (median cost {best[first][0]:.3g}), then {', '.join(order[1:])}"
                + (f"; its interval lies below {second}'s, so the lead is more than the seeds' and cases' spread."
                   if separable else f"; its interval overlaps {second}'s [{best[second][1]:.3g}, "
                   f"{best[second][2]:.3g}], so the two are not separable on this held-out set."))

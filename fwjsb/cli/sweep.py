@@ -88,7 +88,8 @@ def _sweep(args, plan, specs, keep, out, target) -> int:
         if live is not None:
             live.close()
     if not len(df):
-        print(f"fwjsb: no flight finished; {out} holds the plan (sweep.yaml): `--resume` flies it", file=sys.stderr)
+        print(f"fwjsb: no flight finished; {out} holds the plan (sweep.yaml): the same command with --resume flies it",
+              file=sys.stderr)
         return STOP.exit_code if STOP() else EXIT_FAULT
     text = sweep_report.summary(df, plan)
     (out / "summary.md").write_text(text)

@@ -214,6 +214,8 @@ def with_gains_from(payload: dict, folder: Path) -> dict:
     if not isinstance(ctl, dict) or "gains_from" not in ctl:
         return payload
     ref = ctl["gains_from"]
+    if ref is None:  # null: none (a resolved scenario says so)
+        return payload
     if not isinstance(ref, str) or not ref.strip():
         raise InputError("controller.gains_from", f"must name a gains file, got {show_value(ref)}")
     path = Path(ref) if Path(ref).is_absolute() else folder / ref

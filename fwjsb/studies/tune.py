@@ -247,9 +247,11 @@ def tune(spec: TuneSpec, folder: Path, out: Path, client=None, workers: int | No
     client = client or start_client(workers, scheduler, spec.batch * len(spec.train), should_stop)
     stopped = lambda: should_stop is not None and should_stop()  # noqa: E731
     try:
-        while flights_flown(study) < spec.budget_flights and not stopped():
+        while not stopped():
             left = spec.budget_flights - flights_flown(study)
-            n = max(1, min(spec.batch, math.ceil(left / len(spec.train))))
+            n = min(spec.batch, left // len(spec.train))  # never past the budget: a batch's trials fly it whole
+            if n < 1:
+                break
             trials = [study.ask() for _ in range(n)]
             _fly_trials(study, trials, [_suggest(t, chosen) for t in trials], spec, folder, client, stopped)
             if progress is not None:

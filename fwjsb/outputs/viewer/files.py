@@ -75,7 +75,7 @@ def log_flight_file(rec, flight, path: Path) -> None:
     sc = flight.scenario
     rec.log("/world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
     log_desired(rec, "", sc, flight.path, flight.airspeed_ref_mps, _h0(flight))
-    log = log_finished(rec, "", flight, None, law_colour(0), path, legend(sc, [(sc.controller.label, 0)]))
+    log = log_finished(rec, "", flight, None, law_colour(0), path)  # the legend once, with how the flight ended
     log.end(legend(sc, [(sc.controller.label, 0)], status_line(flight)))
 
 
