@@ -65,6 +65,16 @@ def test_a_seeded_study_repeats_itself_and_spends_its_budget_in_flights(tmp_path
     assert (tmp_path / "a" / "cost_vs_trial.png").stat().st_size > 1000
 
 
+def test_cma_es_searches_the_same_space_and_repeats_itself(tmp_path):
+    spec, folder = _spec(tmp_path, budget=8, text=TUNE.replace("seed: 7", "seed: 7\nsampler: cmaes"))
+    tune.tune(spec, folder, tmp_path / "a", client=InlineClient())
+    tune.tune(spec, folder, tmp_path / "b", client=InlineClient())
+    a, b = (pd.read_parquet(tmp_path / d / "history.parquet") for d in "ab")
+    pd.testing.assert_frame_equal(a, b)
+    for name, t in tune.space(spec).items():
+        assert a[f"gain_{name}"].between(t.low, t.high).all()
+
+
 def test_a_resumed_study_continues_where_it_stopped(tmp_path):
     spec, folder = _spec(tmp_path, budget=6)
     tune.tune(spec, folder, tmp_path / "s", client=InlineClient())

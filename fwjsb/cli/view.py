@@ -28,7 +28,8 @@ def _rrd_of(target: Path) -> tuple[Path, str]:
             if (target / "sweep.parquet").is_file() or (target / "sweep.parts").is_dir():
                 raise InputError(os.fsdecode(target), "this sweep folder holds no sweep.rrd (a sweep writes it when "
                                  "it ends: this one has not, or is older); fly one of its flights with fwjsb run")
-            raise InputError(os.fsdecode(target), "no flight.rrd or comparison.rrd there (was it made with --no-rrd?)")
+            raise InputError(os.fsdecode(target), "no flight.rrd, comparison.rrd or sweep.rrd there (was it made with "
+                             "--no-rrd?)")
         rrd, what = found[0]
     if not rrd.is_file():
         raise InputError(os.fsdecode(target), "no flight.rrd there (was the run made with --no-rrd?)")
@@ -82,7 +83,7 @@ def open_viewer(rrd: Path, web: bool = False, bind: str = "127.0.0.1", port: int
 
 class LiveViewer:
     """A viewer a command started for its live flights (`--live`): the native one with a display, else the web viewer,
-    whose URL is printed. After the flights, a web viewer serves them until Ctrl-C (wait())."""
+    whose URL is printed. After the flights, a web viewer serves them until Ctrl-C (serve_until_stopped())."""
 
     def __init__(self, bind: str = "127.0.0.1", web: bool = False):
         import subprocess

@@ -13,7 +13,7 @@ from pathlib import Path
 
 import rerun as rr
 
-from fwjsb.outputs.viewer.flight_log import CHUNK_ROWS, FlightLog, legend, log_desired
+from fwjsb.outputs.viewer.flight_log import CHUNK_ROWS, FlightLog, flight_panels, legend, log_desired
 from fwjsb.outputs.viewer.panels import (
     OUTCOME_COLOURS,
     SWEEP_METRICS,
@@ -144,7 +144,7 @@ def write_sweep_rrd(path: Path, rows, title: str) -> None:
 
 
 def _panels(flight):
-    return FlightLog(None, "", flight.scenario, flight.frame.columns, None, (0, 0, 0), flight.airspeed_ref_mps).panels
+    return flight_panels(flight.frame.columns)
 
 
 def _h0(flight) -> float:

@@ -132,7 +132,7 @@ class FlightLog:
         self._energy = (0.0, math.nan, math.nan)  # Wh so far, the previous row's time and power drawn
         wind = scenario.environment.wind_vector_ned_mps
         self._wind_mean = (float(wind[0]), float(wind[1]))
-        self.panels = panels_of(set(columns) | set(_derived_names(columns)))
+        self.panels = flight_panels(columns)
 
     def start(self, title: str) -> None:
         """The static parts: the airplane's shape and label, each panel's series names and colours, the legend."""
@@ -204,6 +204,11 @@ class FlightLog:
         if title:
             self.rec.log(f"{self.prefix}/legend", rr.TextDocument(title, media_type=rr.MediaType.MARKDOWN),
                          static=True)
+
+
+def flight_panels(columns) -> list:
+    """The panels (with their series) of a flight recording these columns, the derived ones counted."""
+    return panels_of(set(columns) | set(_derived_names(columns)))
 
 
 def _derived_names(columns) -> tuple[str, ...]:

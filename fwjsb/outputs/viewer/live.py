@@ -21,6 +21,7 @@ from dataclasses import dataclass
 from urllib.parse import urlsplit
 
 import numpy as np
+import pandas as pd
 
 os.environ.setdefault("RUST_LOG", "off")  # Rerun's Rust side would print a line per failed send to a viewer gone
 import rerun as rr  # noqa: E402
@@ -197,7 +198,7 @@ class LiveFlight:
         self.stream = stream or _Stream(target, f"{scenario.name}-{time.strftime('%H%M%S')}", None)
         self.own_stream = stream is None
         self.prefix, self.law, self.colour_index = prefix, law, colour_index
-        self.on_start = on_start  # on_start(log): a comparison's blueprint grows as each flight starts
+        self.on_start = on_start  # on_start(self, loop, first piece): a comparison's blueprint grows with its flights
         self.log: FlightLog | None = None
         self.sent = 0  # rows streamed
         self._tracker = None
@@ -233,8 +234,6 @@ class LiveFlight:
         cols["path_s_m"], cols["cross_track_m"] = self._tracker(cols["x_m"], cols["y_m"])
         if loop.ctl is not None:  # the law's post-flight columns, each row from its own (Controller.flight_columns)
             try:
-                import pandas as pd
-
                 cols.update(loop.ctl.flight_columns(pd.DataFrame(cols, copy=False)))
             except Exception:  # noqa: BLE001 - the panel is missing live; the flight and its files are not
                 pass
@@ -287,9 +286,6 @@ class LiveRuns:
 
     def finished(self, flight, live: LiveFlight) -> None:
         live.finish(flight)
-
-    def close(self) -> None:
-        pass
 
 
 class LiveComparison:
