@@ -1,6 +1,6 @@
 """The fair fight (issue 26): every law tuned by one procedure, then judged on flights none of them was tuned on.
 
-    python tools/fair_comparison.py [--readme] [--out DIR] [--seeds K] [--budget N]
+    python tools/fair_comparison.py [--readme] [--out DIR] [--seeds K] [--budget N] [--report-only]
 
 1. Each law is tuned with `fwjsb tune` on tune/<law>.yaml: the same training set (four flights: a calm circle, a
    turbulent windy one, a line joined from 30 m off, a sensed circle), the same budget in flights, the same cost.
@@ -10,7 +10,8 @@
    defaults), hand-tuned (fwjsb's defaults: the practical mode, the retuned autopilots) and tuned (step 1).
 3. Per law and gains: the median cost over the held-out flights with a bootstrap 95 % interval (2,000 resamples of
    the flights), and the training cost before and after tuning, so that overfitting shows.
-With --readme the README's fair-comparison block and its verdict are rewritten from these numbers.
+With --readme the README's fair-comparison block and its verdict are rewritten from these numbers; --report-only
+rewrites them from DIR's flights without flying again.
 """
 
 from __future__ import annotations
@@ -60,6 +61,10 @@ def main() -> None:
     out = Path(args[args.index("--out") + 1]) if "--out" in args else ROOT / "runs" / "fair"
     seeds = int(args[args.index("--seeds") + 1]) if "--seeds" in args else 5
     budget = int(args[args.index("--budget") + 1]) if "--budget" in args else None
+    if "--report-only" in args:
+        flights, summaries = _saved(out)
+        _write(flights, summaries, seeds, args)
+        return
     quiet_dask_logs()
     client = start_client(None, None, 64)
     rows, summaries = [], {}
@@ -90,6 +95,23 @@ def main() -> None:
     flights = pd.DataFrame(rows)
     out.mkdir(parents=True, exist_ok=True)
     flights.to_parquet(out / "held_out_flights.parquet", index=False)
+    _write(flights, summaries, seeds, args)
+
+
+def _saved(out: Path) -> tuple[pd.DataFrame, dict]:
+    """What a run of this tool left in `out`: the held-out flights and each study's judged flights and budget."""
+    from fwjsb.core import yamlio
+
+    summaries = {}
+    for law in LAWS:
+        folder = out / f"tune-{law}"
+        spec = yamlio.parse_document((folder / "tune.yaml").read_bytes()).data
+        summaries[law] = {"judged": pd.read_parquet(folder / "held_out.parquet"),
+                          "budget_flights": spec["budget_flights"]}
+    return pd.read_parquet(out / "held_out_flights.parquet"), summaries
+
+
+def _write(flights: pd.DataFrame, summaries: dict, seeds: int, args: list[str]) -> None:
     text, verdict = report(flights, summaries, seeds)
     print(text)
     print(verdict)
@@ -127,6 +149,16 @@ def report(flights: pd.DataFrame, summaries: dict, seeds: int) -> tuple[str, str
     order = sorted(best, key=lambda law: best[law][0])
     first, second = order[0], order[1]
     separable = best[first][2] < best[second][1]
+    carried = []
+    for law, summary in summaries.items():  # how much of the training gain the held-out flights keep
+        judged = summary["judged"]
+        train = judged[judged["set"] == "train"].groupby("gains")["cost"].mean()
+        held = {w: float(np.median(flights[(flights["law"] == law) & (flights["gains"] == w)]["cost"]))
+                for w in ("hand-tuned", "tuned")}
+        carried.append(f"{law} {100 * (1 - train['tuned'] / train['default']):.0f} % on the training flights, "
+                       f"{100 * (1 - held['tuned'] / held['hand-tuned']):.0f} % on the held-out ones")
+    lines += ["", "Tuning cut the cost of " + "; ".join(carried) + " (hand-tuned -> tuned, training means and "
+              "held-out medians)."]
     verdict = (f"With every law tuned by the same procedure and judged on flights none was tuned on, {first} ranks "
                f"first (median cost {best[first][0]:.3g}), then {', '.join(order[1:])}"
                + (f"; its interval lies below {second}'s, so the lead is more than the seeds' and cases' spread."
