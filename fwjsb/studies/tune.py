@@ -231,7 +231,6 @@ def tune(spec: TuneSpec, folder: Path, out: Path, client=None, workers: int | No
          scheduler: str | None = None, resume: bool = False, should_stop=None, progress=None) -> dict:
     """Run (or continue) the study into `out`; returns the summary (also in out/summary.md, tuned.yaml,
     history.parquet, held_out.parquet and the figures)."""
-
     from fwjsb.studies.sweep import close_client, start_client
 
     chosen = space(spec)
@@ -277,7 +276,7 @@ def _fly_trials(study, trials, gains: list[dict], spec: TuneSpec, folder: Path, 
         futures = {i: client.submit(fly_for_cost, case_scenario(case, folder, spec.law, spec.controller, gains[i],
                                                                 f"train.{k}"), pure=False) for i in alive}
         for i in list(alive):
-            metrics = futures[i].result()
+            metrics = _result(futures[i])
             costs[i].append(flight_cost(metrics, spec.cost))
             trials[i].set_user_attr(f"cost_train_{k}", costs[i][-1])
             trials[i].set_user_attr(f"fault_train_{k}", metrics.get("fault") or "none")
@@ -288,6 +287,14 @@ def _fly_trials(study, trials, gains: list[dict], spec: TuneSpec, folder: Path, 
                 alive.remove(i)
     for i in alive:
         study.tell(trials[i], float(np.mean(costs[i])))
+
+
+def _result(future) -> dict:
+    """A flight's metrics; a flight lost with its worker (or any error on the way) is a faulted flight."""
+    try:
+        return future.result()
+    except Exception as e:  # noqa: BLE001 - one lost flight costs what a fault costs, the study goes on
+        return {"fault": f"lost ({type(e).__name__})"}
 
 
 def history(study) -> pd.DataFrame:
@@ -326,7 +333,7 @@ def _report(study, spec: TuneSpec, folder: Path, out: Path, chosen, client, stop
                 if stopped():
                     break
                 sc = case_scenario(case, folder, spec.law, spec.controller, gains, f"{kind}.{k}")
-                m = client.submit(fly_for_cost, sc, pure=False).result()
+                m = _result(client.submit(fly_for_cost, sc, pure=False))
                 rows.append({"set": kind, "case": k, "scenario": sc.name, "gains": which,
                              "cost": flight_cost(m, spec.cost), spec.cost.metric: m.get(spec.cost.metric),
                              "fault": m.get("fault") or "none"})
