@@ -493,6 +493,7 @@ def start_client(workers: int | None, scheduler: str | None, flights_to_fly: int
     single-threaded processes (JSBSim and the Python law are CPU-bound: one flight per process at a time), no
     more of them than there are flights. Connecting to a scheduler runs in a thread with a hard deadline, polled
     for Ctrl-C: an address that answers with something else must not hang the command."""
+    import gc
     import threading
 
     import dask
@@ -508,7 +509,12 @@ def start_client(workers: int | None, scheduler: str | None, flights_to_fly: int
             try:
                 result["client"] = Client(scheduler, timeout="10s")
             except BaseException as e:  # noqa: BLE001 - any failure to connect is the same one line
-                result["error"] = e
+                # Words, not the exception: its traceback holds the half-made Client, whose __del__, run by the
+                # garbage collector inside another Client's start, deadlocks distributed's loop lock (seen in the
+                # suite). Dropped here and collected in this thread, it closes where nothing else is starting.
+                result["why"] = _why_not_connected(e)
+                del e
+                gc.collect()
 
         thread = threading.Thread(target=connect, daemon=True)
         thread.start()
@@ -519,7 +525,7 @@ def start_client(workers: int | None, scheduler: str | None, flights_to_fly: int
                 break
         if "client" in result:
             return result["client"]
-        why = _why_not_connected(result.get("error"))
+        why = result.get("why") or _why_not_connected(None)
         if should_stop is not None and should_stop():
             why = "interrupted"
         raise InputError("--scheduler", f"no Dask scheduler answers at {scheduler} ({why})")
