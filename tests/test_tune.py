@@ -18,7 +18,7 @@ ROOT = Path(__file__).resolve().parents[1]
 
 TUNE = """law: flores
 controller: {mode: practical}
-gains: [k_delta_per_m, k_omega]
+gains: [k_delta_per_m, psi_a_deg]
 train:
   - {scenario: circle-r40-calm, set: [duration_s=20, expect.after_s=5]}
   - {scenario: line-offset-30m, set: [duration_s=20, expect.after_s=5]}
@@ -57,7 +57,7 @@ def test_a_seeded_study_repeats_itself_and_spends_its_budget_in_flights(tmp_path
     a, b = (pd.read_parquet(tmp_path / d / "history.parquet") for d in "ab")
     pd.testing.assert_frame_equal(a, b)
     assert first["best"] == second["best"] and first["flights"] == 8
-    assert set(a.columns) >= {"trial", "state", "cost", "gain_k_delta_per_m", "gain_k_omega", "flights"}
+    assert set(a.columns) >= {"trial", "state", "cost", "gain_k_delta_per_m", "gain_psi_a_deg", "flights"}
     tuned = (tmp_path / "a" / "tuned.yaml").read_text()
     assert "law: flores" in tuned and "k_delta_per_m" in tuned
     judged = pd.read_parquet(tmp_path / "a" / "held_out.parquet")
@@ -93,7 +93,13 @@ def test_a_resumed_study_continues_where_it_stopped(tmp_path):
 
 @pytest.mark.parametrize(("change", "message"), [
     ("ranges: {k_delta_per_m: [0.001, 0.1]}", "ranges.k_delta_per_m: [0.001, 0.1] is outside the declared range"),
-    ("ranges: {k_omega: [30, 10]}", "ranges.k_omega: [30, 10] is outside the declared range"),
+    ("ranges: {psi_a_deg: [60, 40]}", "ranges.psi_a_deg: [60, 40] is outside the declared range"),
+    ("gains: []", "gains: "),
+    ("gains: [k_s, k_s]", "gains: k_s is named twice"),
+    ("cost: {metric: no_such_metric}", "cost.metric: 'no_such_metric' is not a metric flores's flights report"),
+    ("budget_flights: 1", "budget_flights: 1 flies no trial: a trial flies the 2 training cases"),
+    ("controller: {mode: practical, law: l1_tecs}", "controller.law: the tune file's law: names the law"),
+    ("controller: {mode: practical, gains: {k_s: 3}}", "controller.gains: the gains are what is tuned"),
     ("ranges: {k_s: [1, 2]}", "ranges.k_s: not among the gains searched"),
     ("gains: [k_delta_per_m, sign_epsilon]", "gains.1: 'sign_epsilon' is not a tunable gain of flores"),
     ("law: nosuchlaw", "law: unknown law 'nosuchlaw'"),
@@ -139,7 +145,7 @@ def test_a_study_starts_at_the_untuned_gains_so_tuning_never_loses_on_the_traini
     spec, folder = _spec(tmp_path, budget=6)
     summary = tune.tune(spec, folder, tmp_path / "s", client=InlineClient())
     history = pd.read_parquet(tmp_path / "s" / "history.parquet")
-    assert history.loc[0, "gain_k_delta_per_m"] == 0.025 and history.loc[0, "gain_k_omega"] == 20.25
+    assert history.loc[0, "gain_k_delta_per_m"] == 0.025 and history.loc[0, "gain_psi_a_deg"] == 180 / 2.1
     judged = summary["judged"]
     train = judged[judged["set"] == "train"].groupby("gains")["cost"].mean()
     assert history.loc[0, "cost"] == pytest.approx(train["default"], rel=1e-12)  # trial 0 is the untuned flight

@@ -2,7 +2,7 @@
 # set, budget and cost for every law; only the law, its controller block and its gains differ.
 law: flores
 controller: {mode: practical}
-gains: [k_v, k_gamma, k_s, k_omega, psi_a_deg, k_delta_per_m]
+gains: [k_v, k_gamma, k_s, psi_a_deg, k_delta_per_m]  # not k_omega: the practical mode's heading_gain replaces it
 train:
   - {scenario: circle-r40-calm, set: [duration_s=90]}
   - {scenario: circle-r40-wind-3mps-turbulence-seed1, set: [duration_s=90]}

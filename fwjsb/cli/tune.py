@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import sys
 from pathlib import Path
 
@@ -16,8 +17,13 @@ def cmd_tune(args) -> int:
 
     spec, folder = tune.load_tune_file(args.tune_file)
     out = normalise_out(args.out) if args.out else default_run_dir(Path("runs"), f"tune-{spec.law}")
+    if out.exists() and not out.is_dir():
+        raise InputError("--out", f"{out} is not a directory")
     if out.exists() and not args.resume and not (out / "study.log").exists() and any(out.iterdir()):
         raise InputError("--out", f"{out} exists and holds something else than a study")
+    cores = os.cpu_count() or 1
+    if args.workers is not None and not 1 <= args.workers <= 8 * cores:
+        raise InputError("--workers", f"must be within 1-{8 * cores} (8 per core here), got {args.workers}")
     if args.workers is not None and args.scheduler:
         raise InputError("--workers", "give --workers (a local cluster) or --scheduler (an existing one), not both")
     tune.check_out(out, args.resume)
@@ -29,8 +35,11 @@ def cmd_tune(args) -> int:
         summary = tune.tune(spec, folder, out, workers=args.workers, scheduler=args.scheduler, resume=args.resume,
                             should_stop=STOP, progress=lambda done, total: task.update(done))
     print(tune.summary_markdown(summary))
-    if STOP():
+    if STOP() or summary.get("interrupted"):
         print(f"fwjsb: interrupted: the study is in {out / 'study.log'}; --resume continues it", file=sys.stderr)
         return STOP.exit_code
+    if summary.get("best") is None:
+        print(f"wrote {out}: no trial completed, so no tuned.yaml")
+        return EXIT_OK
     print(f"wrote {out} (tuned.yaml: name it in a scenario as controller.gains_from)")
     return EXIT_OK

@@ -54,7 +54,7 @@ class CostSpec(Section):
 class TuneSpec(Section):
     law: Text
     controller: dict = Field(default_factory=dict, description="the law's other controller keys (mode, tuning, ...)")
-    gains: list[Text] | None = num(None, doc="the declared gains to search (null: all of them)")
+    gains: list[Text] | None = Field(None, min_length=1, description="the declared gains to search (null: all)")
     ranges: dict[str, tuple[Number, Number]] = Field(default_factory=dict)
     train: list[CaseSpec] = Field(min_length=1, max_length=100)
     held_out: list[CaseSpec] = Field(default_factory=list, max_length=100)
@@ -72,8 +72,8 @@ def load_tune_file(path) -> tuple[TuneSpec, Path]:
 
     name = str(path)
     raw = yamlio.read_input_file(path, "tune file")
-    doc = parse_yaml_text(raw)
     try:
+        doc = parse_yaml_text(raw)
         if not isinstance(doc.data, dict):
             raise InputError("document", "must be a mapping of keys to values")
         try:
@@ -81,9 +81,35 @@ def load_tune_file(path) -> tuple[TuneSpec, Path]:
         except ValidationError as e:
             raise _located(e, doc, TuneSpec) from None
         space(spec)  # the law, its gains and the ranges
+        check_spec(spec, Path(path).parent)
     except InputError as e:
         raise InputError(f"{name}: {e.where}", e.what) from None
     return spec, Path(path).parent
+
+
+def check_spec(spec: TuneSpec, folder: Path) -> None:
+    """What the schema cannot see: a metric flights report, a budget that flies at least one trial, a controller
+    block that does not contradict the file, and every case flyable."""
+    from fwjsb.control.registry import LAWS
+    from fwjsb.evaluation.metrics import METRIC_NAMES
+
+    known = [*METRIC_NAMES, *LAWS[spec.law].metrics]
+    if spec.cost.metric not in known:
+        raise InputError("cost.metric", f"{spec.cost.metric!r:.40} is not a metric {spec.law}'s flights report (e.g. "
+                         f"{', '.join(known[:6])}, ...: docs/scenarios.md)")
+    if spec.budget_flights < len(spec.train):
+        raise InputError("budget_flights", f"{spec.budget_flights} flies no trial: a trial flies the {len(spec.train)} "
+                         "training cases")
+    for key in ("law", "gains", "gains_from"):
+        if key in spec.controller:
+            raise InputError(f"controller.{key}", {"law": "the tune file's law: names the law",
+                                                   "gains": "the gains are what is tuned (narrow them with ranges:)",
+                                                   "gains_from": "the gains are what is tuned"}[key])
+    if spec.gains is not None and len(set(spec.gains)) < len(spec.gains):
+        raise InputError("gains", f"{next(g for g in spec.gains if spec.gains.count(g) > 1)} is named twice")
+    for i, case in enumerate([*spec.train, *spec.held_out]):  # every flight valid before anything flies
+        kind, k = ("train", i) if i < len(spec.train) else ("held_out", i - len(spec.train))
+        case_scenario(case, folder, spec.law, spec.controller, {}, f"{kind}.{k}")
 
 
 def declared(law: str) -> dict[str, Tunable]:
@@ -234,18 +260,17 @@ def tune(spec: TuneSpec, folder: Path, out: Path, client=None, workers: int | No
     from fwjsb.studies.sweep import close_client, start_client
 
     chosen = space(spec)
-    for i, case in enumerate([*spec.train, *spec.held_out]):  # every flight valid before anything flies
-        kind, k = ("train", i) if i < len(spec.train) else ("held_out", i - len(spec.train))
-        case_scenario(case, folder, spec.law, spec.controller, {}, f"{kind}.{k}")
-    out.mkdir(parents=True, exist_ok=True)
-    study = _study(spec, out, resume)
-    (out / "tune.yaml").write_text(yamlio.dump(spec.model_dump()))
-    if not study.get_trials(deepcopy=False):
-        study.enqueue_trial(start_values(spec, folder, chosen))  # the first trial: the gains it flies untuned
+    check_spec(spec, folder)
+    check_out(out, resume)
     own_client = client is None
-    client = client or start_client(workers, scheduler, spec.batch * len(spec.train), should_stop)
+    client = client or start_client(workers, scheduler, spec.batch * len(spec.train), should_stop)  # before DIR
     stopped = lambda: should_stop is not None and should_stop()  # noqa: E731
     try:
+        out.mkdir(parents=True, exist_ok=True)
+        study = _study(spec, out, resume)
+        (out / "tune.yaml").write_text(yamlio.dump(spec.model_dump()))
+        if not study.get_trials(deepcopy=False):
+            study.enqueue_trial(start_values(spec, folder, chosen))  # the first trial: the gains it flies untuned
         while not stopped():
             left = spec.budget_flights - flights_flown(study)
             n = min(spec.batch, left // len(spec.train))  # never past the budget: a batch's trials fly it whole
@@ -255,6 +280,10 @@ def tune(spec: TuneSpec, folder: Path, out: Path, client=None, workers: int | No
             _fly_trials(study, trials, [_suggest(t, chosen) for t in trials], spec, folder, client, stopped)
             if progress is not None:
                 progress(min(flights_flown(study), spec.budget_flights), spec.budget_flights)
+        if stopped():  # the study is kept (--resume continues it); no gains file or summary from half a study
+            history(study).to_parquet(out / "history.parquet", index=False)
+            return {"law": spec.law, "interrupted": True, "flights": flights_flown(study),
+                    "budget_flights": spec.budget_flights}
         summary = _report(study, spec, folder, out, chosen, client, stopped)
     finally:
         if own_client:
@@ -346,6 +375,9 @@ def _report(study, spec: TuneSpec, folder: Path, out: Path, chosen, client, stop
 
 
 def summary_markdown(summary: dict) -> str:
+    if summary.get("interrupted"):
+        return (f"# fwjsb tune: {summary['law']}\n\ninterrupted after {summary['flights']} of "
+                f"{summary['budget_flights']} flights: --resume continues the study\n")
     lines = [f"# fwjsb tune: {summary['law']}", "",
              f"{summary['trials']} trials ({summary['complete']} complete), {summary['flights']} of "
              f"{summary['budget_flights']} flights", ""]
