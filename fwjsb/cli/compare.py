@@ -11,12 +11,13 @@ from fwjsb.cli.stop import EXIT_FAULT, EXIT_OK, STOP
 
 
 def cmd_compare(args) -> int:
-    from fwjsb.outputs.rundir import default_run_dir, normalise_out
+    from fwjsb.outputs.rundir import default_run_dir, normalise_out, refuse_existing
     from fwjsb.studies import compare
 
     laws = compare.parse_laws(args.laws)
     plan = compare.plan_flights(args.scenarios, laws, args.set)  # every flight validated before DIR is claimed
     out = normalise_out(args.out) if args.out is not None else default_run_dir(Path("runs"), "compare")
+    refuse_existing(out)  # before a viewer is started for nothing
     target, viewer = live_target(args)
     try:
         return _compare(args, laws, plan, out, target)
