@@ -59,9 +59,22 @@ def speed_arg(text: str) -> float | None:
         value = float(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"not a speed: {text!r:.40} (1 = real time, 10, or max)") from None
-    if not 0.01 <= value <= 1000.0:
-        raise argparse.ArgumentTypeError(f"must be within 0.01-1000 x real time, or max; got {text}")
+    from fwjsb.outputs.viewer import SPEEDS  # the package alone: no Rerun import while parsing arguments
+
+    if not SPEEDS[0] <= value <= SPEEDS[1]:
+        raise argparse.ArgumentTypeError(f"must be within {SPEEDS[0]:g}-{SPEEDS[1]:g} x real time, or max; got {text}")
     return value
+
+
+def check_cluster_args(args) -> None:
+    """--workers (a local cluster, at most 8 per core) or --scheduler (an existing one): sweep's and tune's."""
+    import os
+
+    cores = os.cpu_count() or 1
+    if args.workers is not None and not 1 <= args.workers <= 8 * cores:
+        raise InputError("--workers", f"must be within 1-{8 * cores} (8 per core here), got {args.workers}")
+    if args.workers is not None and args.scheduler:
+        raise InputError("--workers", "give --workers (a local cluster) or --scheduler (an existing one), not both")
 
 
 def live_args(sp, speed: bool = True) -> None:

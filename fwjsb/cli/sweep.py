@@ -2,10 +2,10 @@
 
 from __future__ import annotations
 
-import os
 import sys
 from pathlib import Path
 
+from fwjsb.cli.common import check_cluster_args
 from fwjsb.cli.progress import Progress
 from fwjsb.cli.stop import EXIT_FAULT, EXIT_OK, STOP
 from fwjsb.core.errors import InputError
@@ -33,11 +33,7 @@ def cmd_sweep(args) -> int:
     bad = [k for k in keep if k not in sweep.KEEP_CHOICES]
     if bad:
         raise InputError("--keep", f"{bad[0]!r:.20} is not one of {', '.join(sweep.KEEP_CHOICES)}")
-    cores = os.cpu_count() or 1
-    if args.workers is not None and not 1 <= args.workers <= 8 * cores:
-        raise InputError("--workers", f"must be within 1-{8 * cores} (8 per core here), got {args.workers}")
-    if args.workers is not None and args.scheduler:
-        raise InputError("--workers", "give --workers (a local cluster) or --scheduler (an existing one), not both")
+    check_cluster_args(args)
     if args.scheduler:
         sweep.check_scheduler_address(args.scheduler)
     out = normalise_out(args.out) if args.out else default_run_dir(Path("runs"), "sweep")

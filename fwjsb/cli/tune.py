@@ -2,10 +2,10 @@
 
 from __future__ import annotations
 
-import os
 import sys
 from pathlib import Path
 
+from fwjsb.cli.common import check_cluster_args
 from fwjsb.cli.progress import Progress
 from fwjsb.cli.stop import EXIT_OK, STOP
 from fwjsb.core.errors import InputError
@@ -21,11 +21,7 @@ def cmd_tune(args) -> int:
         raise InputError("--out", f"{out} is not a directory")
     if out.exists() and not args.resume and not (out / "study.log").exists() and any(out.iterdir()):
         raise InputError("--out", f"{out} exists and holds something else than a study")
-    cores = os.cpu_count() or 1
-    if args.workers is not None and not 1 <= args.workers <= 8 * cores:
-        raise InputError("--workers", f"must be within 1-{8 * cores} (8 per core here), got {args.workers}")
-    if args.workers is not None and args.scheduler:
-        raise InputError("--workers", "give --workers (a local cluster) or --scheduler (an existing one), not both")
+    check_cluster_args(args)
     tune.check_out(out, args.resume)
     sweep.quiet_dask_logs()
     print(f"tune: {spec.law}, {len(tune.space(spec))} gains, {spec.budget_flights} flights "

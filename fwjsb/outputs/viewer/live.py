@@ -28,6 +28,7 @@ import rerun as rr  # noqa: E402
 
 from fwjsb.core.errors import InputError  # noqa: E402
 from fwjsb.core.paths import TrackErrors  # noqa: E402
+from fwjsb.outputs.viewer import SPEEDS  # noqa: E402
 from fwjsb.outputs.viewer.files import log_sweep_styles, status_line  # noqa: E402
 from fwjsb.outputs.viewer.flight_log import UI_LINE, FlightLog, legend, log_desired, top  # noqa: E402
 from fwjsb.outputs.viewer.panels import (  # noqa: E402
@@ -46,7 +47,6 @@ SILENT_FOR_S = 5.0  # a viewer that takes nothing for this long is not respondin
 FINAL_FLUSH_S = 5.0  # at the end, what is still queued has this long to go out
 DISCONNECT_WAIT_S = 3.0  # then the connection this long to close; past it, it is left behind (see _Stream.close)
 PROBE_S = 3.0
-SPEEDS = (0.01, 1000.0)
 _abandoned: list = []  # streams whose connection would not close: kept, never dropped (dropping one blocks)
 
 
