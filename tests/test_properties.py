@@ -5,19 +5,27 @@ from pathlib import Path
 
 import jsbsim
 
+import pytest
+
 from fwjsb.airframe.properties import CATALOGUE, PropertyNodes
-from fwjsb.core.resources import PACKAGE_DIR
+from fwjsb.airframe.variants import variant_xml
+from fwjsb.core.resources import AIRCRAFT_DIR, PACKAGE_DIR
 
 
-def test_every_catalogue_property_exists_in_the_loaded_model():
+@pytest.mark.parametrize("uncertainty", [False, True])
+def test_every_catalogue_property_exists_in_the_loaded_model(uncertainty):
+    """The shipped file has every entry but the uncertainty's; the uncertain airplane's copy has those too."""
     jsbsim.FGJSBBase().debug_lvl = 0
-    fdm = jsbsim.FGFDMExec(str(PACKAGE_DIR))
+    xml = variant_xml(AIRCRAFT_DIR / "uav3kg" / "uav3kg.xml", uncertainty=uncertainty)
+    fdm = jsbsim.FGFDMExec(str(xml.parent.parent.parent))
+    fdm.set_aircraft_path(xml.parent.parent.name)
     assert fdm.load_model("uav3kg")
     pm = fdm.get_property_manager()
-    missing = [p.name for p in CATALOGUE if pm.get_node(p.name) is None]
+    missing = [p.name for p in CATALOGUE if pm.get_node(p.name) is None and (uncertainty or not p.uncertainty)]
     assert not missing, f"catalogue entries missing from uav3kg: {missing}"
-    nodes = PropertyNodes(fdm)
+    nodes = PropertyNodes(fdm, uncertainty=uncertainty)
     assert nodes.airspeed is not None and nodes.throttle_cmd is not None
+    assert (nodes.unc_lift_scale is not None) == uncertainty
 
 
 def test_no_property_strings_outside_the_catalogue():

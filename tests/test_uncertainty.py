@@ -9,6 +9,8 @@ import numpy as np
 import pytest
 
 from fwjsb.airframe.model import load_airframe
+from fwjsb.airframe.uncertainty_xml import add_uncertainty_machinery
+from fwjsb.airframe.variants import variant_xml
 from fwjsb.core.errors import InputError
 from fwjsb.core.resources import AIRCRAFT_DIR, SCENARIO_DIR
 from fwjsb.core.states import Command
@@ -77,7 +79,8 @@ def test_mass_scale_below_1_is_a_negative_point_mass_that_jsbsim_accepts():
 
 
 def test_the_uncertainty_point_mass_sits_at_the_cg_of_the_xml():
-    mb = ET.parse(AIRCRAFT_DIR / "uav3kg" / "uav3kg.xml").getroot().find("mass_balance")
+    text = add_uncertainty_machinery((AIRCRAFT_DIR / "uav3kg" / "uav3kg.xml").read_text())
+    mb = ET.fromstring(text).find("mass_balance")
     cg = mb.find("location[@name='CG']")
     pm = mb.find("pointmass/location")
     assert [float(cg.find(a).text) for a in "xyz"] == [float(pm.find(a).text) for a in "xyz"]
@@ -152,15 +155,36 @@ def test_motor_efficiency_0_9_gives_the_motor_0_9x_the_command(where):
 
 
 # --- the defaults: the nominal airplane, bit for bit -----------------------------------------------------------------
-def test_nominal_uncertainty_adds_exactly_nothing_in_flight():
-    plant = JSBSimPlant("uav3kg", 120)
-    trim = plant.reset(InitialState(airspeed_mps=13.0))
-    plant.apply(Command(thrust_n=trim.thrust_n, theta_d_rad=trim.theta_rad + 0.05, tau_n_m=0.0, omega_rad_s=0.2))
-    for _ in range(20):
-        plant.advance(6)
-        for node in ("unc_lift", "unc_drag", "unc_pitch", "external_force_x", "unc_mass"):
-            assert _value(plant, node) == 0.0, node
-        assert _value(plant, "throttle_pos") == _value(plant, "throttle_cmd")
+def test_the_nominal_airplane_flies_the_shipped_file_which_carries_no_uncertainty_entries():
+    """Issue 27: the entries add exactly 0 at the nominal factors, so the shipped file leaves them out (JSBSim would
+    evaluate them at every step) and only an uncertain airplane's copy carries them."""
+    shipped = (AIRCRAFT_DIR / "uav3kg" / "uav3kg.xml").read_text()
+    assert "fwjsb/uncertainty" not in shipped and "<pointmass" not in shipped and "<external_reactions" not in shipped
+    nominal = JSBSimPlant("uav3kg", 120)
+    assert nominal.nodes.unc_lift is None and nominal.nodes.unc_mass is None
+    assert JSBSimPlant("uav3kg", 120, uncertainty=AirframeUncertainty(drag_scale=1.1)).nodes.unc_drag is not None
+
+
+def test_the_uncertainty_entries_at_their_nominal_values_add_exactly_nothing_in_flight():
+    """The same airplane from the copy with the entries (left at the values the copy declares) and from the shipped
+    file: the same series bit for bit, and every entry 0."""
+    machinery = variant_xml(AIRCRAFT_DIR / "uav3kg" / "uav3kg.xml", uncertainty=True)
+    series = []
+    for aircraft in ("uav3kg", str(machinery)):
+        plant = JSBSimPlant(aircraft, 120)
+        trim = plant.reset(InitialState(airspeed_mps=13.0))
+        plant.apply(Command(thrust_n=trim.thrust_n, theta_d_rad=trim.theta_rad + 0.05, tau_n_m=0.0, omega_rad_s=0.2))
+        rows = []
+        for _ in range(20):
+            plant.advance(6)
+            rows.append(plant.observe())
+            if aircraft != "uav3kg":
+                for name in ("aero/force/lift_uncertainty", "aero/force/drag_uncertainty",
+                             "aero/moment/pitch_uncertainty", "forces/fbx-external-lbs", "inertia/pointmass-weight-lbs"):
+                    assert plant.fdm[name] == 0.0, name
+                assert plant.fdm["fcs/throttle-pos-norm"] == plant.fdm["fcs/throttle-cmd-norm"]
+        series.append(rows)
+    assert series[0] == series[1]
 
 
 @pytest.mark.parametrize("name", ["circle-r40-calm", "paper-circle-literal", "paper-sec4-reduced"])

@@ -17,6 +17,7 @@ class Property:
     unit: str
     meaning: str
     writable: bool = False
+    uncertainty: bool = False  # an entry of the uncertainty's machinery: only in the XML of an uncertain airplane
 
 
 # --- state ---------------------------------------------------------------------------------------------
@@ -96,21 +97,25 @@ GUST_Y = Property("atmosphere/cosine-gust/Y-velocity-ft_sec", "-", "1 - cos gust
 GUST_Z = Property("atmosphere/cosine-gust/Z-velocity-ft_sec", "-", "1 - cos gust: direction, z (down in NED)", True)
 GUST_START = Property("atmosphere/cosine-gust/start", "0/1", "1 starts the 1 - cos gust now", True)
 
-# --- airframe uncertainty (docs/aircraft.md, "Uncertainty for sweeps"): entries of the aircraft XML, nominal there ---
+# --- airframe uncertainty (docs/aircraft.md, "Uncertainty for sweeps"): entries that only the XML of an uncertain
+# airplane carries (fwjsb/airframe/uncertainty_xml.py writes them into a copy) ---
 EMPTY_WEIGHT = Property("inertia/empty-weight-lbs", "lbf", "empty weight (the XML's emptywt)")
 WEIGHT = Property("inertia/weight-lbs", "lbf", "total weight")
 UNC_MASS = Property("inertia/pointmass-weight-lbs", "lbf", "the point mass at the CG: (mass_scale - 1) x empty weight",
-                    True)
-UNC_LIFT_SCALE = Property("fwjsb/uncertainty/lift-scale", "-", "true lift / nominal", True)
-UNC_DRAG_SCALE = Property("fwjsb/uncertainty/drag-scale", "-", "true drag / nominal", True)
-UNC_CM_OFFSET = Property("fwjsb/uncertainty/cm-offset", "-", "pitching-moment coefficient added (+ nose up)", True)
+                    True, uncertainty=True)
+UNC_LIFT_SCALE = Property("fwjsb/uncertainty/lift-scale", "-", "true lift / nominal", True, uncertainty=True)
+UNC_DRAG_SCALE = Property("fwjsb/uncertainty/drag-scale", "-", "true drag / nominal", True, uncertainty=True)
+UNC_CM_OFFSET = Property("fwjsb/uncertainty/cm-offset", "-", "pitching-moment coefficient added (+ nose up)", True,
+                         uncertainty=True)
 UNC_PROPELLER_EFFICIENCY = Property("fwjsb/uncertainty/propeller-efficiency", "-",
-                                    "thrust / the propeller model's, at the same rotor state", True)
+                                    "thrust / the propeller model's, at the same rotor state", True, uncertainty=True)
 UNC_MOTOR_EFFICIENCY = Property("fwjsb/uncertainty/motor-efficiency", "-",
-                                "throttle position (the motor's voltage fraction) / throttle command", True)
-UNC_LIFT = Property("aero/force/lift_uncertainty", "lbf", "(lift-scale - 1) x the lift")
-UNC_DRAG = Property("aero/force/drag_uncertainty", "lbf", "(drag-scale - 1) x the drag functions' sum")
-UNC_PITCH = Property("aero/moment/pitch_uncertainty", "lbf ft", "cm-offset x qbar S cbar")
+                                "throttle position (the motor's voltage fraction) / throttle command", True,
+                                uncertainty=True)
+UNC_LIFT = Property("aero/force/lift_uncertainty", "lbf", "(lift-scale - 1) x the lift", uncertainty=True)
+UNC_DRAG = Property("aero/force/drag_uncertainty", "lbf", "(drag-scale - 1) x the drag functions' sum",
+                    uncertainty=True)
+UNC_PITCH = Property("aero/moment/pitch_uncertainty", "lbf ft", "cm-offset x qbar S cbar", uncertainty=True)
 EXTERNAL_FORCE_X = Property("forces/fbx-external-lbs", "lbf", "external force along body x: (propeller-efficiency - 1) "
                             "x thrust")
 
@@ -139,17 +144,17 @@ TRIM = Property("simulation/do_simple_trim", "-", "run JSBSim's trim (0 longitud
 class PropertyNodes:
     """Every catalogue entry resolved to a JSBSim property node, once per FGFDMExec.
 
-    Attribute names are the catalogue's names in lower case: `nodes.airspeed.get_double_value()`.
+    Attribute names are the catalogue's names in lower case: `nodes.airspeed.get_double_value()`. The uncertainty's
+    entries are None unless `uncertainty` (the XML carries its machinery).
     """
 
-    def __init__(self, fdm):
+    def __init__(self, fdm, uncertainty: bool = False):
         pm = fdm.get_property_manager()
         missing = []
-        for prop in CATALOGUE:
-            node = pm.get_node(prop.name)
-            if node is None:
+        for attr, prop in _ATTRIBUTES:
+            node = pm.get_node(prop.name) if uncertainty or not prop.uncertainty else None
+            if node is None and (uncertainty or not prop.uncertainty):
                 missing.append(prop.name)
-            attr = next(k for k, v in globals().items() if v is prop).lower()
             setattr(self, attr, node)
         if missing:
             raise KeyError(f"JSBSim model lacks properties fwjsb needs: {', '.join(missing)}")
@@ -217,3 +222,4 @@ XML_AILERON_SCALE = Property("fcs/aileron-demand-rad", "rad", "aileron command -
 XML_RUDDER_SCALE = Property("fcs/rudder-demand-rad", "rad", "rudder command -> angle scale")
 
 CATALOGUE = tuple(v for v in globals().values() if isinstance(v, Property))
+_ATTRIBUTES = tuple((k.lower(), v) for k, v in globals().items() if isinstance(v, Property))  # PropertyNodes' names

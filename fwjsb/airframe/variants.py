@@ -2,7 +2,7 @@
 
 The shipped XML is the airplane (plain JSBSim loads it as it is, and trims it). A variant is a copy of its folder,
 written once per process into a temporary directory, where only numbers of the <mass_balance> inertia or the
-propeller's rotor inertia differ. Three uses:
+propeller's rotor inertia differ, or that carries the airframe uncertainty's machinery. Four uses:
 
 - `paper_inertia`: the paper's I_y = 1.0 kg m^2 (Sec. IV) with the I_x and I_z fwjsb shipped with it before it had
   a build-up (0.25 and 1.2): for like-for-like comparisons with the point-mass model, whose I_y the paper fixes.
@@ -13,15 +13,21 @@ propeller's rotor inertia differ. Three uses:
   TRIM_ROTOR_IXX. JSBSim's trim does not converge on a light electric rotor (its engine steady-state search
   marches in explicit 0.5 s steps and diverges); a steady state does not depend on the rotor's inertia, so the
   twin's trim is the airplane's trim. The shipped uav3kg is its own twin.
+- an uncertain airplane (the scenario's `uncertainty:` off its defaults): the same file with the entries that scale
+  its lift, drag, pitching moment, mass, propeller and motor (fwjsb/airframe/uncertainty_xml.py), which the nominal
+  file does not carry because there each would add exactly 0 at every step.
 """
 
 from __future__ import annotations
 
 import atexit
+import hashlib
 import re
 import shutil
 import tempfile
 from pathlib import Path
+
+from fwjsb.airframe.uncertainty_xml import add_uncertainty_machinery
 
 INERTIA_VARIANTS: dict[str, dict[str, float] | None] = {
     "realistic": None,  # the shipped XML: the build-up of docs/aircraft.md
@@ -50,22 +56,25 @@ def set_xml_number(text: str, tag: str, value: str, where: str) -> str:
     return pattern.sub(lambda m: f"{m.group(1)} {value} {m.group(2)}", text, count=1)
 
 
-def variant_xml(xml: Path, inertia: str = "realistic", rotor_ixx_kg_m2: float | None = None) -> Path:
-    """The aircraft XML `xml` (ROOT/aircraft/NAME/NAME.xml) with another inertia set and/or rotor inertia.
-    The shipped file itself when nothing changes."""
+def variant_xml(xml: Path, inertia: str = "realistic", rotor_ixx_kg_m2: float | None = None,
+                uncertainty: bool = False) -> Path:
+    """The aircraft XML `xml` (ROOT/aircraft/NAME/NAME.xml) with another inertia set and/or rotor inertia, and/or the
+    uncertainty's machinery. The shipped file itself when nothing changes."""
     body = INERTIA_VARIANTS[inertia]
-    if body is None and rotor_ixx_kg_m2 is None:
+    if body is None and rotor_ixx_kg_m2 is None and not uncertainty:
         return xml
-    key = (str(xml), inertia, rotor_ixx_kg_m2)
+    key = (str(xml), inertia, rotor_ixx_kg_m2, uncertainty)
     if key in _made:
         return _made[key]
     name = xml.stem
     target = _scratch() / f"v{len(_made)}" / "aircraft" / name
     shutil.copytree(xml.parent, target)
-    if body is not None:
+    if body is not None or uncertainty:
         text = (target / xml.name).read_text()
-        for tag, value in body.items():
+        for tag, value in (body or {}).items():
             text = set_xml_number(text, tag, repr(value), str(xml))
+        if uncertainty:
+            text = add_uncertainty_machinery(text, str(xml))
         (target / xml.name).write_text(text)
     if rotor_ixx_kg_m2 is not None:
         thruster = re.search(r'<thruster\s+file="([^"]+)"', (target / xml.name).read_text())
@@ -73,3 +82,13 @@ def variant_xml(xml: Path, inertia: str = "realistic", rotor_ixx_kg_m2: float | 
         prop.write_text(set_xml_number(prop.read_text(), "ixx", repr(rotor_ixx_kg_m2), str(prop)))
     _made[key] = target / xml.name
     return _made[key]
+
+
+def aircraft_digest(xml: Path) -> str:
+    """A digest of what JSBSim reads for the airplane `xml`: the file and its Engines/ folder (the trim cache's key,
+    fwjsb/plants/jsbsim/trim_cache.py: an edited file is a new airplane)."""
+    h = hashlib.sha256(xml.read_bytes())
+    for part in sorted((xml.parent / "Engines").glob("*.xml")):
+        h.update(part.name.encode())
+        h.update(part.read_bytes())
+    return h.hexdigest()

@@ -1,9 +1,10 @@
 """How the flown airplane differs from its nominal model: the scenario's `uncertainty:` block as plant numbers.
 
 The law and the inner loops are built on the nominal airframe (fwjsb.airframe.model's parse of the aircraft XML); the
-plant flies these factors as the truth. On JSBSim each is a property of the aircraft XML whose value there is the
-nominal airplane (docs/aircraft.md, "Uncertainty for sweeps"); the point-mass plant applies the three it has
-(mass, lift, drag). The defaults are the nominal airplane, bit for bit: every factor multiplies by exactly 1 or adds
+plant flies these factors as the truth. On JSBSim an uncertain airplane flies a copy of the aircraft XML that carries
+the entries these factors set (fwjsb/airframe/uncertainty_xml.py; docs/aircraft.md, "Uncertainty for sweeps"); the
+nominal one flies the file as shipped, without them. The point-mass plant applies the three it has (mass, lift,
+drag). The defaults are the nominal airplane, bit for bit: at them every factor multiplies by exactly 1 or adds
 exactly 0.
 """
 

@@ -46,14 +46,6 @@
     <iyz unit="KG*M2"> 0 </iyz>
     <emptywt unit="KG"> 3.0 </emptywt>
     <location name="CG" unit="M"> <x> 0.30 </x> <y> 0 </y> <z> 0 </z> </location>
-    <!-- Airframe uncertainty (docs/aircraft.md, "Uncertainty for sweeps"): a point mass AT THE CG, of weight 0 here
-         (the nominal airplane). fwjsb sets its weight, inertia/pointmass-weight-lbs, to (mass_scale - 1) x the empty
-         weight, negative for a lighter airplane. At the CG it moves neither the CG nor the inertias: keep its
-         location equal to the CG's (tests/test_uncertainty.py checks it). -->
-    <pointmass name="fwjsb uncertainty: mass">
-      <weight unit="LBS"> 0 </weight>
-      <location unit="M"> <x> 0.30 </x> <y> 0 </y> <z> 0 </z> </location>
-    </pointmass>
   </mass_balance>
 
   <ground_reactions>
@@ -108,26 +100,6 @@
       <spring_coeff unit="N/M"> 3000 </spring_coeff> <damping_coeff unit="N/M/SEC"> 100 </damping_coeff>
     </contact>
   </ground_reactions>
-
-  <external_reactions>
-    <!-- Airframe uncertainty: propeller efficiency. (propeller-efficiency - 1) x the propeller's thrust, at the
-         thruster and along its axis, so that the airplane is pushed by propeller-efficiency x the thrust of the
-         rotor's state while the rotor's torque, speed and current are unchanged. 1 (the nominal propeller): the
-         force is 0. propulsion/engine/thrust-lbs stays the propeller model's thrust (what fwjsb's thrust loop and
-         ReducedState.thrust_n read: the nominal model's estimate from the rotor's state). Keep the force at the
-         thruster's location and along its axis. -->
-    <property value="1"> fwjsb/uncertainty/propeller-efficiency </property>
-    <force name="fwjsb-propeller-efficiency" frame="BODY">
-      <function>
-        <product>
-          <difference> <property> fwjsb/uncertainty/propeller-efficiency </property> <value> 1 </value> </difference>
-          <property> propulsion/engine/thrust-lbs </property>
-        </product>
-      </function>
-      <location unit="M"> <x> 0 </x> <y> 0 </y> <z> 0 </z> </location>
-      <direction> <x> 1 </x> <y> 0 </y> <z> 0 </z> </direction>
-    </force>
-  </external_reactions>
 
   <propulsion>
     <engine file="motor_850kv">
@@ -310,20 +282,6 @@
     </channel>
   </system>
 
-  <system name="fwjsb uncertainty">
-    <!-- Airframe uncertainty: motor efficiency, the fraction of the commanded voltage the motor sees (battery sag,
-         ESC and winding losses). Runs after every throttle command is written (by fwjsb's loops in Python or by
-         the system above), always: the motor gets motor-efficiency x the command. 1 (the nominal motor): the
-         position is the command, bit for bit. -->
-    <property value="1"> fwjsb/uncertainty/motor-efficiency </property>
-    <channel name="fwjsb uncertainty: motor">
-      <fcs_function name="fwjsb/uncertainty/throttle-seen">
-        <function><product><property> fwjsb/uncertainty/motor-efficiency </property><property> fcs/throttle-cmd-norm </property></product></function>
-        <output> fcs/throttle-pos-norm </output>
-      </fcs_function>
-    </channel>
-  </system>
-
   <flight_control name="uav3kg servos">
     <!-- Command (normalised, -1..1) + trim -> surface angle -> servo (first-order lag of 50 ms
          and a 350 deg/s rate limit, typical of small digital servos). -->
@@ -381,12 +339,6 @@
   </flight_control>
 
   <aerodynamics>
-    <!-- Airframe uncertainty (docs/aircraft.md, "Uncertainty for sweeps"): the last function of the LIFT, DRAG and
-         PITCH axes adds (lift-scale - 1) x the lift, (drag-scale - 1) x the drag and cm-offset qbar S cbar. At these
-         values (the nominal airplane) each adds exactly 0. fwjsb.airframe (the law's model) ignores them. -->
-    <property value="1"> fwjsb/uncertainty/lift-scale </property>
-    <property value="1"> fwjsb/uncertainty/drag-scale </property>
-    <property value="0"> fwjsb/uncertainty/cm-offset </property>
     <!-- The range the trim routine may search for alpha (it defaults to a narrower band). -->
     <alphalimits unit="DEG"> <min> -10 </min> <max> 15 </max> </alphalimits>
     <!-- Lift coefficient of the whole airplane (symmetric section: C_L0 = 0). Linear with
@@ -450,13 +402,6 @@
         <description>Lift</description>
         <product> <property> aero/qbar-area </property> <property> aero/coefficient/CL_total </property> </product>
       </function>
-      <function name="aero/force/lift_uncertainty">
-        <description>Airframe uncertainty: (lift-scale - 1) x the lift above</description>
-        <product>
-          <difference> <property> fwjsb/uncertainty/lift-scale </property> <value> 1 </value> </difference>
-          <property> aero/force/lift </property>
-        </product>
-      </function>
     </axis>
 
     <axis name="DRAG">
@@ -482,19 +427,6 @@
       <function name="aero/force/drag_elevator">
         <description>Drag due to elevator deflection, 0.03 |de|</description>
         <product> <property> aero/qbar-area </property> <value> 0.03 </value> <abs> <property> fcs/elevator-pos-rad </property> </abs> </product>
-      </function>
-      <function name="aero/force/drag_uncertainty">
-        <description>Airframe uncertainty: (drag-scale - 1) x the sum of the drag functions above</description>
-        <product>
-          <difference> <property> fwjsb/uncertainty/drag-scale </property> <value> 1 </value> </difference>
-          <sum>
-            <property> aero/force/drag_basic </property>
-            <property> aero/force/drag_lift </property>
-            <property> aero/force/drag_separation </property>
-            <property> aero/force/drag_beta </property>
-            <property> aero/force/drag_elevator </property>
-          </sum>
-        </product>
       </function>
     </axis>
 
@@ -548,10 +480,6 @@
       <function name="aero/moment/pitch_elevator">
         <description>Elevator effectiveness, Cm_de = -0.9</description>
         <product> <property> aero/qbar-area </property> <property> metrics/cbarw-ft </property> <value> -0.9 </value> <property> fcs/elevator-pos-rad </property> </product>
-      </function>
-      <function name="aero/moment/pitch_uncertainty">
-        <description>Airframe uncertainty: a pitching-moment coefficient offset, cm-offset</description>
-        <product> <property> aero/qbar-area </property> <property> metrics/cbarw-ft </property> <property> fwjsb/uncertainty/cm-offset </property> </product>
       </function>
     </axis>
 

@@ -146,8 +146,10 @@ class JSBSimPlant:
         xml = aircraft_xml_path(str(aircraft))
         self._xml = xml  # as written: what JSBSim's trim converges on (docs/aircraft.md)
         prop = self.airframe.propeller
-        if physical_rotor and prop.ixx_kg_m2 != prop.jsbsim_ixx_kg_m2:
-            xml = variant_xml(xml, rotor_ixx_kg_m2=prop.ixx_kg_m2)
+        # the copy an uncertain airplane flies carries the uncertainty's entries; the nominal file does not
+        self._uncertain = not uncertainty.nominal
+        xml = variant_xml(xml, rotor_ixx_kg_m2=prop.ixx_kg_m2 if physical_rotor and prop.ixx_kg_m2 !=
+                          prop.jsbsim_ixx_kg_m2 else None, uncertainty=self._uncertain)
         self._flies_physical_rotor = physical_rotor
         # JSBSim wants ROOT/<aircraft folder>/NAME/NAME.xml, with paths relative to ROOT; engines are
         # found in NAME/Engines/.
@@ -158,7 +160,7 @@ class JSBSimPlant:
         self.fdm.disable_output()
         self.dt = 1.0 / rate_hz
         self.fdm.set_dt(self.dt)
-        self.nodes = PropertyNodes(self.fdm)
+        self.nodes = PropertyNodes(self.fdm, uncertainty=self._uncertain)
         self.adapter = JSBSimAdapter(self.nodes, origin)
         self.inner = inner
         self.environment = environment
@@ -208,7 +210,8 @@ class JSBSimPlant:
         env = self.environment
         ad = self.adapter
         self.nodes.ap_enabled.set_double_value(0.0)  # the loops inside JSBSim must not fight the trim
-        self._set_uncertainty()  # before the trim: it trims the true airplane
+        if self._uncertain:
+            self._set_uncertainty()  # before the trim: it trims the true airplane
         alpha0 = math.radians(6.0) if initial.theta_rad is None else initial.theta_rad - initial.gamma_rad
         ad.set_initial_conditions(initial.x_m, initial.y_m, initial.h_m, initial.airspeed_mps,
                                   initial.psi_rad, initial.gamma_rad, alpha0)
@@ -275,8 +278,8 @@ class JSBSimPlant:
         return trim
 
     def _set_uncertainty(self) -> None:
-        """The aircraft XML's uncertainty entries (nominal there) set to this airplane's factors. The mass is a point
-        mass at the CG of (mass_scale - 1) x the empty weight: it moves neither the CG nor the inertias."""
+        """The uncertainty's entries of this airplane's XML copy set to its factors. The mass is a point mass at the CG
+        of (mass_scale - 1) x the empty weight: it moves neither the CG nor the inertias."""
         n, u = self.nodes, self.uncertainty
         n.unc_mass.set_double_value((u.mass_scale - 1.0) * n.empty_weight.get_double_value())
         for node, value in ((n.unc_lift_scale, u.lift_scale), (n.unc_drag_scale, u.drag_scale),
@@ -358,7 +361,9 @@ class JSBSimPlant:
                                     (n.elevator_cmd, n.pitch_trim)):
             trim_node.set_double_value(trim_node.get_double_value() + cmd_node.get_double_value())
             cmd_node.set_double_value(0.0)
-        lift = n.lift_force.get_double_value() + n.unc_lift.get_double_value()  # the true lift: + 0 when nominal
+        lift = n.lift_force.get_double_value()
+        if self._uncertain:
+            lift += n.unc_lift.get_double_value()  # the true lift
         drag = n.drag_force.get_double_value()  # the wind-axis force: with the uncertainty's share
         return TrimResult(
             airspeed_mps=self.adapter.read_airspeed_mps(),
