@@ -100,3 +100,34 @@ def test_huge_finite_values_that_overflow_the_sum_are_not_a_non_finite_fault():
 
     st = ReducedState(**{**STATE, "x_m": 1e308, "y_m": 1e308})  # the sum overflows; every value is finite
     _monitor().check(st, (1.0, 0.1, 0.0, 0.0), 0.0, False)
+
+
+# --- ground contact: every point of the hull, not JSBSim contacts (issue 27) --------------------------------------
+def test_a_banked_airplane_low_over_the_ground_strikes_its_wing_tip_first():
+    """Flown at 1.2 m in a 40 deg bank, the lower wing tip (0.64 m below the CG) touches while the gear (0.15 m) is
+    still ~1 m up: the fault names the tip, and is found within one guidance step of the tip reaching the ground."""
+    import fwjsb
+
+    sc = fwjsb.load("circle-r40-calm", ["duration_s=10", "initial.altitude_m=1.2", "expect.after_s=0",
+                                        "faults.max_cross_track_m=1000"])
+    loop = fwjsb.FlightLoop(sc, commands="attitude")
+    loop.reset()
+    while not loop.done:
+        loop.step(fwjsb.Command.attitude(0.3, -0.03, math.radians(40.0)))
+    flight = loop.finish()
+    assert flight.fault is not None and flight.fault.name == "ground_contact", flight.fault
+    assert "(right wing tip)" in flight.fault.detail, flight.fault.detail
+    def tip_depth(row):  # the right wing tip, (-0.05, 1.0, 0) m from the CG in body axes, below the CG
+        return 0.05 * math.sin(row.theta_rad) + math.sin(row.phi_rad) * math.cos(row.theta_rad)
+
+    last, before = flight.frame.iloc[-1], flight.frame.iloc[-2]
+    assert last.h_m <= tip_depth(last) and last.h_m > 0.5  # the tip at the ground, the CG and the gear well above
+    assert before.h_m > tip_depth(before)  # one guidance step earlier it was still above
+
+
+def test_the_hull_is_the_xmls_gear_wing_tips_and_tail_from_the_cg_in_body_axes():
+    from fwjsb.airframe.model import load_airframe
+
+    hull = {p.name: (round(p.x_m, 9), round(p.y_m, 9), round(p.z_m, 9)) for p in load_airframe("uav3kg").hull}
+    assert hull == {"nose": (0.25, 0.0, 0.15), "left main": (-0.06, -0.15, 0.15), "right main": (-0.06, 0.15, 0.15),
+                    "left wing tip": (-0.05, -1.0, 0.0), "right wing tip": (-0.05, 1.0, 0.0), "tail": (-0.9, 0.0, 0.05)}

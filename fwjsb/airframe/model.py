@@ -14,6 +14,7 @@ import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
 from functools import lru_cache
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 
@@ -103,6 +104,15 @@ class Motor:
         return 60.0 / (2.0 * math.pi * self.kv_rpm_per_v)
 
 
+class HullPoint(NamedTuple):
+    """A point where the airframe meets the ground first (gear, wing tip, tail): body axes from the CG, m."""
+
+    name: str  # "right wing tip"
+    x_m: float  # forward
+    y_m: float  # right
+    z_m: float  # down
+
+
 @dataclass(frozen=True)
 class Airframe:
     name: str
@@ -134,6 +144,8 @@ class Airframe:
     rudder_max_rad: float
     propeller: Propeller
     motor: Motor
+    # the points where the airframe meets the ground first: the XML's JSBSim <contact>s and its <fwjsb_hull> points
+    hull: tuple[HullPoint, ...] = ()
     # derived once (__post_init__): the tables as tuples of floats for the per-step scalar interpolation,
     # and the lift slope of the table's linear part (around alpha = 0), per rad
     _alpha_tuple: tuple[float, ...] = field(init=False, repr=False, compare=False)
@@ -234,6 +246,27 @@ def _number(el: ET.Element | None, where: str) -> float:
         return float(el.text) * _TO_SI.get(unit, 1.0)
     except ValueError:
         raise InputError(where, f"not a number: {el.text.strip()!r}") from None
+
+
+def _location_m(loc: ET.Element, where: str) -> tuple[float, float, float]:
+    """A JSBSim <location> in metres (JSBSim's default unit is the inch), structural frame."""
+    if loc is None:
+        raise InputError(where, "missing from the aircraft XML")
+    scale = _TO_SI[loc.get("unit", "IN")] if loc.get("unit", "IN") in _TO_SI else None
+    if scale is None:
+        raise InputError(where, f"unknown length unit {loc.get('unit')!r}")
+    return tuple(_number(loc.find(axis), f"{where}/{axis}") * scale for axis in "xyz")
+
+
+def _hull(root: ET.Element, cg: tuple[float, float, float], where: str) -> tuple[HullPoint, ...]:
+    """Every JSBSim contact and <fwjsb_hull> point, from the CG in body axes: the structural frame's x is aft and z
+    up, the body's x forward and z down."""
+    points = []
+    for el in [*root.findall("ground_reactions/contact"), *root.findall("fwjsb_hull/point")]:
+        x, y, z = _location_m(el.find("location"), f"{where}: contact {el.get('name', '')} location")
+        name = el.get("name", "contact").replace("_", " ").lower()
+        points.append(HullPoint(name, cg[0] - x, y - cg[1], cg[2] - z))
+    return tuple(points)
 
 
 def _function(root: ET.Element, name: str) -> ET.Element:
@@ -351,4 +384,5 @@ def load_airframe(name_or_path: str) -> Airframe:
         elevator_max_rad=_scale_range(root, P.XML_ELEVATOR_SCALE.name),
         aileron_max_rad=_scale_range(root, P.XML_AILERON_SCALE.name),
         rudder_max_rad=_scale_range(root, P.XML_RUDDER_SCALE.name),
-        propeller=propeller, motor=motor)
+        propeller=propeller, motor=motor,
+        hull=_hull(root, _location_m(mb.find("location[@name='CG']"), "mass_balance/CG"), str(path)))

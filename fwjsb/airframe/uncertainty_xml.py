@@ -39,8 +39,7 @@ _POINT_MASS = """    <pointmass name="fwjsb uncertainty: mass">
     </pointmass>
 """
 
-_PROPELLER_FORCE = """
-  <external_reactions>
+_PROPELLER_FORCE = """<external_reactions>
     <property value="1"> {propeller_efficiency} </property>
     <force name="fwjsb-propeller-efficiency" frame="BODY">
       <function>
@@ -53,7 +52,8 @@ _PROPELLER_FORCE = """
       <direction> <x> 1 </x> <y> 0 </y> <z> 0 </z> </direction>
     </force>
   </external_reactions>
-"""
+
+  """
 
 _MOTOR_SYSTEM = """<system name="fwjsb uncertainty">
     <property value="1"> {motor_efficiency} </property>
@@ -130,7 +130,7 @@ def add_uncertainty_machinery(text: str, where: str = "aircraft XML") -> str:
     text = text[:m.end()] + _AERO_PROPERTIES.format(**names) + text[m.end():]
     m = _once(r"<flight_control\b", text, where)
     text = text[:m.start()] + _MOTOR_SYSTEM.format(**names) + text[m.start():]
-    m = _once(r"</ground_reactions>\n", text, where)
-    text = text[:m.end()] + _PROPELLER_FORCE.format(thruster_location=thruster_location, **names) + text[m.end():]
+    m = _once(r"<propulsion>", text, where)
+    text = text[:m.start()] + _PROPELLER_FORCE.format(thruster_location=thruster_location, **names) + text[m.start():]
     m = _once(r"\n( *</mass_balance>)", text, where)
     return text[:m.start(1)] + _POINT_MASS.format(cg_location=cg_location) + text[m.start(1):]

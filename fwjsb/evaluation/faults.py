@@ -24,14 +24,14 @@ class FaultMonitor:
         self.max_pitch = math.radians(faults.max_pitch_deg)
 
     def check(self, st: ReducedState, command_values: tuple[float, ...], e_d_m: float,
-              on_ground: bool) -> None:
+              ground_contact: str) -> None:
         t = st.t_s
         # One sum over the whole state and the command: NaN or infinity anywhere makes it non-finite. Only
         # then (or if huge finite values overflow it) is each value looked at.
         if not math.isfinite(sum(st) + sum(command_values)) and not all(map(math.isfinite, (*st, *command_values))):
             raise FlightFault("non_finite", "a state or command is NaN or infinite", t)
-        if on_ground:
-            raise FlightFault("ground_contact", f"touched the ground at {st.v_mps:.1f} m/s", t)
+        if ground_contact:
+            raise FlightFault("ground_contact", f"touched the ground ({ground_contact}) at {st.v_mps:.1f} m/s", t)
         if abs(st.alpha_rad) > self.stall_alpha:
             self.stalled_for += self.dt
             if self.stalled_for >= self.spec.stall_time_s:

@@ -189,7 +189,7 @@ class FlightLoop:
             row = (*common_row(st, cmd, plant.actuators, self.v_ref, gamma_ref, plant.power_state()), *diagnostics)
             self.recorder.append(row if sensors is None else (*row, *meas[1:16], *sensors.nav_row()))
             self.steps_done += 1
-            self.monitor.check(st, self._checked(cmd), cross_track, plant.on_ground())
+            self.monitor.check(st, self._checked(cmd), cross_track, plant.ground_contact())
             if self._path_end is not None and path_s >= self._path_end:  # the end reached: nothing left to fly
                 self.status, self.path_complete_t = "path_complete", st.t_s
                 return st

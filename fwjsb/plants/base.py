@@ -6,7 +6,7 @@
     apply(command)        a law's Command, held until the next one (the guidance rate)
     advance(steps)        `steps` plant steps with the command held (and, on JSBSim, the inner loops closed); False if
                           the plant refused to step
-    on_ground()           touched the ground
+    ground_contact()      what touches the ground ("": nothing)
     power_state()         (electrical power W, motor current A, propeller rpm, load factor): NaN where the plant has
                           no motor
     wind_ned_mps()        the true air-mass velocity at the airplane (north, east, down; where it blows to), m/s
@@ -34,7 +34,7 @@ class Plant(Protocol):
 
     def advance(self, steps: int) -> bool: ...
 
-    def on_ground(self) -> bool: ...
+    def ground_contact(self) -> str: ...
 
     def power_state(self) -> tuple[float, float, float, float]: ...
 

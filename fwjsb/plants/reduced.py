@@ -128,8 +128,8 @@ class ReducedPlant:
         lift, _ = self._lift_drag()
         return (math.nan, math.nan, math.nan, lift * self.lift_scale / (self.m * self.g))
 
-    def on_ground(self) -> bool:
-        return self.x[7] <= 0.0
+    def ground_contact(self) -> str:
+        return "the point mass" if self.x[7] <= 0.0 else ""
 
     def wind_ned_mps(self) -> tuple[float, float, float]:
         return (0.0, 0.0, 0.0)  # no air mass (eq. model_lateral)

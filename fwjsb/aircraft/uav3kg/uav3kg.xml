@@ -48,58 +48,23 @@
     <location name="CG" unit="M"> <x> 0.30 </x> <y> 0 </y> <z> 0 </z> </location>
   </mass_balance>
 
-  <ground_reactions>
-    <!-- Tricycle gear sized for 3 kg: each leg deflects ~1 cm under its share of the weight. -->
-    <contact type="BOGEY" name="NOSE">
-      <location unit="M"> <x> 0.05 </x> <y> 0 </y> <z> -0.15 </z> </location>
-      <static_friction> 0.8 </static_friction>
-      <dynamic_friction> 0.5 </dynamic_friction>
-      <rolling_friction> 0.03 </rolling_friction>
-      <spring_coeff unit="N/M"> 1500 </spring_coeff>
-      <damping_coeff unit="N/M/SEC"> 60 </damping_coeff>
-      <max_steer unit="DEG"> 0 </max_steer>
-      <brake_group> NONE </brake_group>
-      <retractable> 0 </retractable>
-    </contact>
-    <contact type="BOGEY" name="LEFT_MAIN">
-      <location unit="M"> <x> 0.36 </x> <y> -0.15 </y> <z> -0.15 </z> </location>
-      <static_friction> 0.8 </static_friction>
-      <dynamic_friction> 0.5 </dynamic_friction>
-      <rolling_friction> 0.03 </rolling_friction>
-      <spring_coeff unit="N/M"> 3000 </spring_coeff>
-      <damping_coeff unit="N/M/SEC"> 100 </damping_coeff>
-      <max_steer unit="DEG"> 0 </max_steer>
-      <brake_group> NONE </brake_group>
-      <retractable> 0 </retractable>
-    </contact>
-    <contact type="BOGEY" name="RIGHT_MAIN">
-      <location unit="M"> <x> 0.36 </x> <y> 0.15 </y> <z> -0.15 </z> </location>
-      <static_friction> 0.8 </static_friction>
-      <dynamic_friction> 0.5 </dynamic_friction>
-      <rolling_friction> 0.03 </rolling_friction>
-      <spring_coeff unit="N/M"> 3000 </spring_coeff>
-      <damping_coeff unit="N/M/SEC"> 100 </damping_coeff>
-      <max_steer unit="DEG"> 0 </max_steer>
-      <brake_group> NONE </brake_group>
-      <retractable> 0 </retractable>
-    </contact>
-    <!-- Wing tips and tail touch the ground only in a crash; fwjsb reads them as ground contact. -->
-    <contact type="STRUCTURE" name="LEFT_WING_TIP">
-      <location unit="M"> <x> 0.35 </x> <y> -1.0 </y> <z> 0.0 </z> </location>
-      <static_friction> 1 </static_friction> <dynamic_friction> 1 </dynamic_friction>
-      <spring_coeff unit="N/M"> 3000 </spring_coeff> <damping_coeff unit="N/M/SEC"> 100 </damping_coeff>
-    </contact>
-    <contact type="STRUCTURE" name="RIGHT_WING_TIP">
-      <location unit="M"> <x> 0.35 </x> <y> 1.0 </y> <z> 0.0 </z> </location>
-      <static_friction> 1 </static_friction> <dynamic_friction> 1 </dynamic_friction>
-      <spring_coeff unit="N/M"> 3000 </spring_coeff> <damping_coeff unit="N/M/SEC"> 100 </damping_coeff>
-    </contact>
-    <contact type="STRUCTURE" name="TAIL">
-      <location unit="M"> <x> 1.20 </x> <y> 0 </y> <z> -0.05 </z> </location>
-      <static_friction> 1 </static_friction> <dynamic_friction> 1 </dynamic_friction>
-      <spring_coeff unit="N/M"> 3000 </spring_coeff> <damping_coeff unit="N/M/SEC"> 100 </damping_coeff>
-    </contact>
-  </ground_reactions>
+  <!-- No JSBSim contacts: fwjsb ends a flight at its first ground contact (the fault ground_contact), so the
+       ground's reaction never acts on a flight it records, and JSBSim would evaluate six contacts at every step
+       (~20 % of a run(), issue 27). The airplane's lowest points, its tricycle gear (wire legs and wheels),
+       wing tips and tail, are in <fwjsb_hull> below, which JSBSim ignores: fwjsb checks every one of them
+       against the ground at every guidance step (fwjsb/plants/jsbsim/plant.py ground_contact). To roll the airplane
+       on the ground in plain JSBSim, give it BOGEY contacts here (docs/aircraft.md). -->
+  <ground_reactions/>
+
+  <fwjsb_hull>
+    <!-- The points where the airframe meets the ground first (structural frame: x aft, y right, z up). -->
+    <point name="NOSE"> <location unit="M"> <x> 0.05 </x> <y> 0 </y> <z> -0.15 </z> </location> </point>
+    <point name="LEFT_MAIN"> <location unit="M"> <x> 0.36 </x> <y> -0.15 </y> <z> -0.15 </z> </location> </point>
+    <point name="RIGHT_MAIN"> <location unit="M"> <x> 0.36 </x> <y> 0.15 </y> <z> -0.15 </z> </location> </point>
+    <point name="LEFT_WING_TIP"> <location unit="M"> <x> 0.35 </x> <y> -1.0 </y> <z> 0.0 </z> </location> </point>
+    <point name="RIGHT_WING_TIP"> <location unit="M"> <x> 0.35 </x> <y> 1.0 </y> <z> 0.0 </z> </location> </point>
+    <point name="TAIL"> <location unit="M"> <x> 1.20 </x> <y> 0 </y> <z> -0.05 </z> </location> </point>
+  </fwjsb_hull>
 
   <propulsion>
     <engine file="motor_850kv">

@@ -129,7 +129,15 @@ class JSBSimAdapter:
         return self.nodes.rho.get_double_value() * SLUG_FT3_TO_KG_M3
 
     def on_ground(self) -> bool:
+        """JSBSim's contacts (if the aircraft has any) or the CG within 0.1 ft of the ground."""
         return self.nodes.wow.get_double_value() > 0.5 or self.nodes.altitude_agl.get_double_value() < 0.1
+
+    def read_agl_m(self) -> float:
+        return self.nodes.altitude_agl.get_double_value() * FT_TO_M
+
+    def read_attitude(self) -> tuple[float, float]:
+        """(bank, pitch), rad."""
+        return self.nodes.phi.get_double_value(), self.nodes.theta.get_double_value()
 
     def set_wind_ned_mps(self, north: float, east: float, down: float) -> None:
         n = self.nodes

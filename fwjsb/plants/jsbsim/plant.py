@@ -143,6 +143,7 @@ class JSBSimPlant:
         _silence_jsbsim()
         self.airframe: Airframe = load_airframe(str(aircraft))
         self._max_volts = self.airframe.motor.max_volts
+        self._hull_reach_m = max((math.hypot(*p[1:]) for p in self.airframe.hull), default=0.0)  # from the CG
         xml = aircraft_xml_path(str(aircraft))
         self._xml = xml  # as written: what JSBSim's trim converges on (docs/aircraft.md)
         prop = self.airframe.propeller
@@ -380,8 +381,21 @@ class JSBSimPlant:
     def observe(self) -> ReducedState:
         return self.adapter.read_state(self.t_s)
 
-    def on_ground(self) -> bool:
-        return self.adapter.on_ground()
+    def ground_contact(self) -> str:
+        """What touches the ground now ("" if nothing): the deepest point of the airframe's hull at or below it
+        (Airframe.hull: gear, wing tips, tail), else JSBSim's own contacts (an aircraft whose XML has them) or the CG
+        within 0.1 ft. The hull is checked here rather than by JSBSim contacts at every step: the flight ends at its
+        first contact (fault ground_contact), so the ground's reaction would never act on a recorded row. Above the
+        hull's reach no attitude can touch: one comparison."""
+        agl_m = self.adapter.read_agl_m()
+        if self.airframe.hull and agl_m <= self._hull_reach_m:
+            phi, theta = self.adapter.read_attitude()
+            s_theta, c_theta, s_phi, c_phi = math.sin(theta), math.cos(theta), math.sin(phi), math.cos(phi)
+            depth, name = max((-s_theta * p.x_m + s_phi * c_theta * p.y_m + c_phi * c_theta * p.z_m, p.name)
+                              for p in self.airframe.hull)  # below the CG: the down component of its body offset
+            if agl_m <= depth:
+                return name
+        return "the airframe" if self.adapter.on_ground() else ""
 
     def wind_ned_mps(self) -> tuple[float, float, float]:
         """The true air-mass velocity at the airplane (what an autopilot's wind estimate estimates)."""
