@@ -93,3 +93,31 @@ def test_waypoint_fillets_are_tangent_to_both_legs():
 
 def test_figure_eight_tightest_turn_scales_with_size():
     assert FigureEight(half_length_m=200.0).min_turn_radius_m == pytest.approx(41.75, rel=0.01)
+
+
+def _track_errors_one_sample_at_a_time(path, x, y):
+    """track_errors' definition: each sample's closest_s searched from the previous one, frenet's cross-track."""
+    s_out, e_out, hint = [], [], None
+    for xi, yi in zip(x.tolist(), y.tolist(), strict=True):
+        s = path.closest_s(xi, yi, s_hint=hint)
+        s_out.append(s)
+        e_out.append(path.frenet(s, xi, yi)[1])
+        hint = s
+    return np.array(s_out), np.array(e_out)
+
+
+@pytest.mark.parametrize("path", [Circle(3.0, -2.0, 40.0, True, 0.3), Circle(0.0, 0.0, 120.0, False, -2.0),
+                                  Line(1.0, 2.0, 0.7, 500.0)], ids=["circle", "circle ccw", "line"])
+def test_the_vectorised_track_errors_of_lines_and_circles_are_the_sample_loops(path):
+    """Issue 27: numpy, the same operations in the same order (several laps of a noisy circle, through its centre
+    too); equal to 1e-12 (bit for bit on this project's machine, where numpy's sin, cos and arctan2 are libm's)."""
+    from fwjsb.core.paths import track_errors
+
+    rng = np.random.default_rng(3)
+    t = np.linspace(0.0, 300.0, 6000)
+    x = 40.0 * np.cos(0.3 * t) + rng.normal(0.0, 2.0, t.size)
+    y = 40.0 * np.sin(0.3 * t) + rng.normal(0.0, 2.0, t.size)
+    x[100:110], y[100:110] = 3.0, -2.0  # at the circle's centre: every direction is closest
+    expected = _track_errors_one_sample_at_a_time(path, x, y)
+    for got, want in zip(track_errors(path, x, y), expected, strict=True):
+        np.testing.assert_allclose(got, want, rtol=1e-12, atol=1e-9)

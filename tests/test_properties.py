@@ -4,7 +4,6 @@ import re
 from pathlib import Path
 
 import jsbsim
-
 import pytest
 
 from fwjsb.airframe.properties import CATALOGUE, PropertyNodes

@@ -1,6 +1,7 @@
 """The recorder's packed row blocks give back exactly the rows appended, in order, past any planned size."""
 
 import numpy as np
+import pytest
 
 from fwjsb.flight.recorder import BLOCK_ROWS, COLUMNS, Recorder
 
@@ -63,3 +64,18 @@ def test_the_common_row_puts_each_value_under_its_own_name():
     assert (row.throttle, row.elevator, row.aileron, row.rudder, row.phi_cmd_rad) == (
         201.0, 202.0, 203.0, 204.0, 205.0)
     assert (row.airspeed_ref_mps, row.gamma_ref_rad, row.power_w, row.load_factor) == (301.0, 302.0, 401.0, 404.0)
+
+
+def test_post_flight_columns_have_rows_in_the_recording_and_the_frame_is_one_block_over_it():
+    rec = Recorder(8, COLUMNS, post=("path_s_m", "cross_track_m"))
+    for k in range(3):
+        rec.append((float(k),) * len(COLUMNS))
+    frame = rec.frame()
+    assert list(frame.columns) == [*COLUMNS, "path_s_m", "cross_track_m"]
+    assert frame["path_s_m"].isna().all()
+    rec.set_post("cross_track_m", np.array([1.0, 2.0, 3.0]))
+    frame = rec.frame()
+    assert frame["cross_track_m"].tolist() == [1.0, 2.0, 3.0] and frame["x_m"].tolist() == [0.0, 1.0, 2.0]
+    assert np.shares_memory(frame["x_m"].to_numpy(), rec._data) and len(frame._mgr.blocks) == 1
+    with pytest.raises(ValueError, match="repeat a name"):
+        Recorder(4, COLUMNS, post=("x_m",))

@@ -180,7 +180,8 @@ def test_the_uncertainty_entries_at_their_nominal_values_add_exactly_nothing_in_
             rows.append(plant.observe())
             if aircraft != "uav3kg":
                 for name in ("aero/force/lift_uncertainty", "aero/force/drag_uncertainty",
-                             "aero/moment/pitch_uncertainty", "forces/fbx-external-lbs", "inertia/pointmass-weight-lbs"):
+                             "aero/moment/pitch_uncertainty", "forces/fbx-external-lbs",
+                             "inertia/pointmass-weight-lbs"):
                     assert plant.fdm[name] == 0.0, name
                 assert plant.fdm["fcs/throttle-pos-norm"] == plant.fdm["fcs/throttle-cmd-norm"]
         series.append(rows)

@@ -223,3 +223,8 @@ XML_RUDDER_SCALE = Property("fcs/rudder-demand-rad", "rad", "rudder command -> a
 
 CATALOGUE = tuple(v for v in globals().values() if isinstance(v, Property))
 _ATTRIBUTES = tuple((k.lower(), v) for k, v in globals().items() if isinstance(v, Property))  # PropertyNodes' names
+
+
+def writable_entries() -> tuple[tuple[str, Property], ...]:
+    """(PropertyNodes attribute, entry) of every property fwjsb writes."""
+    return tuple((attr, prop) for attr, prop in _ATTRIBUTES if prop.writable)

@@ -59,7 +59,9 @@ _MOTOR_SYSTEM = """<system name="fwjsb uncertainty">
     <property value="1"> {motor_efficiency} </property>
     <channel name="fwjsb uncertainty: motor">
       <fcs_function name="fwjsb/uncertainty/throttle-seen">
-        <function><product><property> {motor_efficiency} </property><property> {throttle_cmd} </property></product></function>
+        <function><product>
+          <property> {motor_efficiency} </property> <property> {throttle_cmd} </property>
+        </product></function>
         <output> {throttle_pos} </output>
       </fcs_function>
     </channel>
@@ -94,7 +96,10 @@ _DRAG = """      <function name="{drag_unc}">
 
 _PITCH = """      <function name="{pitch_unc}">
         <description>Airframe uncertainty: a pitching-moment coefficient offset, cm-offset</description>
-        <product> <property> aero/qbar-area </property> <property> metrics/cbarw-ft </property> <property> {cm_offset} </property> </product>
+        <product>
+          <property> aero/qbar-area </property> <property> metrics/cbarw-ft </property>
+          <property> {cm_offset} </property>
+        </product>
       </function>
 """
 

@@ -26,7 +26,7 @@ import numpy as np
 
 from fwjsb.airframe.model import G0, RHO_SL, Airframe
 from fwjsb.control.law import LawOutput
-from fwjsb.control.lyapunov import lyapunov_columns, pitch_lyapunov_matrix
+from fwjsb.control.lyapunov import LYAPUNOV_COLUMNS, lyapunov_columns, pitch_lyapunov_matrix
 from fwjsb.core.numerics import max_abs, rms
 from fwjsb.core.paths import Path, wrap_angle
 from fwjsb.core.states import Command, ReducedState
@@ -273,6 +273,7 @@ class FloresController:
     s0_m: float | None = 0.0  # None: start the particle at the closest point of the path
 
     diagnostics = FloresDiagnostics
+    flight_column_names = LYAPUNOV_COLUMNS  # what flight_columns returns
 
     def __post_init__(self):
         self.approach = TanhApproach(self.gains.psi_a, self.gains.k_delta)

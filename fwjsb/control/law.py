@@ -43,6 +43,9 @@ class Controller(Protocol):
     guidance rate (docs/api.md has a complete one)."""
 
     diagnostics: type  # a NamedTuple type: its _fields are the law's recorded columns
+    # optional: the names flight_columns returns. Named, their rows are reserved in the recording and the flight's
+    # frame stays one block (cheaper); unnamed ones are added to the frame after it.
+    flight_column_names: tuple[str, ...]
 
     def reset(self, state: ReducedState) -> None:
         """Start from the first observed state (integrators, filters, a virtual particle's start)."""

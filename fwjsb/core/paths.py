@@ -106,8 +106,9 @@ class TrackErrors:
 
     def __call__(self, x_m, y_m) -> tuple[np.ndarray, np.ndarray]:
         x, y = np.asarray(x_m, dtype=float), np.asarray(y_m, dtype=float)
-        if isinstance(self.path, _TabulatedPath):
-            s_out, e_out, self._last = self.path.track_errors(x, y, self._last)
+        vectorised = self.path.track_errors(x, y, self._last) if hasattr(self.path, "track_errors") else None
+        if vectorised is not None:  # the path's own search over the whole piece
+            s_out, e_out, self._last = vectorised
             return s_out, e_out
         n = len(x)
         s_out, e_out = np.empty(n), np.empty(n)
@@ -141,6 +142,14 @@ class Line(Path):
 
     def closest_s(self, x, y, s_hint=None):
         return (x - self.start_x_m) * math.cos(self.heading_rad) + (y - self.start_y_m) * math.sin(self.heading_rad)
+
+    def track_errors(self, x: np.ndarray, y: np.ndarray, s_prev: float | None = None):
+        """(s, cross-track, the last s) of track_errors(): closest_s and frenet's cross-track, in numpy (the same
+        operations in the same order, ~50x cheaper than a loop over the samples)."""
+        c, sn = math.cos(self.heading_rad), math.sin(self.heading_rad)
+        s = (x - self.start_x_m) * c + (y - self.start_y_m) * sn
+        dx, dy = x - (self.start_x_m + s * c), y - (self.start_y_m + s * sn)
+        return s, -dx * sn + dy * c, (float(s[-1]) if len(s) else s_prev)
 
     def tightest_turn(self):
         return math.inf, 0.0
@@ -192,6 +201,30 @@ class Circle(Path):
         if s_hint is not None:  # the particle's s keeps counting laps: stay on the hint's lap
             s += self.length_m * round((s_hint - s) / self.length_m)
         return s
+
+    def track_errors(self, x: np.ndarray, y: np.ndarray, s_prev: float | None = None):
+        """(s, cross-track, the last s) of track_errors(): closest_s (each on the previous one's lap) and frenet's
+        cross-track, in numpy, the same operations in the same order. The laps are counted at once (a cumulative
+        sum), then checked against closest_s's own rule, each s on the lap of the one before; a sample where they
+        disagree (a half-lap jump between two samples) sends the piece through the loop over the samples."""
+        d, r, length = self._dir, self.radius_m, self.length_m
+        a = np.arctan2(y - self.centre_y_m, x - self.centre_x_m) - self.start_angle_rad
+        base = d * (a - TWO_PI * np.floor((a + math.pi) / TWO_PI)) * r % length  # wrap_angle, vectorised
+        if not len(base):
+            return base, base.copy(), s_prev
+        first = base[0] if s_prev is None else base[0] + length * round((s_prev - base[0]) / length)
+        laps = np.empty(len(base))
+        laps[0] = round((first - base[0]) / length)
+        laps[1:] = np.round((base[:-1] - base[1:]) / length)
+        s = base + length * np.cumsum(laps)
+        s[0] = first
+        if len(s) > 1 and not np.array_equal(s[1:], base[1:] + length * np.round((s[:-1] - base[1:]) / length)):
+            return None
+        ang = self.start_angle_rad + d * s / r  # frenet(s, x, y)[1] through geometry(s)
+        psi_f = ang + d * 0.5 * math.pi
+        psi_f = psi_f - TWO_PI * np.floor((psi_f + math.pi) / TWO_PI)
+        dx, dy = x - (self.centre_x_m + r * np.cos(ang)), y - (self.centre_y_m + r * np.sin(ang))
+        return s, -dx * np.sin(psi_f) + dy * np.cos(psi_f), float(s[-1])
 
 
 class _TabulatedPath(Path):

@@ -13,6 +13,7 @@ a transient, the tracking after it is what a bound should hold.
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 
 import numpy as np
 import pandas as pd
@@ -100,24 +101,38 @@ def path_speed_mps(t: np.ndarray, s: np.ndarray, late: np.ndarray, closed_length
     return float(np.sum(ds) / (t[idx[-1]] - t[idx[0]]))
 
 
-def compute_metrics(df: pd.DataFrame, after_s: float, bank_limit_rad: float, stall_speed_mps: float,
-                    throttle_limits: tuple[float, float] | None, wall_time_s: float,
+class _Columns:
+    """A frame's or a mapping's columns as numpy arrays, each looked up once."""
+
+    def __init__(self, source):
+        self._source, self._arrays = source, {}
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        if name not in self._arrays:
+            self._arrays[name] = np.asarray(self._source[name], dtype=float)
+        return self._arrays[name]
+
+
+def compute_metrics(df: Mapping[str, np.ndarray] | pd.DataFrame, after_s: float, bank_limit_rad: float,
+                    stall_speed_mps: float, throttle_limits: tuple[float, float] | None, wall_time_s: float,
                     settle_band_m: float = SETTLE_BAND_M, last_row_flown: bool = True,
                     altitude_ref_m: np.ndarray | None = None, closed_length_m: float | None = None) -> dict:
     """Metrics of a recorded flight. last_row_flown: False when the flight ended on its last row without flying
     the guidance step after it (path_complete): then the flight lasted t[-1] - t[0], not one step more.
     altitude_ref_m: the altitude the flight is to hold at each row (altitude_rms_m;
     fwjsb.control.references.altitude_demand_m); None: its starting altitude. closed_length_m: the path's length when
-    it is closed (path_speed_mps unwraps its arc length), None for an open path."""
-    t = df["t_s"].to_numpy()
+    it is closed (path_speed_mps unwraps its arc length), None for an open path. `df`: the recorded columns, a frame
+    or a mapping of arrays (the loop passes the recorder's arrays: a frame's column lookups cost ~20 us each)."""
+    df = _Columns(df)
+    t = df["t_s"]
     late = t >= after_s
-    e_d = df["cross_track_m"].to_numpy()
-    v = df["airspeed_mps"].to_numpy()
-    v_ref = df["airspeed_ref_mps"].to_numpy()
-    h = df["h_m"].to_numpy()
+    e_d = df["cross_track_m"]
+    v = df["airspeed_mps"]
+    v_ref = df["airspeed_ref_mps"]
+    h = df["h_m"]
     dt = float(np.median(np.diff(t))) if len(t) > 1 else math.nan
     duration = float(t[-1] - t[0] + (dt if last_row_flown else 0.0)) if len(t) > 1 else 0.0
-    bank_sat = np.abs(df["phi_cmd_rad"].to_numpy()[late]) >= bank_limit_rad * 0.999
+    bank_sat = np.abs(df["phi_cmd_rad"][late]) >= bank_limit_rad * 0.999
     has_bank = bool(np.isfinite(df["phi_cmd_rad"]).any())  # the point-mass plant has no bank
     h_ref = altitude_ref_m if altitude_ref_m is not None else (h[0] if h.size else math.nan)
     m = {
@@ -127,25 +142,25 @@ def compute_metrics(df: pd.DataFrame, after_s: float, bank_limit_rad: float, sta
         "airspeed_rms_mps": rms((v - v_ref)[late]),
         "airspeed_min_mps": float(np.min(v)) if v.size else math.nan,
         "stall_margin_min": float(np.min(v) / stall_speed_mps) if v.size else math.nan,
-        "gamma_rms_rad": rms((df["gamma_rad"] - df["gamma_ref_rad"]).to_numpy()[late]),
+        "gamma_rms_rad": rms((df["gamma_rad"] - df["gamma_ref_rad"])[late]),
         "altitude_change_m": float(h[-1] - h[0]) if len(t) else math.nan,
         "altitude_min_m": float(np.min(h)) if len(t) else math.nan,
         "altitude_rms_m": rms((h - h_ref)[late]),
         "bank_saturation_fraction": float(np.mean(bank_sat)) if has_bank and bank_sat.size else math.nan,
         "throttle_saturation_fraction": math.nan,
-        "throttle_variation_per_s": _variation_per_s(df["throttle"].to_numpy(), duration),
-        "aileron_variation_per_s": _variation_per_s(df["aileron"].to_numpy(), duration),
-        "path_speed_mps": path_speed_mps(t, df["path_s_m"].to_numpy(), late, closed_length_m),
-        "alpha_max_deg": math.degrees(max_abs(df["alpha_rad"].to_numpy())),
-        "beta_max_deg": math.degrees(max_abs(df["beta_rad"].to_numpy())),
+        "throttle_variation_per_s": _variation_per_s(df["throttle"], duration),
+        "aileron_variation_per_s": _variation_per_s(df["aileron"], duration),
+        "path_speed_mps": path_speed_mps(t, df["path_s_m"], late, closed_length_m),
+        "alpha_max_deg": math.degrees(max_abs(df["alpha_rad"])),
+        "beta_max_deg": math.degrees(max_abs(df["beta_rad"])),
         "steps": int(len(t)),
         "sim_time_s": duration,
         "wall_time_s": wall_time_s,
         **band_metrics(t, e_d, settle_band_m, after_s),
-        **power_metrics(t, df["power_w"].to_numpy(), df["current_a"].to_numpy(), df["load_factor"].to_numpy()),
+        **power_metrics(t, df["power_w"], df["current_a"], df["load_factor"]),
     }
     if throttle_limits is not None:
-        thr = df["throttle"].to_numpy()[late]
+        thr = df["throttle"][late]
         lo, hi = throttle_limits
         pinned = (thr <= lo + 1e-6) | (thr >= hi - 1e-6)
         m["throttle_saturation_fraction"] = float(np.mean(pinned)) if thr.size else math.nan

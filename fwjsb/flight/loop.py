@@ -16,6 +16,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from operator import itemgetter
 
+import numpy as np
 import pandas as pd
 
 from fwjsb.airframe.model import load_airframe
@@ -30,6 +31,9 @@ from fwjsb.evaluation.metrics import compute_metrics
 from fwjsb.flight.recorder import COLUMNS, MEASURED_COLUMNS, Recorder, common_row
 from fwjsb.plants.factory import PLANTS, make_plant
 from fwjsb.scenario.schema import Scenario
+
+TRACK_COLUMNS = ("path_s_m", "cross_track_m")  # after the flight, from the recorded positions (core.paths.track_errors)
+_UNTRUSTED = ("non_finite", "jsbsim_run_failed", "internal_error")  # faults after which a JSBSim model is not reused
 
 
 @dataclass(frozen=True)
@@ -115,7 +119,7 @@ class FlightLoop:
         self.substeps = max(1, int(round(sc.rate_hz / sc.guidance_rate_hz)))
         self.n_guidance = sc.guidance_steps
         self.dt_s = self.substeps / sc.rate_hz
-        self.recorder = Recorder(self.n_guidance)  # replaced by one with the law's columns once the law is built
+        self.recorder = Recorder(self.n_guidance, post=TRACK_COLUMNS)  # replaced once the law is built
 
     @property
     def done(self) -> bool:
@@ -135,8 +139,11 @@ class FlightLoop:
                 self.ctl = law.build(LawSetup(sc, self.airframe, self.path, self.v_ref, self.dt_s))
             self.sensors = make_sensors(sc, self.dt_s)  # None: the law reads the truth
             diagnostics = tuple(self.ctl.diagnostics._fields) if self.ctl is not None else ()
+            # the law's post-flight columns, if it names them, get their rows in the recording (recorder.py)
+            post = (*TRACK_COLUMNS, *getattr(self.ctl, "flight_column_names", ()))
             self.recorder = Recorder(self.n_guidance, COLUMNS + diagnostics
-                                     + ((*MEASURED_COLUMNS, *self.sensors.columns) if self.sensors is not None else ()))
+                                     + ((*MEASURED_COLUMNS, *self.sensors.columns) if self.sensors is not None else ()),
+                                     post)
             self._checked = itemgetter(*(Command._fields.index(f) for f in registry.COMMAND_FIELDS[self.family]))
             self.monitor = FaultMonitor(sc.faults, self.airframe.stall_alpha_rad, self.dt_s)
             try:
@@ -219,25 +226,26 @@ class FlightLoop:
 
     def running_metrics(self) -> dict:
         """The common metrics of the rows flown so far (fwjsb/evaluation/metrics.py): O(rows), for occasional use."""
-        return self._metrics(self._frame(), wall=time.perf_counter() - self._wall0)
+        self._track_columns()
+        return self._metrics(self.recorder.arrays(), wall=time.perf_counter() - self._wall0)
 
-    def _frame(self) -> pd.DataFrame:
-        frame = self.recorder.frame()
-        # The common tracking errors, from the recorded position and the path's geometry (the same for every law)
-        s, e = track_errors(self.path, frame["x_m"].to_numpy(), frame["y_m"].to_numpy())
-        with _no_fragmentation_warning():
-            frame["path_s_m"], frame["cross_track_m"] = s, e
-        return frame
+    def _track_columns(self) -> None:
+        """The common tracking errors, from the recorded position and the path's geometry (the same for every law),
+        into the recording's post-flight rows."""
+        arrays = self.recorder.arrays()
+        s, e = track_errors(self.path, arrays["x_m"], arrays["y_m"])
+        self.recorder.set_post("path_s_m", s)
+        self.recorder.set_post("cross_track_m", e)
 
-    def _metrics(self, frame: pd.DataFrame, wall: float) -> dict:
+    def _metrics(self, columns: dict[str, np.ndarray], wall: float) -> dict:
         sc = self.scenario
         limits = (sc.limits.throttle_min, sc.limits.throttle_max) if PLANTS[sc.plant].has_motor else None
-        h0 = float(frame["h_m"].iloc[0]) if len(frame) else sc.initial.altitude_m
-        return compute_metrics(frame, sc.expect.after_s, math.radians(sc.limits.bank_deg),
+        t, h = columns["t_s"], columns["h_m"]
+        h0 = float(h[0]) if len(h) else sc.initial.altitude_m
+        return compute_metrics(columns, sc.expect.after_s, math.radians(sc.limits.bank_deg),
                                self.airframe.stall_speed_mps(), limits, wall, sc.expect.settle_band_m,
                                last_row_flown=self.status != "path_complete",
-                               altitude_ref_m=altitude_demand_m(sc.references, h0, self.v_ref,
-                                                                frame["t_s"].to_numpy()),
+                               altitude_ref_m=altitude_demand_m(sc.references, h0, self.v_ref, t),
                                closed_length_m=float(self.path.length_m) if self.path.closed else None)
 
     def finish(self) -> Flight:
@@ -246,14 +254,23 @@ class FlightLoop:
             return self._finished
         sc, ctl = self.scenario, self.ctl
         loop_wall = time.perf_counter() - self._loop0 if self._loop0 is not None else 0.0
-        frame = self._frame()
+        recorder = self.recorder
+        self._track_columns()
+        frame = recorder.frame()
+        unnamed = {}  # post-flight columns the law did not name in flight_column_names
         try:
-            with _no_fragmentation_warning():
-                for name, column in (ctl.flight_columns(frame) if ctl is not None else {}).items():
-                    frame[name] = column  # in place: the recorded columns are not copied
+            for name, column in (ctl.flight_columns(frame) if ctl is not None else {}).items():
+                if name in recorder.post:
+                    recorder.set_post(name, column)
+                else:
+                    unnamed[name] = column
         except Exception as e:  # noqa: BLE001 - the flight is kept; its diagnostics are missing
             self._late_fault(e)
-        metrics = self._metrics(frame, wall=time.perf_counter() - self._wall0)
+        frame = recorder.frame()  # again: one block over the recording, the law's columns now filled
+        with _no_fragmentation_warning():
+            for name, column in unnamed.items():
+                frame[name] = column
+        metrics = self._metrics(recorder.arrays(), wall=time.perf_counter() - self._wall0)
         own_metrics = {}
         try:
             own_metrics = ctl.flight_metrics(frame, metrics) if ctl is not None and len(frame) else {}
@@ -275,6 +292,9 @@ class FlightLoop:
         metrics["wind_to_ned_mps"] = list(wind)  # where the air goes TO (JSBSim's and wind_ned_mps's convention)
         metrics["wind_speed_mps"] = math.hypot(wind[0], wind[1])
         metrics["wind_from_deg"] = math.degrees(math.atan2(-wind[1], -wind[0])) % 360.0 if any(wind[:2]) else None
+        plant = getattr(self, "plant", None)
+        if hasattr(plant, "release") and (fault is None or fault.name not in _UNTRUSTED):
+            plant.release()  # its JSBSim model may fly the next flight of this process (plants/jsbsim/loaded_models.py)
         self._finished = Flight(sc, frame, metrics, self.status, fault, self.path, self.v_ref, self.trim)
         return self._finished
 

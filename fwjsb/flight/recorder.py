@@ -9,6 +9,10 @@ flight recorded at 120 Hz is 125 MB of data and is held once.
 A row arrives as a tuple of floats. Writing it across ~40 column arrays costs ~0.85 us; packing it into one
 contiguous row (struct.pack_into) costs ~0.35 us. So rows are packed into a small row-major block, and the
 block is transposed into the columns when it is full (and when the frame is taken).
+
+The columns computed after the flight (the path's geometry, a law's flight_columns) have their rows reserved in the
+same array (`post`), so the frame is one 2-D block over the recording, built in ~0.1 ms, where adding each column to a
+frame costs ~0.2 ms (issue 27).
 """
 
 from __future__ import annotations
@@ -59,11 +63,14 @@ class Recorder:
     planned: a flight that faults after a second holds a second of rows (scenario.MAX_RECORDED_ROWS caps the plan
     at validation)."""
 
-    def __init__(self, rows: int, columns: tuple[str, ...] = COLUMNS):
-        if len(set(columns)) != len(columns):
-            raise ValueError(f"recorder columns repeat a name: {sorted(c for c in columns if columns.count(c) > 1)}")
-        self.columns = tuple(columns)
-        self._data = np.full((len(columns), max(1, min(rows, INITIAL_ROWS))), np.nan)
+    def __init__(self, rows: int, columns: tuple[str, ...] = COLUMNS, post: tuple[str, ...] = ()):
+        names = (*columns, *post)
+        if len(set(names)) != len(names):
+            raise ValueError(f"recorder columns repeat a name: {sorted(c for c in names if names.count(c) > 1)}")
+        self.columns = tuple(columns)  # what append() takes, in a row's order
+        self.post = tuple(post)  # filled after the flight (set_post), NaN until then
+        self._names = pd.Index(names, dtype=object)
+        self._data = np.full((len(names), max(1, min(rows, INITIAL_ROWS))), np.nan)
         self._block = np.empty((BLOCK_ROWS, len(columns)))
         self._pack = struct.Struct(f"={len(columns)}d").pack_into
         self._row_bytes = 8 * len(columns)
@@ -83,10 +90,10 @@ class Recorder:
     def _flush(self) -> None:
         n, start = self._in_block, self._stored
         if start + n > self._data.shape[1]:  # double (amortised: each row is copied about once)
-            grown = np.full((len(self.columns), max(start + n, 2 * self._data.shape[1])), np.nan)
+            grown = np.full((len(self._names), max(start + n, 2 * self._data.shape[1])), np.nan)
             grown[:, :start] = self._data[:, :start]
             self._data = grown
-        self._data[:, start:start + n] = self._block[:n].T
+        self._data[:len(self.columns), start:start + n] = self._block[:n].T
         self._stored += n
         self._in_block = 0
 
@@ -102,8 +109,17 @@ class Recorder:
         self._flush()
         return {name: self._data[j, start:self._stored] for j, name in enumerate(self.columns)}
 
-    def frame(self) -> pd.DataFrame:
-        """The recorded rows as a DataFrame over the same memory (no copy)."""
+    def set_post(self, name: str, values: np.ndarray) -> None:
+        """A post-flight column's values for every recorded row."""
         self._flush()
-        n = self._stored
-        return pd.DataFrame({name: self._data[j, :n] for j, name in enumerate(self.columns)}, copy=False)
+        self._data[len(self.columns) + self.post.index(name), :self._stored] = values
+
+    def arrays(self) -> dict[str, np.ndarray]:
+        """Every column (the post-flight ones too) as a view of its recorded rows."""
+        self._flush()
+        return {name: self._data[j, :self._stored] for j, name in enumerate(self._names)}
+
+    def frame(self) -> pd.DataFrame:
+        """The recorded rows, the post-flight columns after them, as a DataFrame over the same memory (no copy)."""
+        self._flush()
+        return pd.DataFrame(self._data[:, :self._stored].T, columns=self._names, copy=False)

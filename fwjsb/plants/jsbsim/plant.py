@@ -11,13 +11,15 @@ loops (throttle, elevator, aileron, rudder) closed at that rate.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import asdict, dataclass, replace
+from functools import lru_cache
+from pathlib import Path
 
 import jsbsim
 
 from fwjsb.airframe.model import G0, RHO_SL, Airframe, aircraft_xml_path, load_airframe
 from fwjsb.airframe.properties import PropertyNodes
-from fwjsb.airframe.variants import TRIM_ROTOR_IXX, variant_xml
+from fwjsb.airframe.variants import TRIM_ROTOR_IXX, aircraft_digest, variant_xml
 from fwjsb.core.errors import InputError, TrimError
 from fwjsb.core.memo import BoundedCache
 from fwjsb.core.states import Command, ReducedState
@@ -27,6 +29,7 @@ from fwjsb.inner.design import design as design_inner_loops
 from fwjsb.inner.elevator_from_pitch import ElevatorFromPitch, ElevatorFromTorque
 from fwjsb.inner.rudder_from_sideslip import RudderFromSideslip
 from fwjsb.inner.throttle_from_thrust import ThrottleFromThrust
+from fwjsb.plants.jsbsim import loaded_models, trim_cache
 from fwjsb.plants.jsbsim.adapter import GeoOrigin, JSBSimAdapter
 from fwjsb.plants.uncertainty import NOMINAL, AirframeUncertainty
 
@@ -121,9 +124,19 @@ class Environment6DOF:
     gust: CosineGust | None = None
 
 
+_digest = lru_cache(maxsize=32)(aircraft_digest)  # per file, per process (variants are written once)
 _TRIM_CONTROLS = ("pitch_trim", "roll_trim", "yaw_trim", "throttle_cmd", "elevator_cmd", "aileron_cmd", "rudder_cmd")
 _TWIN_TRIMS: dict[tuple, tuple] = BoundedCache(256)  # (aircraft, dt, origin, initial, uncertainty) -> the twin's trim,
 # per process
+
+
+def flown_xml(xml: Path, physical_rotor: bool, uncertain: bool) -> Path:
+    """The file JSBSim loads for the airplane `xml` (as written): a copy with the propeller's <physical_ixx> as its
+    rotor (physical_rotor, when the two differ) and/or the uncertainty's entries (uncertain), else the file itself
+    (fwjsb/airframe/variants.py)."""
+    prop = load_airframe(str(xml)).propeller
+    rotor = prop.ixx_kg_m2 if physical_rotor and prop.ixx_kg_m2 != prop.jsbsim_ixx_kg_m2 else None
+    return variant_xml(xml, rotor_ixx_kg_m2=rotor, uncertainty=uncertain)
 
 
 class JSBSimPlant:
@@ -146,22 +159,13 @@ class JSBSimPlant:
         self._hull_reach_m = max((math.hypot(*p[1:]) for p in self.airframe.hull), default=0.0)  # from the CG
         xml = aircraft_xml_path(str(aircraft))
         self._xml = xml  # as written: what JSBSim's trim converges on (docs/aircraft.md)
-        prop = self.airframe.propeller
-        # the copy an uncertain airplane flies carries the uncertainty's entries; the nominal file does not
         self._uncertain = not uncertainty.nominal
-        xml = variant_xml(xml, rotor_ixx_kg_m2=prop.ixx_kg_m2 if physical_rotor and prop.ixx_kg_m2 !=
-                          prop.jsbsim_ixx_kg_m2 else None, uncertainty=self._uncertain)
+        xml = flown_xml(xml, physical_rotor, self._uncertain)
         self._flies_physical_rotor = physical_rotor
-        # JSBSim wants ROOT/<aircraft folder>/NAME/NAME.xml, with paths relative to ROOT; engines are
-        # found in NAME/Engines/.
-        self.fdm = jsbsim.FGFDMExec(str(xml.parent.parent.parent), None)
-        self.fdm.set_aircraft_path(xml.parent.parent.name)
-        if not self.fdm.load_model(xml.stem):
-            raise InputError("aircraft", f"JSBSim could not load {xml}")
-        self.fdm.disable_output()
         self.dt = 1.0 / rate_hz
-        self.fdm.set_dt(self.dt)
-        self.nodes = PropertyNodes(self.fdm, uncertainty=self._uncertain)
+        self._model_key = (str(xml), self.dt, self._uncertain)
+        self._model = loaded_models.take(self._model_key) or self._load(xml)
+        self.fdm, self.nodes = self._model.fdm, self._model.nodes
         self.adapter = JSBSimAdapter(self.nodes, origin)
         self.inner = inner
         self.environment = environment
@@ -206,6 +210,25 @@ class JSBSimPlant:
             n.throttle_cmd, n.elevator_cmd, n.aileron_cmd, n.rudder_cmd))
 
     # --- set-up -------------------------------------------------------------------------------------
+    def _load(self, xml) -> loaded_models.LoadedModel:
+        # JSBSim wants ROOT/<aircraft folder>/NAME/NAME.xml, with paths relative to ROOT; engines are
+        # found in NAME/Engines/.
+        fdm = jsbsim.FGFDMExec(str(xml.parent.parent.parent), None)
+        fdm.set_aircraft_path(xml.parent.parent.name)
+        if not fdm.load_model(xml.stem):
+            raise InputError("aircraft", f"JSBSim could not load {xml}")
+        fdm.disable_output()
+        fdm.set_dt(self.dt)
+        return loaded_models.LoadedModel(fdm, PropertyNodes(fdm, uncertainty=self._uncertain))
+
+    def release(self) -> None:
+        """The flight is over: its JSBSim model may serve the next plant of the same airplane in this process
+        (fwjsb/plants/jsbsim/loaded_models.py). Not after a gust, whose profile JSBSim does not reset. The plant
+        must not be stepped again."""
+        if self._model is not None and self.environment.gust is None:
+            loaded_models.give(self._model_key, self._model)
+        self._model = None
+
     def reset(self, initial: InitialState) -> TrimResult | None:
         """Put the airplane at its initial state; trim it there if asked. Returns the trim found."""
         env = self.environment
@@ -326,11 +349,20 @@ class JSBSimPlant:
         if key not in _TWIN_TRIMS:  # numbers only: the same condition in the same process (a sweep) trims once
             trimmable = self.airframe.propeller.jsbsim_ixx_kg_m2 >= TRIM_ROTOR_IXX
             heavy = self._xml if trimmable else variant_xml(self._xml, rotor_ixx_kg_m2=TRIM_ROTOR_IXX)
-            twin = JSBSimPlant(str(heavy), 1.0 / self.dt, InnerLoopSettings(), self.adapter.origin,
-                               uncertainty=self.uncertainty, physical_rotor=False)  # the same airplane, still air
-            twin_trim = twin.reset(replace(initial, trimmed=True))
-            controls = {node: getattr(twin.nodes, node).get_double_value() for node in _TRIM_CONTROLS}
-            _TWIN_TRIMS[key] = (twin_trim, controls, twin.nodes.phi.get_double_value())
+            # on disk too, keyed by the files the twin flies: a fresh process does not trim again
+            on_disk = trim_cache.key(_digest(flown_xml(heavy, False, self._uncertain)), self.dt,
+                                     self.adapter.origin, replace(initial, trimmed=True), self.uncertainty)
+            entry = trim_cache.load(on_disk)
+            try:
+                _TWIN_TRIMS[key] = (TrimResult(**entry["trim"]), dict(entry["controls"]), float(entry["phi"]))
+            except (TypeError, KeyError, ValueError):  # no file, or not one this code wrote: trim
+                twin = JSBSimPlant(str(heavy), 1.0 / self.dt, InnerLoopSettings(), self.adapter.origin,
+                                   uncertainty=self.uncertainty, physical_rotor=False)  # the same airplane, still air
+                twin_trim = twin.reset(replace(initial, trimmed=True))
+                controls = {node: getattr(twin.nodes, node).get_double_value() for node in _TRIM_CONTROLS}
+                _TWIN_TRIMS[key] = (twin_trim, controls, twin.nodes.phi.get_double_value())
+                twin.release()
+                trim_cache.save(on_disk, {"trim": asdict(twin_trim), "controls": controls, "phi": _TWIN_TRIMS[key][2]})
         trim, controls, phi = _TWIN_TRIMS[key]
         n = self.nodes
         for node, value in controls.items():
