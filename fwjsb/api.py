@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import os
 from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import replace
 from pathlib import Path
 
 import pandas as pd
@@ -120,9 +121,12 @@ def compare(scenarios: Iterable[str | os.PathLike], laws: Sequence[str], overrid
     from fwjsb.studies import compare as study
 
     files = [_scenario_file(s) for s in scenarios]
-    flights = study.fly_all(files, list(laws), list(overrides))
-    if out is not None:
-        study.write(Path(out), flights, rrd=rrd)
+    if out is None:  # the table is all that is kept: no flight's series is held
+        return study.table(study.fly_all(files, list(laws), list(overrides),
+                                         keep=lambda _, __, flight: replace(flight, frame=None)))
+    writer = study.ComparisonWriter(Path(out))  # each series to disk as it is flown
+    flights = study.fly_all(files, list(laws), list(overrides), keep=writer.add)
+    writer.finish(rrd)
     return study.table(flights)
 
 

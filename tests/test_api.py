@@ -290,3 +290,31 @@ def test_the_shipped_laws_cannot_be_replaced_and_bad_laws_are_refused(clean_regi
         fwjsb.register_law("pure_pursuit")
     with pytest.raises(ValueError, match="command"):
         fwjsb.register_law(fwjsb.Law("odd", spec, lambda s: None, command="thrust"))
+
+
+def test_compare_writes_each_flight_as_it_lands_and_holds_only_what_the_table_and_overlays_need(tmp_path):
+    """Issue 27: the series goes to disk when the flight lands (memory: one flight's), and what is written is the
+    flight, bit for bit; the recording reads every series back."""
+    import numpy as np
+    from rerun.chunk import RrdReader
+
+    from fwjsb.core.resources import SCENARIO_DIR
+    from fwjsb.flight.loop import run
+    from fwjsb.studies import compare as study
+
+    files = [SCENARIO_DIR / "circle-r40-calm.yaml"]
+    writer = study.ComparisonWriter(tmp_path / "cmp")
+    held = study.fly_all(files, ["flores", "npfg_tecs"], ["duration_s=3"], keep=writer.add)
+    for _, law, stored in held:
+        assert stored.parquet.is_file() and tuple(stored.frame.columns) == study.OVERLAY_COLUMNS
+        sc, _ = study.scenario_for(files[0], law, ["duration_s=3"])
+        flown = run(sc).frame
+        on_disk = pd.read_parquet(stored.parquet)
+        assert list(on_disk.columns) == list(flown.columns) == list(stored.columns) and stored.rows == len(flown)
+        assert all(np.array_equal(on_disk[c].to_numpy(), flown[c].to_numpy(), equal_nan=True) for c in flown.columns)
+    writer.finish(rrd=True)
+    rrd = RrdReader(str(tmp_path / "cmp" / "comparison.rrd")).stream().collect()
+    entities = {c.entity_path for c in rrd.stream()}
+    for law in ("flores", "npfg_tecs"):
+        assert any(e.startswith(f"/circle-r40-calm/{law}/") for e in entities), law
+    assert (tmp_path / "cmp" / "comparison.md").read_text().count("circle-r40-calm") == 2

@@ -36,23 +36,28 @@ def _compare(args, laws, plan, out, target) -> int:
 
         live = LiveComparison(target, laws)
     tmp = claim_run_dir(out)  # DIR.incomplete first: a run killed mid-way leaves it, plainly marked
+    writer = compare.ComparisonWriter(tmp)  # each flight's series to disk as it lands: memory is one flight's
     with Progress() as bars:
         every = bars.add("compare", len(plan), "flights")
-        flown = []
+        flown = [0]
 
         def fly_one(sc):
             flight = fly(sc, label=f"{sc.name} / {sc.controller.law}", live=live)
-            flown.append(flight)
-            every.update(len(flown))
+            flown[0] += 1
+            every.update(flown[0])
             return flight
 
-        flights = compare.fly_all(args.scenarios, laws, args.set, fly=fly_one, should_stop=STOP, plan=plan)
+        try:
+            flights = compare.fly_all(args.scenarios, laws, args.set, fly=fly_one, should_stop=STOP, plan=plan,
+                                      keep=writer.add)
+        except OSError as e:
+            raise OutputError(str(tmp), f"could not write a flight ({e.strerror or e})") from None
     if live is not None:
         live.close()
     interrupted = STOP() or any(f.status == "interrupted" for _, _, f in flights)
     print(compare.markdown(compare.table(flights)))
     try:
-        compare.write(tmp, flights, rrd=not args.no_rrd)
+        writer.finish(rrd=not args.no_rrd)
     except OSError as e:
         rerun_sink = sys.modules.get("fwjsb.outputs.viewer.files")
         if rerun_sink is not None and rerun_sink.abandoned_streams:  # a stuck writer would hang the exit

@@ -8,6 +8,11 @@ everything else in the scenario is shared. `--set` applies to every flight after
 comparison.parquet and comparison.md (one row per scenario and law), <scenario>.png (the ground tracks and the
 cross-track error against time, overlaid), flights/<scenario>/<law>.parquet (each time series) and comparison.rrd
 (one Rerun recording, one entity tree per scenario and law, on one timeline).
+
+Each flight's time series goes to disk as soon as it is flown (ComparisonWriter.add) and is dropped: what stays is its
+metrics and the few columns of the overlay figure (StoredFlight), and the recording reads each series back, one at a
+time, at the end. A comparison's memory is one flight's, however many it flies (3 laws of 2-hour flights peaked at
+968 MB while every flight was held: benchmarks/compare_memory.py).
 """
 
 from __future__ import annotations
@@ -15,6 +20,7 @@ from __future__ import annotations
 import json
 import math
 from collections.abc import Callable
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import pandas as pd
@@ -116,9 +122,11 @@ def plan_flights(paths: list, laws: list[str], overrides: list[str]) -> list[tup
 
 
 def fly_all(paths: list, laws: list[str], overrides: list[str], fly: Callable | None = None,
-            should_stop: Callable | None = None, plan: list | None = None) -> list[tuple[object, str, object]]:
+            should_stop: Callable | None = None, plan: list | None = None,
+            keep: Callable | None = None) -> list[tuple[object, str, object]]:
     """(scenario file, law, flight) for every pair, in order; stops early (what was flown kept) on should_stop.
-    plan: plan_flights' result, when the caller has it already."""
+    plan: plan_flights' result, when the caller has it already. keep(file, law, flight): what to hold of each flight
+    instead of the flight (ComparisonWriter.add writes it and holds a StoredFlight)."""
     from fwjsb.flight.loop import run
 
     fly = fly or run
@@ -126,8 +134,75 @@ def fly_all(paths: list, laws: list[str], overrides: list[str], fly: Callable | 
     for p, law, sc in plan if plan is not None else plan_flights(paths, laws, overrides):
         if should_stop is not None and should_stop():
             break
-        flown.append((p, law, fly(sc)))
+        flight = fly(sc)
+        flown.append((p, law, keep(p, law, flight) if keep is not None else flight))
+        del flight  # only what keep returned stays
     return flown
+
+
+OVERLAY_COLUMNS = ("t_s", "x_m", "y_m", "h_m", "cross_track_m")  # read by the overlay figure and the recording
+
+
+@dataclass(frozen=True)
+class StoredFlight:
+    """A flown flight whose time series is on disk: its frame holds only OVERLAY_COLUMNS; load() reads the rest."""
+
+    flight: object  # the Flight, its frame cut to OVERLAY_COLUMNS
+    parquet: Path
+    columns: tuple[str, ...]  # of the whole series
+    rows: int
+
+    scenario = property(lambda self: self.flight.scenario)
+    frame = property(lambda self: self.flight.frame)
+    metrics = property(lambda self: self.flight.metrics)
+    status = property(lambda self: self.flight.status)
+    fault = property(lambda self: self.flight.fault)
+    path = property(lambda self: self.flight.path)
+    airspeed_ref_mps = property(lambda self: self.flight.airspeed_ref_mps)
+
+    def load(self):
+        """The Flight with its whole time series."""
+        return replace(self.flight, frame=pd.read_parquet(self.parquet))
+
+
+class ComparisonWriter:
+    """Writes a comparison into `out` a flight at a time (add), then its table, figures and recording (finish)."""
+
+    def __init__(self, out: Path):
+        self.out = out
+        out.mkdir(parents=True, exist_ok=True)
+        self.flights: list[tuple[object, str, StoredFlight]] = []
+
+    def add(self, path, law: str, flight) -> StoredFlight:
+        folder = self.out / "flights" / flight.scenario.name
+        folder.mkdir(parents=True, exist_ok=True)
+        file = folder / f"{law}.parquet"
+        flight.frame.to_parquet(file, index=False, compression="zstd")
+        stored = StoredFlight(replace(flight, frame=flight.frame[list(OVERLAY_COLUMNS)].copy()), file,
+                              tuple(flight.frame.columns), len(flight.frame))
+        self.flights.append((path, law, stored))
+        return stored
+
+    def finish(self, rrd: bool = True) -> list[Path]:
+        """The table, the overlays and (rrd) comparison.rrd of the flights added; returns every file written."""
+        out, flights = self.out, self.flights
+        df = table(flights)
+        written = [out / "comparison.parquet", out / "comparison.md"]
+        df.to_parquet(written[0], index=False)
+        written[1].write_text(markdown(df) + "\n")
+        by_scenario: dict[str, list] = {}
+        for item in flights:
+            by_scenario.setdefault(item[2].scenario.name, []).append(item)
+        for name, items in by_scenario.items():
+            overlay_png(out / f"{name}.png", items)
+            written.append(out / f"{name}.png")
+            written += [stored.parquet for _, _, stored in items]
+        if rrd and flights:
+            from fwjsb.outputs.viewer.files import write_comparison_rrd
+
+            write_comparison_rrd(out / "comparison.rrd", [(law, stored) for _, law, stored in flights])
+            written.append(out / "comparison.rrd")
+        return written
 
 
 def table(flights) -> pd.DataFrame:
@@ -195,24 +270,9 @@ def overlay_png(path: Path, scenario_flights) -> None:
 
 
 def write(out: Path, flights, rrd: bool = True) -> list[Path]:
-    """Write the comparison into out (a directory: made if missing); returns the files written."""
-    df = table(flights)
-    out.mkdir(parents=True, exist_ok=True)
-    written = [out / "comparison.parquet", out / "comparison.md"]
-    df.to_parquet(written[0], index=False)
-    written[1].write_text(markdown(df) + "\n")
-    by_scenario: dict[str, list] = {}
-    for item in flights:
-        by_scenario.setdefault(item[2].scenario.name, []).append(item)
-    for name, items in by_scenario.items():
-        overlay_png(out / f"{name}.png", items)
-        written.append(out / f"{name}.png")
-        (out / "flights" / name).mkdir(parents=True, exist_ok=True)
-        for _, law, flight in items:
-            flight.frame.to_parquet(out / "flights" / name / f"{law}.parquet", index=False, compression="zstd")
-    if rrd and flights:
-        from fwjsb.outputs.viewer.files import write_comparison_rrd
-
-        write_comparison_rrd(out / "comparison.rrd", [(law, flight) for _, law, flight in flights])
-        written.append(out / "comparison.rrd")
-    return written
+    """Write flights already flown (and held) into out (a directory: made if missing); returns the files written.
+    `fwjsb compare` writes as it flies instead (fly_all's keep=ComparisonWriter(out).add)."""
+    writer = ComparisonWriter(out)
+    for path, law, flight in flights:
+        writer.add(path, law, flight)
+    return writer.finish(rrd)

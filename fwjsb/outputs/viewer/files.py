@@ -81,23 +81,29 @@ def log_flight_file(rec, flight, path: Path) -> None:
 
 def write_comparison_rrd(path: Path, flights: list[tuple[str, object]]) -> None:
     """Several flights, (law, flight) each, in one recording on one timeline: /<scenario>/<law>/... for each, the
-    scenario's desired path at /<scenario>/world and /<scenario>/top, so the viewer overlays the laws."""
-    _check_space(path, sum(len(flight.frame) for _, flight in flights))
+    scenario's desired path at /<scenario>/world and /<scenario>/top, so the viewer overlays the laws. A flight may
+    be compare's StoredFlight (its series on disk: `columns`, `rows`, `load()`): each is read back when logged, one
+    at a time."""
+    stored = [hasattr(f, "load") for _, f in flights]
+    _check_space(path, sum(f.rows if s else len(f.frame) for (_, f), s in zip(flights, stored, strict=True)))
     laws = list(dict.fromkeys(law for law, _ in flights))  # a law's colour is the same in every scenario
     scenarios = list(dict.fromkeys(flight.scenario.name for _, flight in flights))
     laws_of = {sc: [law for law, f in flights if f.scenario.name == sc] for sc in scenarios}
-    panels_of_scenario = {sc: list(dict.fromkeys(p for _, f in flights if f.scenario.name == sc
-                                                 for p, _ in _panels(f))) for sc in scenarios}
+    columns = [f.columns if s else f.frame.columns for (_, f), s in zip(flights, stored, strict=True)]
+    panels_of_scenario = {sc: list(dict.fromkeys(p for (_, f), cols in zip(flights, columns, strict=True)
+                                                 if f.scenario.name == sc for p, _ in flight_panels(cols)))
+                          for sc in scenarios}
     rec = rr.RecordingStream(application_id="fwjsb", recording_id="comparison")
     rec.save(str(path), default_blueprint=comparison_blueprint(scenarios, laws_of, panels_of_scenario))
     first_of = {}
-    for law, flight in flights:
+    for (law, flight), is_stored in zip(flights, stored, strict=True):
         sc = flight.scenario.name
         if sc not in first_of:
             first_of[sc] = flight
             rec.log(f"/{sc}", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
             log_desired(rec, f"/{sc}", flight.scenario, flight.path, flight.airspeed_ref_mps, _h0(flight))
-        log_finished(rec, f"/{sc}/{law}", flight, law, law_colour(laws.index(law)), path)
+        log_finished(rec, f"/{sc}/{law}", flight.load() if is_stored else flight, law, law_colour(laws.index(law)),
+                     path)
     for sc, first in first_of.items():
         lines = [f"{law}: {status_line(f)}" for law, f in flights if f.scenario.name == sc]
         rec.log(f"/{sc}/legend", rr.TextDocument(legend(first.scenario, [(law, laws.index(law)) for law in laws_of[sc]],

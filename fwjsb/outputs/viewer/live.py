@@ -316,11 +316,11 @@ class LiveComparison:
 
     def finished(self, flight, live: LiveFlight) -> None:
         live.finish(flight)
-        self.done.append((flight.scenario.controller.law, flight))
         sc = flight.scenario
+        self.done.append((sc.controller.law, sc.name, status_line(flight)))  # not the flight: compare holds none
         if not self.stream.gone:
-            mine = [(lw, f) for lw, f in self.done if f.scenario.name == sc.name]
-            status = "\n".join(f"- {lw}: {status_line(f)}" for lw, f in mine)
+            mine = [(lw, line) for lw, name, line in self.done if name == sc.name]
+            status = "\n".join(f"- {lw}: {line}" for lw, line in mine)
             self.stream.rec.log(f"/{sc.name}/legend", rr.TextDocument(
                 legend(sc, [(lw, self.laws.index(lw)) for lw, _ in mine], status),
                 media_type=rr.MediaType.MARKDOWN), static=True)
