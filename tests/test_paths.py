@@ -121,3 +121,52 @@ def test_the_vectorised_track_errors_of_lines_and_circles_are_the_sample_loops(p
     expected = _track_errors_one_sample_at_a_time(path, x, y)
     for got, want in zip(track_errors(path, x, y), expected, strict=True):
         np.testing.assert_allclose(got, want, rtol=1e-12, atol=1e-9)
+
+
+def _window_search_reference(path, x, y):
+    """track_errors' nearest table points as the rule states them (issue 27 kept it, faster): each sample's nearest
+    point within a quarter of the table around the previous sample's, the first on a tie, unless a coarse table point
+    is clearly nearer (by 1 m and 10 %); the first sample's from the coarse table."""
+    pts = path._table_points
+    m = len(path._s) - 1 if path.closed else len(path._s)
+    half, stride = max(1, m // 4), max(1, m // 4096)
+    coarse = np.arange(0, m, stride)
+    px, py, cx, cy = pts[:m, 0], pts[:m, 1], pts[coarse, 0], pts[coarse, 1]
+    out, i_prev = [], None
+    for xk, yk in zip(x.tolist(), y.tolist(), strict=True):
+        if i_prev is not None:
+            idx = (np.arange(i_prev - half, i_prev + half + 1) % m if path.closed
+                   else np.arange(max(0, i_prev - half), min(m, i_prev + half + 1)))
+            d2 = (px[idx] - xk) ** 2 + (py[idx] - yk) ** 2
+            j = int(np.argmin(d2))
+            i_local, d_local = int(idx[j]), math.sqrt(float(d2[j]))
+        d2c = (cx - xk) ** 2 + (cy - yk) ** 2
+        jc = int(np.argmin(d2c))
+        if i_prev is None or math.sqrt(float(d2c[jc])) < min(d_local - 1.0, 0.9 * d_local):
+            lo, hi = int(coarse[jc]) - stride, int(coarse[jc]) + stride + 1
+            idx = np.arange(lo, hi) % m if path.closed else np.arange(max(0, lo), min(m, hi))
+            d2 = (px[idx] - xk) ** 2 + (py[idx] - yk) ** 2
+            i_local = int(idx[int(np.argmin(d2))])
+        i_prev = i_local
+        out.append(i_prev)
+    return np.array(out)
+
+
+@pytest.mark.parametrize("path", [FigureEight(half_length_m=120.0),
+                                  Waypoints(points_m=((0.0, 0.0), (100.0, 0.0), (100.0, 80.0), (20.0, 60.0),
+                                                      (90.0, 10.0)), fillet_radius_m=10.0)],
+                         ids=["figure-eight", "waypoints (crossing itself)"])
+@pytest.mark.parametrize("grid_from", [0, 10**9], ids=["grid", "window"])
+def test_the_tabulated_paths_grid_search_finds_the_rules_nearest_points(path, grid_from, monkeypatch):
+    """The search through the table's grid of cells gives the window search's points, sample for sample: along the
+    path, off it by metres, far from it, through the crossings."""
+    rng = np.random.default_rng(7)
+    s = np.linspace(0.0, 3.0 * path.length_m, 4000) % path.length_m if path.closed else \
+        np.linspace(-20.0, path.length_m + 20.0, 4000)
+    xy = np.array([path.point(float(v)) for v in s])
+    x = xy[:, 0] + rng.normal(0.0, 3.0, len(s)) + np.where(rng.random(len(s)) < 0.02, rng.normal(0.0, 150.0, len(s)), 0)
+    y = xy[:, 1] + rng.normal(0.0, 3.0, len(s))
+    import fwjsb.core.paths as paths
+
+    monkeypatch.setattr(paths, "GRID_WINDOW_MIN", grid_from)
+    np.testing.assert_array_equal(path.nearest_table_points(x, y), _window_search_reference(path, x, y))

@@ -227,6 +227,46 @@ class Circle(Path):
         return s, -dx * np.sin(psi_f) + dy * np.cos(psi_f), float(s[-1])
 
 
+GRID_CELL_M = 2.0  # a tabulated path's points are bucketed in cells this wide (its table is <= 0.5 m apart)
+GRID_WINDOW_MIN = 1024  # table points either side of the last nearest one, above which the grid beats measuring all
+
+
+class _Grid:
+    """Points bucketed by square cell: the ones within a distance of a position, without measuring them all."""
+
+    def __init__(self, px: np.ndarray, py: np.ndarray, cell: float):
+        self.cell, self.x0, self.y0 = cell, float(px.min()), float(py.min())
+        ix = ((px - self.x0) // cell).astype(np.int64)
+        iy = ((py - self.y0) // cell).astype(np.int64)
+        self.nx, self.ny = int(ix.max()) + 1, int(iy.max()) + 1
+        key = ix * self.ny + iy
+        self.order = np.argsort(key, kind="stable")  # point indices, cell by cell
+        self.start = np.concatenate(([0], np.cumsum(np.bincount(key, minlength=self.nx * self.ny))))
+
+    def near(self, x: float, y: float, r: float) -> np.ndarray:
+        """Indices of every point within r of (x, y), and some a little farther (the cells' corners)."""
+        ix0, ix1 = (max(0, int((x - r - self.x0) // self.cell)), min(self.nx - 1, int((x + r - self.x0) // self.cell)))
+        iy0, iy1 = (max(0, int((y - r - self.y0) // self.cell)), min(self.ny - 1, int((y + r - self.y0) // self.cell)))
+        if ix0 > ix1 or iy0 > iy1:
+            return self.order[:0]
+        start, ny = self.start, self.ny
+        return np.concatenate([self.order[start[i * ny + iy0]:start[i * ny + iy1 + 1]] for i in range(ix0, ix1 + 1)])
+
+
+def _nearest_within(grid: _Grid, px, py, x: float, y: float, r: float) -> int | None:
+    """The index of the point nearest (x, y) (the first on a tie), if it is nearer than r; else None."""
+    if not r > 0.0:
+        return None
+    cand = grid.near(x, y, r)
+    if not len(cand):
+        return None
+    d2 = (px[cand] - x) ** 2 + (py[cand] - y) ** 2
+    best = d2.min()
+    if not math.sqrt(float(best)) < r:
+        return None
+    return int(cand[d2 == best].min())
+
+
 class _TabulatedPath(Path):
     """A path from segments or a parametric curve, tabulated once, with exact local geometry."""
 
@@ -269,40 +309,83 @@ class _TabulatedPath(Path):
                 return s
         return self.closest_s(x, y, s_hint=s_prev)
 
-    def track_errors(self, x: np.ndarray, y: np.ndarray, i_prev: int | None = None):
-        """(s, cross-track, the last nearest table index) of track_errors() on the table, the search starting near
-        table index `i_prev` (None: anywhere): the nearest table point searched within a quarter of the path around the
-        previous one (a loop over the samples), then each position projected on the table's segment on either side
-        of it (vectorised). The table is dense (<= 0.5 m), so the projection is the closest point to within a
-        millimetre."""
-        pts, s_tab = self._table_points, self._s
-        m = len(s_tab) - 1 if self.closed else len(s_tab)  # a closed table repeats its first point at the end
+    def _grids(self, m: int, coarse: np.ndarray) -> tuple[_Grid, _Grid]:
+        """The table's points and its coarse copy bucketed by cell (built once per path)."""
+        if getattr(self, "_grid_cache", None) is None:
+            pts = self._table_points
+            object.__setattr__(self, "_grid_cache", (_Grid(pts[:m, 0], pts[:m, 1], GRID_CELL_M),
+                                                     _Grid(pts[coarse, 0], pts[coarse, 1], 4.0 * GRID_CELL_M)))
+        return self._grid_cache
+
+    def _nearest_in_window(self, grid: _Grid, px, py, m: int, half: int, i_prev: int, xk: float, yk: float):
+        """(index, distance) of the table point nearest (xk, yk) among those within `half` table points of i_prev
+        (circularly on a closed path), the first in the window's order on a tie: the argmin over the window's
+        distances. i_prev is in its window, so the nearest is no farther than i_prev's own point: only the grid's
+        points within that distance are looked at (a few, where the window holds a quarter of the table)."""
+        d_prev = math.sqrt((px[i_prev] - xk) ** 2 + (py[i_prev] - yk) ** 2)
+        cand = grid.near(xk, yk, d_prev * (1.0 + 1e-9) + 1e-9)
+        first = i_prev - half
+        if self.closed:
+            pos = (cand - first) % m
+            keep = pos <= 2 * half
+        else:
+            first = max(0, first)
+            pos = cand - first
+            keep = (pos >= 0) & (cand < min(m, i_prev + half + 1))
+        cand, pos = cand[keep], pos[keep]
+        d2 = (px[cand] - xk) ** 2 + (py[cand] - yk) ** 2
+        best = d2.min()
+        j = int(pos[d2 == best].min())
+        return (j + first) % m if self.closed else j + first, math.sqrt(float(best))
+
+    def nearest_table_points(self, x: np.ndarray, y: np.ndarray, i_prev: int | None = None) -> np.ndarray:
+        """The index of each sample's nearest table point, searched within a quarter of the path around the previous
+        sample's (from i_prev; None: anywhere), the first on a tie, unless a point of a coarse copy of the table is
+        clearly nearer (the other lobe of a figure-eight, once the airplane has left the branch it was near). The
+        search looks only at the table's points within reach, through a grid of cells, when the window is large (issue
+        27: a figure-eight's 20,000-point table, 84 -> 20 us a sample; the same points)."""
+        pts = self._table_points
+        m = len(self._s) - 1 if self.closed else len(self._s)  # a closed table repeats its first point at the end
         half = max(1, m // 4)
-        stride = max(1, m // 4096)  # a coarse copy of the table, searched whole at every sample
+        stride = max(1, m // 4096)  # the coarse copy of the table
         coarse = np.arange(0, m, stride)
         cx, cy = pts[coarse, 0], pts[coarse, 1]
         px, py = pts[:m, 0], pts[:m, 1]
         nearest = np.empty(len(x), dtype=np.int64)
+        grid, coarse_grid = self._grids(m, coarse)
         for k, (xk, yk) in enumerate(zip(x.tolist(), y.tolist(), strict=True)):
-            if i_prev is not None:
-                if self.closed:
-                    idx = np.arange(i_prev - half, i_prev + half + 1) % m
-                else:
-                    idx = np.arange(max(0, i_prev - half), min(m, i_prev + half + 1))
+            if i_prev is not None and half > GRID_WINDOW_MIN:
+                i_local, d_local = self._nearest_in_window(grid, px, py, m, half, i_prev, xk, yk)
+            elif i_prev is not None:  # a small table: measuring the whole window is cheaper
+                idx = (np.arange(i_prev - half, i_prev + half + 1) % m if self.closed
+                       else np.arange(max(0, i_prev - half), min(m, i_prev + half + 1)))
                 d2 = (px[idx] - xk) ** 2 + (py[idx] - yk) ** 2
                 j = int(np.argmin(d2))
                 i_local, d_local = int(idx[j]), math.sqrt(float(d2[j]))
             # Elsewhere on the path (the other lobe of a figure-eight), a point clearly nearer (by 1 m and 10 %)
             # takes over: at the start, or once the airplane has left the branch it was near.
-            d2c = (cx - xk) ** 2 + (cy - yk) ** 2
-            jc = int(np.argmin(d2c))
-            if i_prev is None or math.sqrt(float(d2c[jc])) < min(d_local - 1.0, 0.9 * d_local):
+            if i_prev is None:
+                d2c = (cx - xk) ** 2 + (cy - yk) ** 2
+                jc = int(np.argmin(d2c))
+            else:  # only a coarse point nearer than that can take over: the nearest of those, if any
+                jc = _nearest_within(coarse_grid, cx, cy, xk, yk, min(d_local - 1.0, 0.9 * d_local))
+            if jc is not None:
                 lo_c, hi_c = int(coarse[jc]) - stride, int(coarse[jc]) + stride + 1
                 idx = np.arange(lo_c, hi_c) % m if self.closed else np.arange(max(0, lo_c), min(m, hi_c))
                 d2 = (px[idx] - xk) ** 2 + (py[idx] - yk) ** 2
                 i_local = int(idx[int(np.argmin(d2))])
             i_prev = i_local
             nearest[k] = i_prev
+        return nearest
+
+    def track_errors(self, x: np.ndarray, y: np.ndarray, i_prev: int | None = None):
+        """(s, cross-track, the last nearest table index) of track_errors() on the table, the search starting near
+        table index `i_prev` (None: anywhere): each sample's nearest table point (nearest_table_points), then each
+        position projected on the table's segment on either side of it (vectorised). The table is dense (<= 0.5 m),
+        so the projection is the closest point to within a millimetre."""
+        pts, s_tab = self._table_points, self._s
+        m = len(s_tab) - 1 if self.closed else len(s_tab)  # a closed table repeats its first point at the end
+        nearest = self.nearest_table_points(x, y, i_prev)
         # project on the segments before and after the nearest point; keep the nearer projection
         best_d2 = np.full(len(x), np.inf)
         s_out, e_out = np.empty(len(x)), np.empty(len(x))
