@@ -13,6 +13,8 @@ import tempfile
 import time
 from pathlib import Path
 
+from machine import Load
+
 ROOT = Path(__file__).resolve().parents[1]
 REPEATS = 5
 
@@ -26,6 +28,7 @@ def wall(cmd: list[str]) -> float:
 def main() -> None:
     scenario = str(ROOT / "scenarios" / "paper-circle.yaml")
     times: dict[str, list[float]] = {"import": [], "run": [], "run --no-rrd": []}
+    load = Load()
     with tempfile.TemporaryDirectory() as d:
         for i in range(REPEATS):
             times["import"].append(wall([sys.executable, "-c", "import fwjsb.cli.main"]))
@@ -33,7 +36,8 @@ def main() -> None:
             times["run --no-rrd"].append(wall([sys.executable, "-m", "fwjsb.cli", "run", scenario, "--out", f"{d}/b{i}",
                                                "--no-rrd"]))
     med = {k: statistics.median(v) for k, v in times.items()}
-    lines = [f"fwjsb run scenarios/paper-circle.yaml (60 s of flight), medians of {REPEATS}:",
+    load.sample()
+    lines = [f"fwjsb run scenarios/paper-circle.yaml (60 s of flight), medians of {REPEATS} ({load}):",
              f"  import floor (python -c 'import fwjsb.cli.main')  {med['import']:.2f} s",
              f"  run, writing flight.rrd + parquet + metrics  {med['run']:.2f} s",
              f"  run --no-rrd                                 {med['run --no-rrd']:.2f} s"]

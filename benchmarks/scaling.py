@@ -14,6 +14,8 @@ import sys
 import tempfile
 from pathlib import Path
 
+from machine import Load
+
 ROOT = Path(__file__).resolve().parents[1]
 DURATIONS = (60, 600, 3600)
 
@@ -38,6 +40,7 @@ print(json.dumps({"wall_s": wall, "rss_mb": rss_mb, "rrd_mb": (out / "flight.rrd
 def main() -> None:
     scenario = str(ROOT / "scenarios" / "circle-r40-calm.yaml")
     rows = []
+    load = Load()
     with tempfile.TemporaryDirectory() as d:
         for dur in DURATIONS:
             r = subprocess.run([sys.executable, "-c", CHILD, scenario, f"{d}/r{dur}", str(dur)],
@@ -46,7 +49,9 @@ def main() -> None:
     (d0, a), (d1, b) = rows[0], rows[-1]
     wall_slope = (b["wall_s"] - a["wall_s"]) / (d1 - d0)
     rss_slope = (b["rss_mb"] - a["rss_mb"]) / (d1 - d0)
-    lines = ["flight (s) | wall (s) | peak RSS (MB) | flight.rrd (MB) | parquet (MB)"]
+    load.sample()
+    lines = [f"one process per flight ({load}):",
+             "flight (s) | wall (s) | peak RSS (MB) | flight.rrd (MB) | parquet (MB)"]
     for dur, m in rows:
         lines.append(f"{dur:10} | {m['wall_s']:8.2f} | {m['rss_mb']:13.0f} | {m['rrd_mb']:15.1f} | "
                      f"{m['parquet_mb']:.1f}")

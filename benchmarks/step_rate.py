@@ -22,6 +22,7 @@ import time
 from pathlib import Path
 
 import jsbsim
+from machine import Load
 
 from fwjsb.core.states import Command
 from fwjsb.flight.loop import run
@@ -125,8 +126,10 @@ def main() -> None:
         rates.setdefault(key, []).append(rate)
         ratios.setdefault(key, []).append(rate / bare_rate)
 
+    load = Load()
     with tempfile.TemporaryDirectory() as d:
         for _ in range(REPEATS):
+            load.sample()
             b = bare(plants["python"])  # the inner-loop channel is off in this plant: JSBSim alone
             record("bare", b, b)
             record("c172p", bare_c172p(), b)
@@ -146,8 +149,9 @@ def main() -> None:
         r = f"ratio {ratio[key]:.2f}" if show_ratio else " " * 10
         return f"{label:72}{rate[key]:8.0f} steps/s  {r}  {rate[key] / hz:6.0f} x real time"
 
+    load.sample()
     lines = [f"{STEPS} JSBSim steps (100 s of flight at 120 Hz) per run; medians of {REPEATS} repeats, each ratio "
-             "against the bare rate of its own repeat",
+             f"against the bare rate of its own repeat ({load})",
              line("bare fdm.run(), uav3kg", "bare", show_ratio=False)]
     for w in WHERE:
         lines.append(line(f"plant + adapter + inner loops in {w}", f"inner {w}"))

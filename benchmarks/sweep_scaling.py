@@ -16,6 +16,8 @@ import tempfile
 import time
 from pathlib import Path
 
+from machine import Load
+
 from fwjsb.core.resources import SCENARIO_DIR
 from fwjsb.studies import sweep
 
@@ -67,11 +69,13 @@ def bare(processes: int) -> float:
 
 
 def main() -> str:
+    load = Load()
     with tempfile.TemporaryDirectory() as tmp:
         bare_one, bare_two = bare(1), bare(2)
         one = measure(1, Path(tmp) / "w1")
         two = measure(2, Path(tmp) / "w2")
-    lines = [f"{FLIGHTS} flights of 60 s (circle-r40-calm, light turbulence, a seed each), one run:"]
+    load.sample()
+    lines = [f"{FLIGHTS} flights of 60 s (circle-r40-calm, light turbulence, a seed each), one run ({load}):"]
     for r in (one, two):
         lines.append(f"  {r['workers']} worker(s): {r['wall_s']:6.1f} s for {r['rows']} flights ({r['faults']} "
                      f"faults); cluster start {r['start_s']:.1f} s; scheduler overhead "
@@ -81,7 +85,8 @@ def main() -> str:
     lines.append(f"  the machine's own, without Dask (plain forked processes): {bare_one:.1f} s on 1, {bare_two:.1f} s "
                  f"on 2: {bare_one / bare_two:.2f}x")
     lines.append(f"  a worker's caches: set-up of its first flight {1000 * one['setup_first_s']:.0f} ms, of later ones "
-                 f"{1000 * one['setup_later_s']:.0f} ms (median; JSBSim load and trim, the law's tables)")
+                 f"{1000 * one['setup_later_s']:.1f} ms (median, outside the loop: the JSBSim model loaded or taken "
+                 "back, the trim, the law's tables, the finish)")
     return "\n".join(lines)
 
 

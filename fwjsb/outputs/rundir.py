@@ -108,6 +108,14 @@ def write_metrics(flight, folder: Path) -> None:
     (folder / "metrics.json").write_text(json.dumps(metrics, indent=2) + "\n")
 
 
+def write_series(frame, path: Path) -> None:
+    """A flight's time series as parquet. Row groups of 64k rows: the writer holds one group's pages, not a long
+    flight's whole file (~90 MB less for a 1-hour flight recorded at 120 Hz). No dictionary encoding (float series
+    barely repeat: it made the file larger and the write 4x slower); zstd: a 10-minute flight 29 -> 20.5 MB, in 70 ms
+    instead of 250."""
+    frame.to_parquet(path, index=False, row_group_size=PARQUET_ROW_GROUP, compression="zstd", use_dictionary=False)
+
+
 def finish_run(flight, tmp: Path, out: Path, rrd: bool = True) -> Path:
     """Write the flight into DIR.incomplete, smallest and most valuable first, then rename it to DIR.
 
@@ -120,11 +128,7 @@ def finish_run(flight, tmp: Path, out: Path, rrd: bool = True) -> Path:
             (tmp / "scenario.yaml").write_text(dump_scenario(flight.scenario))
         write_metrics(flight, tmp)
         step = "timeseries.parquet"
-        # Row groups of 64k rows: the writer holds one group's pages, not a long flight's whole file (~90 MB less
-        # for a 1-hour flight recorded at 120 Hz). No dictionary encoding (float series barely repeat: it made the
-        # file larger and the write 4x slower); zstd: a 10-minute flight 29 -> 20.5 MB, in 70 ms instead of 250.
-        flight.frame.to_parquet(tmp / "timeseries.parquet", index=False, row_group_size=PARQUET_ROW_GROUP,
-                                compression="zstd", use_dictionary=False)
+        write_series(flight.frame, tmp / "timeseries.parquet")
         if rrd:
             step = "flight.rrd"
             from fwjsb.outputs.viewer.files import write_rrd

@@ -161,7 +161,11 @@ class StoredFlight:
     airspeed_ref_mps = property(lambda self: self.flight.airspeed_ref_mps)
 
     def load(self):
-        """The Flight with its whole time series."""
+        """The Flight with its whole time series. pyarrow's memory pool keeps what the last flight read back used
+        (three 1-hour flights read one at a time grew by each): it is asked to give it back first."""
+        import pyarrow as pa
+
+        pa.default_memory_pool().release_unused()
         return replace(self.flight, frame=pd.read_parquet(self.parquet))
 
 
@@ -174,10 +178,12 @@ class ComparisonWriter:
         self.flights: list[tuple[object, str, StoredFlight]] = []
 
     def add(self, path, law: str, flight) -> StoredFlight:
+        from fwjsb.outputs.rundir import write_series
+
         folder = self.out / "flights" / flight.scenario.name
         folder.mkdir(parents=True, exist_ok=True)
         file = folder / f"{law}.parquet"
-        flight.frame.to_parquet(file, index=False, compression="zstd")
+        write_series(flight.frame, file)  # as a run folder's timeseries.parquet: a row group at a time
         stored = StoredFlight(replace(flight, frame=flight.frame[list(OVERLAY_COLUMNS)].copy()), file,
                               tuple(flight.frame.columns), len(flight.frame))
         self.flights.append((path, law, stored))
