@@ -300,3 +300,20 @@ def test_a_script_streams_with_run_live_and_a_stepped_loop_the_same_way(server, 
     for bad in (0, -1, float("nan"), "10", 1e-6):
         with pytest.raises(api.InputError, match="speed: must be None"):
             api.run(sc, live="1", speed=bad)
+
+
+def test_comparison_rrd_from_flights_on_disk_holds_what_it_holds_from_flights_in_memory(tmp_path):
+    """Issue 27: compare logs each flight read back from its parquet a piece at a time; the recording is the one the
+    flights held in memory give, entity for entity and value for value (4,800 rows: two pieces a flight)."""
+    from fwjsb.core.resources import SCENARIO_DIR
+    from fwjsb.outputs.viewer.files import write_comparison_rrd
+    from fwjsb.studies import compare as study
+
+    files = [SCENARIO_DIR / "circle-r40-calm.yaml"]
+    held = study.fly_all(files, ["flores", "l1_tecs"], ["duration_s=120"])
+    write_comparison_rrd(tmp_path / "held.rrd", [(law, flight) for _, law, flight in held])
+    writer = study.ComparisonWriter(tmp_path / "stored")
+    for path, law, flight in held:
+        writer.add(path, law, flight)
+    writer.finish(rrd=True)
+    assert content(tmp_path / "stored" / "comparison.rrd") == content(tmp_path / "held.rrd")

@@ -26,6 +26,7 @@ from __future__ import annotations
 import re
 
 from fwjsb.airframe import properties as P
+from fwjsb.core.errors import InputError
 
 NAMES = {  # the properties the fragments below name, spelt by the catalogue (fwjsb/airframe/properties.py)
     "lift_scale": P.UNC_LIFT_SCALE, "drag_scale": P.UNC_DRAG_SCALE, "cm_offset": P.UNC_CM_OFFSET,
@@ -104,38 +105,39 @@ _PITCH = """      <function name="{pitch_unc}">
 """
 
 
-def _once(pattern: str, text: str, where: str) -> re.Match:
+def _once(pattern: str, text: str, where: str, what: str) -> re.Match:
     found = list(re.finditer(pattern, text, re.S))
     if len(found) != 1:
-        raise ValueError(f"{where}: expected one {pattern!r} in the aircraft XML, found {len(found)}")
+        raise InputError("uncertainty", f"{where} has {len(found) or 'no'} {what}: an uncertain airplane needs one "
+                         "(fwjsb/airframe/uncertainty_xml.py)")
     return found[0]
 
 
 def add_uncertainty_machinery(text: str, where: str = "aircraft XML") -> str:
     """The aircraft XML `text` with the uncertainty's entries added (see the module's doc)."""
     if P.UNC_LIFT_SCALE.name in text:
-        raise ValueError(f"{where}: already carries the uncertainty machinery")
-    cg = _once(r'<location name="CG" unit="M">.*?</location>', text, where).group(0)
+        raise InputError("uncertainty", f"{where} already carries the uncertainty machinery")
+    cg = _once(r'<location name="CG"[^>]*>.*?</location>', text, where, "mass_balance CG location").group(0)
     cg_location = cg.replace(' name="CG"', "")
-    thruster = _once(r"<thruster\b.*?</thruster>", text, where).group(0)
-    thruster_location = _once(r"<location\b.*?</location>", thruster, where).group(0)
+    thruster = _once(r"<thruster\b.*?</thruster>", text, where, "thruster").group(0)
+    thruster_location = _once(r"<location\b.*?</location>", thruster, where, "thruster location").group(0)
 
     def before_axis_end(text: str, axis: str, block: str) -> str:
-        m = _once(rf'<axis name="{axis}">.*?\n( *</axis>)', text, where)
+        m = _once(rf'<axis name="{axis}">.*?\n( *</axis>)', text, where, f"{axis} axis")
         return text[:m.start(1)] + block + text[m.start(1):]
 
-    drag_axis = _once(r'<axis name="DRAG">(.*?)</axis>', text, where).group(1)
+    drag_axis = _once(r'<axis name="DRAG">(.*?)</axis>', text, where, "DRAG axis").group(1)
     drag_terms = "\n".join(f"            <property> {name} </property>"
                            for name in re.findall(r'<function name="([^"]+)"', drag_axis))
     names = {key: prop.name for key, prop in NAMES.items()}
     text = before_axis_end(text, "LIFT", _LIFT.format(**names))
     text = before_axis_end(text, "DRAG", _DRAG.format(drag_terms=drag_terms, **names))
     text = before_axis_end(text, "PITCH", _PITCH.format(**names))
-    m = _once(r"<aerodynamics>", text, where)
+    m = _once(r"<aerodynamics>", text, where, "aerodynamics")
     text = text[:m.end()] + _AERO_PROPERTIES.format(**names) + text[m.end():]
-    m = _once(r"<flight_control\b", text, where)
+    m = _once(r"<flight_control\b", text, where, "flight_control")
     text = text[:m.start()] + _MOTOR_SYSTEM.format(**names) + text[m.start():]
-    m = _once(r"<propulsion>", text, where)
+    m = _once(r"<propulsion>", text, where, "propulsion")
     text = text[:m.start()] + _PROPELLER_FORCE.format(thruster_location=thruster_location, **names) + text[m.start():]
-    m = _once(r"\n( *</mass_balance>)", text, where)
+    m = _once(r"\n( *</mass_balance>)", text, where, "mass_balance")
     return text[:m.start(1)] + _POINT_MASS.format(cg_location=cg_location) + text[m.start(1):]

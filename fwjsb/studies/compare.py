@@ -145,7 +145,8 @@ OVERLAY_COLUMNS = ("t_s", "x_m", "y_m", "h_m", "cross_track_m")  # read by the o
 
 @dataclass(frozen=True)
 class StoredFlight:
-    """A flown flight whose time series is on disk: its frame holds only OVERLAY_COLUMNS; load() reads the rest."""
+    """A flown flight whose time series is on disk: its frame holds only OVERLAY_COLUMNS; pieces() and load() read
+    the rest."""
 
     flight: object  # the Flight, its frame cut to OVERLAY_COLUMNS
     parquet: Path
@@ -160,12 +161,18 @@ class StoredFlight:
     path = property(lambda self: self.flight.path)
     airspeed_ref_mps = property(lambda self: self.flight.airspeed_ref_mps)
 
-    def load(self):
-        """The Flight with its whole time series. pyarrow's memory pool keeps what the last flight read back used
-        (three 1-hour flights read one at a time grew by each): it is asked to give it back first."""
-        import pyarrow as pa
+    def pieces(self, rows: int):
+        """The whole series again, `rows` rows at a time ({column: array}), read from its parquet a batch at a time:
+        the recording logs a 2-hour flight without holding it (a frame read back whole took 300 MB)."""
+        import pyarrow.parquet as pq
 
-        pa.default_memory_pool().release_unused()
+        with pq.ParquetFile(self.parquet) as file:
+            for batch in file.iter_batches(batch_size=rows):
+                yield {name: batch.column(i).to_numpy(zero_copy_only=False)  # a missing value (NaN) comes back NaN
+                       for i, name in enumerate(batch.schema.names)}
+
+    def load(self):
+        """The Flight with its whole time series."""
         return replace(self.flight, frame=pd.read_parquet(self.parquet))
 
 

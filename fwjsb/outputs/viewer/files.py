@@ -48,13 +48,20 @@ def status_line(flight) -> str:
 
 def log_finished(rec, prefix: str, flight, law: str | None, colour, path: Path, title: str = "") -> FlightLog:
     """A finished flight under `prefix`, in pieces of CHUNK_ROWS rows, flushed every FLUSH_CHUNKS pieces (a long
-    flight's recording never sits in memory whole: a 1-hour flight at 120 Hz took up to 165 MB more without it)."""
-    frame = flight.frame
-    log = FlightLog(rec, prefix, flight.scenario, frame.columns, law, colour, flight.airspeed_ref_mps)
+    flight's recording never sits in memory whole: a 1-hour flight at 120 Hz took up to 165 MB more without it).
+    A stored flight (compare's StoredFlight: its series on disk) is read back a piece at a time (its `pieces`)."""
+    if hasattr(flight, "pieces"):
+        names, pieces = flight.columns, flight.pieces(CHUNK_ROWS)
+    else:
+        frame = flight.frame
+        names = frame.columns
+        columns = {name: frame[name].to_numpy() for name in frame.columns}  # indexed once, not per piece
+        pieces = ({name: c[lo:lo + CHUNK_ROWS] for name, c in columns.items()}
+                  for lo in range(0, len(frame), CHUNK_ROWS))
+    log = FlightLog(rec, prefix, flight.scenario, names, law, colour, flight.airspeed_ref_mps)
     log.start(title)
-    columns = {name: frame[name].to_numpy() for name in frame.columns}  # indexed once, not per piece
-    for k, lo in enumerate(range(0, len(frame), CHUNK_ROWS)):
-        log.rows({name: c[lo:lo + CHUNK_ROWS] for name, c in columns.items()})
+    for k, piece in enumerate(pieces):
+        log.rows(piece)
         if k % FLUSH_CHUNKS == FLUSH_CHUNKS - 1:
             flush(rec, path)
     return log
@@ -82,9 +89,9 @@ def log_flight_file(rec, flight, path: Path) -> None:
 def write_comparison_rrd(path: Path, flights: list[tuple[str, object]]) -> None:
     """Several flights, (law, flight) each, in one recording on one timeline: /<scenario>/<law>/... for each, the
     scenario's desired path at /<scenario>/world and /<scenario>/top, so the viewer overlays the laws. A flight may
-    be compare's StoredFlight (its series on disk: `columns`, `rows`, `load()`): each is read back when logged, one
-    at a time."""
-    stored = [hasattr(f, "load") for _, f in flights]
+    be compare's StoredFlight (its series on disk: `columns`, `rows`, `pieces()`): each is read back as it is
+    logged, a piece at a time."""
+    stored = [hasattr(f, "pieces") for _, f in flights]
     _check_space(path, sum(f.rows if s else len(f.frame) for (_, f), s in zip(flights, stored, strict=True)))
     laws = list(dict.fromkeys(law for law, _ in flights))  # a law's colour is the same in every scenario
     scenarios = list(dict.fromkeys(flight.scenario.name for _, flight in flights))
@@ -96,14 +103,13 @@ def write_comparison_rrd(path: Path, flights: list[tuple[str, object]]) -> None:
     rec = rr.RecordingStream(application_id="fwjsb", recording_id="comparison")
     rec.save(str(path), default_blueprint=comparison_blueprint(scenarios, laws_of, panels_of_scenario))
     first_of = {}
-    for (law, flight), is_stored in zip(flights, stored, strict=True):
+    for law, flight in flights:
         sc = flight.scenario.name
         if sc not in first_of:
             first_of[sc] = flight
             rec.log(f"/{sc}", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
             log_desired(rec, f"/{sc}", flight.scenario, flight.path, flight.airspeed_ref_mps, _h0(flight))
-        log_finished(rec, f"/{sc}/{law}", flight.load() if is_stored else flight, law, law_colour(laws.index(law)),
-                     path)
+        log_finished(rec, f"/{sc}/{law}", flight, law, law_colour(laws.index(law)), path)
     for sc, first in first_of.items():
         lines = [f"{law}: {status_line(f)}" for law, f in flights if f.scenario.name == sc]
         rec.log(f"/{sc}/legend", rr.TextDocument(legend(first.scenario, [(law, laws.index(law)) for law in laws_of[sc]],
