@@ -19,6 +19,8 @@ import tempfile
 import time
 from pathlib import Path
 
+from machine import Load
+
 ROOT = Path(__file__).resolve().parents[1]
 SCENARIO = ROOT / "scenarios" / "circle-r40-calm.yaml"
 LAWS = "flores,l1_tecs,npfg_tecs"
@@ -42,17 +44,17 @@ def peak_mb(args: list[str], tree: Path = ROOT) -> tuple[float, float]:
 
 def main(hours: float, ref: Path | None) -> str:
     duration = f"duration_s={3600 * hours:g}"
+    load = Load()
     with tempfile.TemporaryDirectory() as d:
-        load0 = os.getloadavg()[0]
         one, one_wall = peak_mb(["run", str(SCENARIO), "--set", duration, "--out", f"{d}/run"])
         many, many_wall = peak_mb(["compare", str(SCENARIO), "--laws", LAWS, "--set", duration, "--out", f"{d}/cmp"])
         rrd = (Path(d) / "cmp" / "comparison.rrd").stat().st_size / 1e6
         before = peak_mb(["compare", str(SCENARIO), "--laws", LAWS, "--set", duration, "--out", f"{d}/before"],
                          ref) if ref is not None else None
-        load1 = os.getloadavg()[0]
+        load.sample()
     lines = [
         f"{hours:g} h flights of circle-r40-calm at 40 Hz ({int(hours * 3600 * 40):,} rows each), everything written "
-        f"(load {load0:.1f}-{load1:.1f} on {os.cpu_count()} cores):",
+        f"({load}):",
         f"  fwjsb run, one flight (flores):               peak {one:5.0f} MB  {one_wall:5.0f} s",
         f"  fwjsb compare, 3 laws ({LAWS}): peak {many:5.0f} MB  {many_wall:5.0f} s  comparison.rrd {rrd:.0f} MB",
     ]
