@@ -19,7 +19,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from machine import Load
+from machine import Load, write_readme_block
 
 ROOT = Path(__file__).resolve().parents[1]
 SCENARIO = ROOT / "scenarios" / "circle-r40-calm.yaml"
@@ -71,8 +71,4 @@ if __name__ == "__main__":
     text = main(hours, ref)
     print(text)
     if "--readme" in sys.argv:
-        from fwjsb.outputs.markdown import replace_block
-
-        readme = ROOT / "README.md"
-        print(("updated " if replace_block(readme, "compare-memory", "```\n" + text + "\n```") else "unchanged ")
-              + str(readme))
+        write_readme_block("compare-memory", text)

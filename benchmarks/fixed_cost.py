@@ -24,6 +24,8 @@ import tempfile
 import time
 from pathlib import Path
 
+from machine import write_readme_block
+
 ROOT = Path(__file__).resolve().parents[1]
 ROUNDS = 7
 
@@ -134,8 +136,4 @@ if __name__ == "__main__":
     text = main()
     print(text)
     if "--readme" in sys.argv:
-        from fwjsb.outputs.markdown import replace_block
-
-        readme = ROOT / "README.md"
-        print(("updated " if replace_block(readme, "fixed-cost", "```\n" + text + "\n```") else "unchanged ")
-              + str(readme))
+        write_readme_block("fixed-cost", text)

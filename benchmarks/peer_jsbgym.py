@@ -20,10 +20,10 @@ import os
 import statistics
 import sys
 import time
-from pathlib import Path
 
 import jsbsim
 import numpy as np
+from machine import write_readme_block
 
 ROUNDS = 7
 PER_ROUND = 3  # episodes, flights, and bare runs of the same length, in each round
@@ -165,8 +165,4 @@ if __name__ == "__main__":
     text = main()
     print(text)
     if "--readme" in sys.argv:
-        from fwjsb.outputs.markdown import replace_block
-
-        readme = Path(__file__).resolve().parents[1] / "README.md"
-        print(("updated " if replace_block(readme, "peer-jsbgym", "```\n" + text + "\n```") else "unchanged ")
-              + str(readme))
+        write_readme_block("peer-jsbgym", text)

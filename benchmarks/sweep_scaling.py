@@ -16,7 +16,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from machine import Load
+from machine import Load, write_readme_block
 
 from fwjsb.core.resources import SCENARIO_DIR
 from fwjsb.studies import sweep
@@ -94,8 +94,4 @@ if __name__ == "__main__":
     text = main()
     print(text)
     if "--readme" in sys.argv:
-        from fwjsb.outputs.markdown import replace_block
-
-        readme = Path(__file__).resolve().parents[1] / "README.md"
-        print(("updated " if replace_block(readme, "sweep-scaling", "```\n" + text + "\n```") else "unchanged ")
-              + str(readme))
+        write_readme_block("sweep-scaling", text)
