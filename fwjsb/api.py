@@ -121,11 +121,12 @@ def compare(scenarios: Iterable[str | os.PathLike], laws: Sequence[str], overrid
     from fwjsb.studies import compare as study
 
     files = [_scenario_file(s) for s in scenarios]
+    plan = study.plan_flights(files, list(laws), list(overrides))  # every flight validated before out is made
     if out is None:  # the table is all that is kept: no flight's series is held
-        return study.table(study.fly_all(files, list(laws), list(overrides),
+        return study.table(study.fly_all(files, list(laws), list(overrides), plan=plan,
                                          keep=lambda _, __, flight: replace(flight, frame=None)))
     writer = study.ComparisonWriter(Path(out))  # each series to disk as it is flown
-    flights = study.fly_all(files, list(laws), list(overrides), keep=writer.add)
+    flights = study.fly_all(files, list(laws), list(overrides), plan=plan, keep=writer.add)
     writer.finish(rrd)
     return study.table(flights)
 

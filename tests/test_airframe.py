@@ -6,6 +6,7 @@ import pytest
 
 from fwjsb.airframe.model import load_airframe
 from fwjsb.core.errors import InputError, TrimError
+from fwjsb.core.resources import AIRCRAFT_DIR
 from fwjsb.core.states import Command
 from fwjsb.plants.jsbsim.adapter import LBF_TO_N
 from fwjsb.plants.jsbsim.plant import InitialState, JSBSimPlant
@@ -115,3 +116,73 @@ def test_interp_pair_is_two_interp_scalars_with_one_search(airframe):
     for x in [*rng.uniform(-2.0, 2.0, 500), *xs, -3.0, 3.0]:
         assert interp_pair(float(x), xs, ys, zs) == (interp_scalar(x, xs, ys), interp_scalar(x, xs, zs))
     assert all(math.isnan(v) for v in interp_pair(math.nan, xs, ys, zs))
+
+
+def _copied_aircraft(tmp_path, edit):
+    import shutil
+
+    from fwjsb.core.resources import AIRCRAFT_DIR
+
+    folder = tmp_path / "aircraft" / "copy"
+    shutil.copytree(AIRCRAFT_DIR / "uav3kg", folder)
+    xml = folder / "copy.xml"
+    (folder / "uav3kg.xml").rename(xml)
+    xml.write_text(edit(xml.read_text()))
+    return xml
+
+
+@pytest.mark.parametrize(("edit", "message"), [
+    (lambda t: t.replace("<x> 0.05 </x> <y> 0 </y> <z> -0.15 </z>", "<x> nan </x> <y> 0 </y> <z> -0.15 </z>", 1),
+     "not a finite point"),
+    (lambda t: t.replace('<point name="TAIL"> <location unit="M">', '<point name="TAIL"> <location unit="DEG">'),
+     "'DEG' is not a length"),
+    (lambda t: t.replace('<location name="CG" unit="M">', '<location name="CG" unit="KG">'), "'KG' is not a length"),
+], ids=["nan", "angle unit", "mass unit on the CG"])
+def test_a_hull_point_or_cg_that_is_not_a_finite_length_is_one_clear_input_error(tmp_path, edit, message):
+    """Issue 27: the hull is what ground contact is judged on; a point it cannot place is refused, naming the file."""
+    xml = _copied_aircraft(tmp_path, edit)
+    with pytest.raises(InputError, match=message) as e:
+        load_airframe(str(xml))
+    assert "\n" not in str(e.value) and "copy.xml" in str(e.value)
+
+
+OWN_EXTERNAL_REACTIONS = """<external_reactions>
+    <force name="other" frame="BODY">
+      <function><value> 0 </value></function>
+      <location unit="M"> <x> 0 </x> <y> 0 </y> <z> 0 </z> </location>
+      <direction> <x> 1 </x> <y> 0 </y> <z> 0 </z> </direction>
+    </force>
+  </external_reactions>
+
+  """
+
+
+@pytest.mark.parametrize("edit", [
+    lambda t: t.replace('<location name="CG" unit="M"> <x> 0.30 </x>',
+                        '<location unit="IN" name="CG"> <x> 11.811 </x>'),
+    lambda t: t.replace('<axis name="DRAG">', '<axis name="DRAG" unit="LBS">'),
+    lambda t: t.replace("<propulsion>", OWN_EXTERNAL_REACTIONS + "<propulsion>"),
+], ids=["CG in inches, attributes swapped", "DRAG axis with a unit", "its own external reactions"])
+def test_the_uncertainty_machinery_fits_other_valid_spellings_of_the_file(tmp_path, edit):
+    """An uncertain airplane's copy loads in JSBSim with every entry, however the file spells what it reads."""
+    import jsbsim
+
+    from fwjsb.airframe.properties import CATALOGUE
+    from fwjsb.airframe.variants import variant_xml
+
+    copy = variant_xml(_copied_aircraft(tmp_path, edit), uncertainty=True)
+    fdm = jsbsim.FGFDMExec(str(copy.parent.parent.parent), None)
+    fdm.set_aircraft_path(copy.parent.parent.name)
+    assert fdm.load_model(copy.stem)
+    pm = fdm.get_property_manager()
+    assert all(pm.get_node(p.name) is not None for p in CATALOGUE if p.uncertainty)
+
+
+def test_an_uncertain_airplane_whose_file_lacks_what_the_machinery_needs_is_one_line():
+    from fwjsb.airframe.uncertainty_xml import add_uncertainty_machinery
+
+    text = (AIRCRAFT_DIR / "uav3kg" / "uav3kg.xml").read_text()
+    no_drag = text.replace('<axis name="DRAG">', '<axis name="SIDEWAYS">', 1)
+    with pytest.raises(InputError, match="uncertainty: x.xml has no DRAG axis") as e:
+        add_uncertainty_machinery(no_drag, "x.xml")
+    assert "\n" not in str(e.value)

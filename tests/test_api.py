@@ -318,3 +318,11 @@ def test_compare_writes_each_flight_as_it_lands_and_holds_only_what_the_table_an
     for law in ("flores", "npfg_tecs"):
         assert any(e.startswith(f"/circle-r40-calm/{law}/") for e in entities), law
     assert (tmp_path / "cmp" / "comparison.md").read_text().count("circle-r40-calm") == 2
+
+
+@pytest.mark.parametrize(("laws", "overrides"), [(["no_such_law"], []), (["flores"], ["duration_s=-3"])],
+                         ids=["unknown law", "bad override"])
+def test_compare_with_out_validates_every_flight_before_it_makes_out(tmp_path, laws, overrides):
+    with pytest.raises(fwjsb.InputError):
+        fwjsb.compare(["circle-r40-calm"], laws, overrides, out=tmp_path / "cmp")
+    assert not (tmp_path / "cmp").exists()

@@ -6,6 +6,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 import fwjsb.control.flores as flores
@@ -131,3 +132,28 @@ def test_the_hull_is_the_xmls_gear_wing_tips_and_tail_from_the_cg_in_body_axes()
     hull = {p.name: (round(p.x_m, 9), round(p.y_m, 9), round(p.z_m, 9)) for p in load_airframe("uav3kg").hull}
     assert hull == {"nose": (0.25, 0.0, 0.15), "left main": (-0.06, -0.15, 0.15), "right main": (-0.06, 0.15, 0.15),
                     "left wing tip": (-0.05, -1.0, 0.0), "right wing tip": (-0.05, 1.0, 0.0), "tail": (-0.9, 0.0, 0.05)}
+
+
+# --- a law's post-flight columns (Controller.flight_columns): bad ones are a named fault, the flight kept ----------
+@pytest.mark.parametrize(("columns", "detail"), [
+    (lambda n: {"extra": np.zeros(3)}, "has shape (3,)"),
+    (lambda n: {"x_m": np.zeros(n)}, "a column the flight records"),
+    (lambda n: {"cross_track_m": np.zeros(n)}, "a column the flight records"),
+], ids=["wrong length", "a recorded column", "a track column"])
+def test_bad_post_flight_columns_are_a_fault_and_the_flight_is_kept(monkeypatch, columns, detail):
+    monkeypatch.setattr(flores.FloresController, "flight_columns", lambda self, frame: columns(len(frame)))
+    flight = run(load_scenario(GROUND, ["duration_s=2"]))
+    assert flight.fault is not None and flight.fault.name == "internal_error" and detail in flight.fault.detail
+    assert len(flight.frame) == 80 and not flight.frame["x_m"].eq(0).all()
+
+
+def test_post_flight_columns_go_in_by_position_named_or_not(monkeypatch):
+    """A Series' index is not the rows: named (rows reserved) and unnamed columns alike take its values in order."""
+    import pandas as pd
+
+    monkeypatch.setattr(flores.FloresController, "flight_column_names", ("named_v",))
+    monkeypatch.setattr(flores.FloresController, "flight_columns",
+                        lambda self, frame: {"named_v": pd.Series(np.arange(len(frame)))[::-1],
+                                             "unnamed_v": pd.Series(np.arange(len(frame)))[::-1]})
+    frame = run(load_scenario(GROUND, ["duration_s=2"])).frame
+    assert frame["named_v"].tolist() == frame["unnamed_v"].tolist() == list(range(len(frame) - 1, -1, -1))

@@ -61,3 +61,36 @@ def test_the_kept_models_are_bounded():
         for _ in range(3):
             run(fwjsb.load("circle-r40-calm", ["duration_s=0.5", f"rate_hz={rate}"]))
     assert all(len(models) <= loaded_models.PER_AIRPLANE for models in loaded_models._kept.values())
+
+
+def test_a_loop_finished_mid_flight_keeps_its_model():
+    """finish() before the flight is done leaves the loop steppable: its model is not given to the next flight."""
+    sc = fwjsb.load("circle-r40-calm", ["duration_s=3"])
+    fresh = _fresh(sc)
+    a = fwjsb.FlightLoop(sc)
+    a.reset()
+    for _ in range(20):
+        a.step()
+    a.finish()
+    b = fwjsb.FlightLoop(sc)
+    b.reset()
+    assert a.plant.fdm is not b.plant.fdm
+    while not b.done:
+        b.step()
+        if not a.done:
+            a.step()
+    assert _same(fresh, b.finish().frame) == []
+
+
+def test_an_aircraft_with_component_noise_is_never_reused(tmp_path):
+    """A sensor's <noise> keeps a random state no property reaches, so its models are not kept."""
+    import shutil
+
+    from fwjsb.core.resources import AIRCRAFT_DIR
+
+    folder = tmp_path / "aircraft" / "noisy"
+    shutil.copytree(AIRCRAFT_DIR / "uav3kg", folder)
+    (folder / "uav3kg.xml").rename(folder / "noisy.xml")
+    assert loaded_models.reusable(AIRCRAFT_DIR / "uav3kg" / "uav3kg.xml")
+    (folder / "Engines" / "noise.xml").write_text("<sensor><noise> 1 </noise></sensor>")
+    assert not loaded_models.reusable(folder / "noisy.xml")

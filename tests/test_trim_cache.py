@@ -72,3 +72,68 @@ def test_an_unwritable_cache_is_a_miss_without_a_word(cache, monkeypatch, tmp_pa
     monkeypatch.setenv("FWJSB_CACHE_DIR", str(blocker))  # its trims/ cannot be made under a file
     _flight()
     assert capsys.readouterr().err == ""
+
+
+@pytest.mark.parametrize("damage", [
+    "[" * 200_000 + "]" * 200_000,  # deep enough to exhaust the JSON parser
+    '{"trim": {"airspeed_mps": "13"}, "controls": {}, "phi": 0.0}',
+    "TYPES", "NAN_PHI", "NULL_FIELD", "EXTRA_CONTROL"], ids=["deep", "strings", "types", "nan", "null", "extra"])
+def test_a_file_this_code_did_not_write_is_a_miss(cache, damage):
+    import json
+
+    folder, twins = cache
+    _flight()
+    (path,) = folder.glob("*.json")
+    entry = json.loads(path.read_text())
+    if damage == "TYPES":
+        entry["controls"] = {k: str(v) for k, v in entry["controls"].items()}
+    elif damage == "NAN_PHI":
+        entry["phi"] = float("nan")
+    elif damage == "NULL_FIELD":
+        entry["trim"]["alpha_rad"] = None
+    elif damage == "EXTRA_CONTROL":
+        entry["controls"]["no_such_node"] = 0.0
+    path.write_text(json.dumps(entry) if damage.isupper() else damage)
+    trimmed = _flight()
+    assert len(twins) == 2 and len(trimmed) > 0  # trimmed again, and flown
+
+
+def test_a_fifo_where_a_trim_should_be_is_a_miss_not_a_hang(cache):
+    import os
+
+    folder, twins = cache
+    _flight()
+    (path,) = folder.glob("*.json")
+    path.unlink()
+    os.mkfifo(path)
+    _flight()
+    assert len(twins) == 2
+
+
+def test_no_home_to_keep_a_cache_in_is_no_cache(monkeypatch):
+    from pathlib import Path
+
+    monkeypatch.delenv("FWJSB_CACHE_DIR", raising=False)
+    monkeypatch.delenv("XDG_CACHE_HOME", raising=False)
+
+    def no_home():
+        raise RuntimeError("Could not determine home directory.")
+
+    monkeypatch.setattr(Path, "home", staticmethod(no_home))
+    assert trim_cache.cache_dir() is None
+    assert trim_cache.load("anything") is None
+    trim_cache.save("anything", {})
+
+
+def test_the_key_covers_every_file_of_the_aircraft_folder(tmp_path):
+    import shutil
+
+    from fwjsb.airframe.variants import aircraft_digest
+    from fwjsb.core.resources import AIRCRAFT_DIR
+
+    folder = tmp_path / "uav3kg"
+    shutil.copytree(AIRCRAFT_DIR / "uav3kg", folder)
+    before = aircraft_digest(folder / "uav3kg.xml")
+    (folder / "Systems").mkdir()
+    (folder / "Systems" / "extra.xml").write_text("<system/>")
+    assert aircraft_digest(folder / "uav3kg.xml") != before

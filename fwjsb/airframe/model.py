@@ -248,14 +248,20 @@ def _number(el: ET.Element | None, where: str) -> float:
         raise InputError(where, f"not a number: {el.text.strip()!r}") from None
 
 
+_LENGTHS = ("M", "FT", "IN")  # the units a JSBSim <location> takes
+
+
 def _location_m(loc: ET.Element, where: str) -> tuple[float, float, float]:
-    """A JSBSim <location> in metres (JSBSim's default unit is the inch), structural frame."""
+    """A JSBSim <location> in metres (JSBSim's default unit is the inch), structural frame: finite numbers."""
     if loc is None:
         raise InputError(where, "missing from the aircraft XML")
-    scale = _TO_SI[loc.get("unit", "IN")] if loc.get("unit", "IN") in _TO_SI else None
-    if scale is None:
-        raise InputError(where, f"unknown length unit {loc.get('unit')!r}")
-    return tuple(_number(loc.find(axis), f"{where}/{axis}") * scale for axis in "xyz")
+    unit = loc.get("unit", "IN")
+    if unit not in _LENGTHS:
+        raise InputError(where, f"unit {unit!r:.20} is not a length ({', '.join(_LENGTHS)})")
+    point = tuple(_number(loc.find(axis), f"{where}/{axis}") * _TO_SI[unit] for axis in "xyz")
+    if not all(map(math.isfinite, point)):
+        raise InputError(where, f"not a finite point: {point}")
+    return point
 
 
 def _hull(root: ET.Element, cg: tuple[float, float, float], where: str) -> tuple[HullPoint, ...]:
@@ -385,4 +391,4 @@ def load_airframe(name_or_path: str) -> Airframe:
         aileron_max_rad=_scale_range(root, P.XML_AILERON_SCALE.name),
         rudder_max_rad=_scale_range(root, P.XML_RUDDER_SCALE.name),
         propeller=propeller, motor=motor,
-        hull=_hull(root, _location_m(mb.find("location[@name='CG']"), "mass_balance/CG"), str(path)))
+        hull=_hull(root, _location_m(mb.find("location[@name='CG']"), f"{path}: mass_balance/CG"), str(path)))

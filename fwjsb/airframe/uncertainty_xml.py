@@ -117,16 +117,16 @@ def add_uncertainty_machinery(text: str, where: str = "aircraft XML") -> str:
     """The aircraft XML `text` with the uncertainty's entries added (see the module's doc)."""
     if P.UNC_LIFT_SCALE.name in text:
         raise InputError("uncertainty", f"{where} already carries the uncertainty machinery")
-    cg = _once(r'<location name="CG"[^>]*>.*?</location>', text, where, "mass_balance CG location").group(0)
-    cg_location = cg.replace(' name="CG"', "")
+    cg = _once(r'<location\b[^>]*\bname="CG"[^>]*>.*?</location>', text, where, "mass_balance CG location").group(0)
+    cg_location = re.sub(r'\s+name="CG"', "", cg, count=1)
     thruster = _once(r"<thruster\b.*?</thruster>", text, where, "thruster").group(0)
     thruster_location = _once(r"<location\b.*?</location>", thruster, where, "thruster location").group(0)
 
     def before_axis_end(text: str, axis: str, block: str) -> str:
-        m = _once(rf'<axis name="{axis}">.*?\n( *</axis>)', text, where, f"{axis} axis")
+        m = _once(rf'<axis\b[^>]*\bname="{axis}"[^>]*>.*?\n( *</axis>)', text, where, f"{axis} axis")
         return text[:m.start(1)] + block + text[m.start(1):]
 
-    drag_axis = _once(r'<axis name="DRAG">(.*?)</axis>', text, where, "DRAG axis").group(1)
+    drag_axis = _once(r'<axis\b[^>]*\bname="DRAG"[^>]*>(.*?)</axis>', text, where, "DRAG axis").group(1)
     drag_terms = "\n".join(f"            <property> {name} </property>"
                            for name in re.findall(r'<function name="([^"]+)"', drag_axis))
     names = {key: prop.name for key, prop in NAMES.items()}
@@ -137,7 +137,13 @@ def add_uncertainty_machinery(text: str, where: str = "aircraft XML") -> str:
     text = text[:m.end()] + _AERO_PROPERTIES.format(**names) + text[m.end():]
     m = _once(r"<flight_control\b", text, where, "flight_control")
     text = text[:m.start()] + _MOTOR_SYSTEM.format(**names) + text[m.start():]
-    m = _once(r"<propulsion>", text, where, "propulsion")
-    text = text[:m.start()] + _PROPELLER_FORCE.format(thruster_location=thruster_location, **names) + text[m.start():]
+    force = _PROPELLER_FORCE.format(thruster_location=thruster_location, **names)
+    if "<external_reactions" in text:  # the file's own: the force joins them (JSBSim reads one such element)
+        m = _once(r"\n( *)</external_reactions>", text, where, "</external_reactions>")
+        inner = force[force.index("\n") + 1:force.rindex("  </external_reactions>")]
+        text = text[:m.start() + 1] + inner + text[m.start() + 1:]
+    else:
+        m = _once(r"<propulsion>", text, where, "propulsion")
+        text = text[:m.start()] + force + text[m.start():]
     m = _once(r"\n( *</mass_balance>)", text, where, "mass_balance")
     return text[:m.start(1)] + _POINT_MASS.format(cg_location=cg_location) + text[m.start(1):]

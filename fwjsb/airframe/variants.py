@@ -85,10 +85,11 @@ def variant_xml(xml: Path, inertia: str = "realistic", rotor_ixx_kg_m2: float | 
 
 
 def aircraft_digest(xml: Path) -> str:
-    """A digest of what JSBSim reads for the airplane `xml`: the file and its Engines/ folder (the trim cache's key,
-    fwjsb/plants/jsbsim/trim_cache.py: an edited file is a new airplane)."""
-    h = hashlib.sha256(xml.read_bytes())
-    for part in sorted((xml.parent / "Engines").glob("*.xml")):
-        h.update(part.name.encode())
+    """A digest of everything JSBSim may read for the airplane `xml`: every file of its folder, subfolders too
+    (Engines/, Systems/, ...), by name and content (the trim cache's key, fwjsb/plants/jsbsim/trim_cache.py: an
+    edited file is a new airplane)."""
+    h = hashlib.sha256(xml.name.encode())
+    for part in sorted(p for p in xml.parent.rglob("*") if p.is_file()):
+        h.update(str(part.relative_to(xml.parent)).encode())
         h.update(part.read_bytes())
     return h.hexdigest()

@@ -139,11 +139,14 @@ class FlightLoop:
                 self.ctl = law.build(LawSetup(sc, self.airframe, self.path, self.v_ref, self.dt_s))
             self.sensors = make_sensors(sc, self.dt_s)  # None: the law reads the truth
             diagnostics = tuple(self.ctl.diagnostics._fields) if self.ctl is not None else ()
-            # the law's post-flight columns, if it names them, get their rows in the recording (recorder.py)
-            post = (*TRACK_COLUMNS, *getattr(self.ctl, "flight_column_names", ()))
-            self.recorder = Recorder(self.n_guidance, COLUMNS + diagnostics
-                                     + ((*MEASURED_COLUMNS, *self.sensors.columns) if self.sensors is not None else ()),
-                                     post)
+            recorded = COLUMNS + diagnostics + ((*MEASURED_COLUMNS, *self.sensors.columns) if self.sensors is not None
+                                                else ())
+            # the law's post-flight columns, if it names them, get their rows in the recording (recorder.py); a name
+            # of a recorded column gets none (flight_columns may not replace a recorded column: finish refuses it)
+            named = getattr(self.ctl, "flight_column_names", ())
+            named = (named,) if isinstance(named, str) else tuple(dict.fromkeys(named))
+            post = (*TRACK_COLUMNS, *(n for n in named if n not in recorded and n not in TRACK_COLUMNS))
+            self.recorder = Recorder(self.n_guidance, recorded, post)
             self._checked = itemgetter(*(Command._fields.index(f) for f in registry.COMMAND_FIELDS[self.family]))
             self.monitor = FaultMonitor(sc.faults, self.airframe.stall_alpha_rad, self.dt_s)
             try:
@@ -260,16 +263,24 @@ class FlightLoop:
         unnamed = {}  # post-flight columns the law did not name in flight_column_names
         try:
             for name, column in (ctl.flight_columns(frame) if ctl is not None else {}).items():
+                if name in frame.columns and name not in recorder.post[len(TRACK_COLUMNS):]:
+                    raise ValueError(f"flight_columns returned {name!r:.40}, a column the flight records: it may only "
+                                     "add columns")
+                values = np.asarray(column)  # by position, named or not (a Series' index is not the rows')
+                if values.shape != (len(frame),):
+                    raise ValueError(f"flight_columns' {name!r:.40} has shape {values.shape}, not the flight's "
+                                     f"{len(frame)} rows")
                 if name in recorder.post:
-                    recorder.set_post(name, column)
+                    recorder.set_post(name, values.astype(float))  # its reserved row: numbers
                 else:
-                    unnamed[name] = column
+                    unnamed[name] = values
         except Exception as e:  # noqa: BLE001 - the flight is kept; its diagnostics are missing
             self._late_fault(e)
+            unnamed = {}
         frame = recorder.frame()  # again: one block over the recording, the law's columns now filled
         with _no_fragmentation_warning():
-            for name, column in unnamed.items():
-                frame[name] = column
+            for name, values in unnamed.items():
+                frame[name] = values
         metrics = self._metrics(recorder.arrays(), wall=time.perf_counter() - self._wall0)
         own_metrics = {}
         try:
@@ -293,8 +304,10 @@ class FlightLoop:
         metrics["wind_speed_mps"] = math.hypot(wind[0], wind[1])
         metrics["wind_from_deg"] = math.degrees(math.atan2(-wind[1], -wind[0])) % 360.0 if any(wind[:2]) else None
         plant = getattr(self, "plant", None)
-        if hasattr(plant, "release") and (fault is None or fault.name not in _UNTRUSTED):
-            plant.release()  # its JSBSim model may fly the next flight of this process (plants/jsbsim/loaded_models.py)
+        if hasattr(plant, "release") and self.done and (fault is None or fault.name not in _UNTRUSTED):
+            # its JSBSim model may fly the next flight of this process (plants/jsbsim/loaded_models.py); not while
+            # the loop may still be stepped (finish() asked for mid-flight)
+            plant.release()
         self._finished = Flight(sc, frame, metrics, self.status, fault, self.path, self.v_ref, self.trim)
         return self._finished
 

@@ -325,8 +325,9 @@ class SensorsSpec(Section):
 
 class UncertaintySpec(Section):
     """How the flown airplane differs from the nominal one that the law and the inner loops are built on (the
-    aircraft XML as fwjsb.airframe.model reads it), for Monte Carlo sweeps. Realised inside JSBSim by entries of the
-    aircraft XML; the defaults are the nominal airplane, bit for bit (docs/aircraft.md, "Uncertainty for sweeps").
+    aircraft XML as fwjsb.airframe.model reads it), for Monte Carlo sweeps. Realised inside JSBSim by entries written
+    into a copy of the aircraft XML (fwjsb/airframe/uncertainty_xml.py); at the defaults the shipped file flies, the
+    nominal airplane, bit for bit (docs/aircraft.md, "Uncertainty for sweeps").
     The point-mass plant flies mass_scale, lift_scale and drag_scale only."""
 
     mass_scale: Number = num(1.0, ge=0.5, le=2.0, doc="true mass / nominal: a point mass at the CG (the inertias "
@@ -594,6 +595,11 @@ def _check_consistency(sc: Scenario) -> None:
 
     if sc.aircraft not in aircraft_names():
         raise InputError("aircraft", f"unknown aircraft {sc.aircraft!r:.40} (shipped: {', '.join(aircraft_names())})")
+    if kind.flies_all_uncertainty and sc.uncertainty != UncertaintySpec():
+        from fwjsb.airframe.uncertainty_xml import add_uncertainty_machinery
+
+        xml = sc.airframe_xml()  # the uncertain airplane's copy must be writable from this file: say so now
+        add_uncertainty_machinery(xml.read_text(), str(xml))
     try:
         path = sc.path.build()
     except ValueError as e:

@@ -9,15 +9,19 @@ flight can tell:
   the FCS commands and components, the engines, the winds and the turbulence's states), and
 - every property fwjsb writes is put back to the value it had when the model was loaded (the inner loops' gains,
   set-points and integrators, the trims, the wind, the turbulence's settings, the sensor errors), and
-- the initial-condition object is put back at rest (restore()).
+- the initial-condition object is put back at rest, and JSBSim's random numbers are reseeded as at load
+  (restore()).
 
 A model is not given back after a flight with a discrete gust (JSBSim's gust profile is not reset by InitModel) or
-one that ended on a numerical fault (a model that produced NaN is not trusted again). tests/test_loaded_models.py
+one that ended on a numerical fault (a model that produced NaN is not trusted again), and never for an aircraft whose
+files give a component <noise> (a sensor's noise keeps a random state no property reaches: a reused model drew other
+numbers than a fresh one). tests/test_loaded_models.py
 flies the shipped scenarios on reused models against fresh ones, bit for bit.
 """
 
 from __future__ import annotations
 
+from functools import lru_cache
 from pathlib import Path
 
 from fwjsb.airframe import properties as P
@@ -41,6 +45,7 @@ class LoadedModel:
         self._as_loaded = tuple((node, node.get_double_value()) for attr, prop in P.writable_entries()
                                 if prop.name not in _ACTIONS and not prop.name.startswith("ic/")
                                 and (node := getattr(nodes, attr)) is not None)
+        self._seed = nodes.random_seed.get_double_value()  # JSBSim's random numbers (the turbulence's)
 
     def restore(self) -> None:
         """Back to the state a flight can tell from a freshly loaded model (the module's doc)."""
@@ -53,6 +58,7 @@ class LoadedModel:
         self.fdm.reset_to_initial_conditions(0)
         for node, value in self._as_loaded:
             node.set_double_value(value)
+        self.nodes.random_seed.set_double_value(self._seed)  # reseeded: the random numbers start over as at load
 
 
 def take(key: tuple) -> LoadedModel | None:
@@ -62,6 +68,12 @@ def take(key: tuple) -> LoadedModel | None:
     model = models.pop()
     model.restore()
     return model
+
+
+@lru_cache(maxsize=32)
+def reusable(xml: Path) -> bool:
+    """Whether a model of the aircraft `xml` may be reused: none of its folder's files gives a component <noise>."""
+    return not any(b"<noise" in part.read_bytes() for part in xml.parent.rglob("*.xml"))
 
 
 def give(key: tuple, model: LoadedModel) -> None:

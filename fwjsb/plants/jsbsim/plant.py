@@ -139,6 +139,27 @@ def flown_xml(xml: Path, physical_rotor: bool, uncertain: bool) -> Path:
     return variant_xml(xml, rotor_ixx_kg_m2=rotor, uncertainty=uncertain)
 
 
+def _cached_trim(entry) -> tuple | None:
+    """(TrimResult, controls, bank) from a trim cache entry, None unless it is exactly what _trim_with_twin saves:
+    every TrimResult field and every control of _TRIM_CONTROLS, each a finite float (L/D may be NaN), and a bank."""
+
+    def number(value, finite: bool = True) -> bool:
+        return type(value) is float and (math.isfinite(value) or not finite)
+
+    try:
+        trim, controls, phi = entry["trim"], entry["controls"], entry["phi"]
+        fields = [f.name for f in TrimResult.__dataclass_fields__.values()]
+        if sorted(trim) != sorted(fields) or sorted(controls) != sorted(_TRIM_CONTROLS) or not number(phi):
+            return None
+        if not all(number(trim[f], finite=f != "lift_to_drag") for f in fields):
+            return None
+        if not all(number(v) for v in controls.values()):
+            return None
+        return TrimResult(**trim), dict(controls), phi
+    except (TypeError, KeyError, AttributeError):
+        return None
+
+
 class JSBSimPlant:
     def __init__(self, aircraft: str = "uav3kg", rate_hz: float = 120.0,
                  inner: InnerLoopSettings | None = None, origin: GeoOrigin | None = None,
@@ -223,9 +244,10 @@ class JSBSimPlant:
 
     def release(self) -> None:
         """The flight is over: its JSBSim model may serve the next plant of the same airplane in this process
-        (fwjsb/plants/jsbsim/loaded_models.py). Not after a gust, whose profile JSBSim does not reset. The plant
-        must not be stepped again."""
-        if self._model is not None and self.environment.gust is None:
+        (fwjsb/plants/jsbsim/loaded_models.py). Not after a gust, whose profile JSBSim does not reset, nor for an
+        airplane with a component <noise>. The plant must not be stepped again."""
+        reusable = self.environment.gust is None and loaded_models.reusable(Path(self._model_key[0]))
+        if self._model is not None and reusable:
             loaded_models.give(self._model_key, self._model)
         self._model = None
 
@@ -352,10 +374,10 @@ class JSBSimPlant:
             # on disk too, keyed by the files the twin flies: a fresh process does not trim again
             on_disk = trim_cache.key(_digest(flown_xml(heavy, False, self._uncertain)), self.dt,
                                      self.adapter.origin, replace(initial, trimmed=True), self.uncertainty)
-            entry = trim_cache.load(on_disk)
-            try:
-                _TWIN_TRIMS[key] = (TrimResult(**entry["trim"]), dict(entry["controls"]), float(entry["phi"]))
-            except (TypeError, KeyError, ValueError):  # no file, or not one this code wrote: trim
+            cached = _cached_trim(trim_cache.load(on_disk))
+            if cached is not None:
+                _TWIN_TRIMS[key] = cached
+            else:  # no file, or not one this code wrote: trim
                 twin = JSBSimPlant(str(heavy), 1.0 / self.dt, InnerLoopSettings(), self.adapter.origin,
                                    uncertainty=self.uncertainty, physical_rotor=False)  # the same airplane, still air
                 twin_trim = twin.reset(replace(initial, trimmed=True))

@@ -17,6 +17,7 @@ from __future__ import annotations
 import hashlib
 import json
 import os
+import stat
 import tempfile
 from pathlib import Path
 
@@ -40,13 +41,20 @@ def _code() -> str:
     return _code_digest
 
 
+MAX_BYTES = 65_536  # a trim's file is ~1 kB: anything larger is not one this code wrote
+
+
 def cache_dir() -> Path | None:
+    """Where the trims are, None for nowhere (off, or no home to put them in)."""
     setting = os.environ.get("FWJSB_CACHE_DIR")
     if setting == "off":
         return None
     if setting:
         return Path(setting) / "trims"
-    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
+    try:
+        base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
+    except RuntimeError:  # no $HOME and no password entry (a container's anonymous user): no cache
+        return None
     return Path(base) / "fwjsb" / "trims"
 
 
@@ -58,12 +66,18 @@ def key(aircraft_digest: str, *condition) -> str:
 
 
 def load(name: str) -> dict | None:
+    """The entry saved under `name`, or None: no file, or one that is not a small regular file of JSON (a FIFO
+    would block the read, a deeply nested array would exhaust the parser)."""
     folder = cache_dir()
     if folder is None:
         return None
     try:
-        return json.loads((folder / f"{name}.json").read_text())
-    except (OSError, ValueError):
+        path = folder / f"{name}.json"
+        info = path.stat()
+        if not stat.S_ISREG(info.st_mode) or info.st_size > MAX_BYTES:
+            return None
+        return json.loads(path.read_text())
+    except (OSError, ValueError, RecursionError):
         return None
 
 
