@@ -14,9 +14,12 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
+from typing import TYPE_CHECKING
 
 import numpy as np
-import pandas as pd
+
+if TYPE_CHECKING:  # only named in a signature: the CLI imports this module before it knows it needs pandas
+    import pandas as pd
 
 from fwjsb.core.numerics import max_abs, rms
 
