@@ -15,6 +15,7 @@ is a defect. Plans are capped (the oracle builds at most MAX_BUILT flights of a 
 
 from __future__ import annotations
 
+import copy
 import json
 import math
 
@@ -165,7 +166,8 @@ def baseline_files(draw) -> bytes:
             if draw(st.booleans()) and key in target:
                 del target[key]
             else:
-                target[key] = draw(st.sampled_from(_VALUES))
+                target[key] = copy.deepcopy(draw(st.sampled_from(_VALUES)))  # not _VALUES' own {} or []: a later
+                # draw that mutates it would change the strategy between examples (hypothesis: FlakyStrategyDefinition)
         text = json.dumps(doc, allow_nan=True, default=str)
         return text.encode()
     if kind == "nested":
