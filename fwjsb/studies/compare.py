@@ -11,8 +11,8 @@ cross-track error against time, overlaid), flights/<scenario>/<law>.parquet (eac
 
 Each flight's time series goes to disk as soon as it is flown (ComparisonWriter.add) and is dropped: what stays is its
 metrics and the few columns of the overlay figure (StoredFlight), and the recording reads each series back, one at a
-time, at the end. A comparison's memory is one flight's, however many it flies (3 laws of 2-hour flights peaked at
-968 MB while every flight was held: benchmarks/compare_memory.py).
+time, at the end. A comparison's memory is one flight's, however many it flies (3 laws of 2-hour flights: 1,010 MB
+while every flight was held, 539 MB now, one flight 422 MB; benchmarks/compare_memory.py).
 """
 
 from __future__ import annotations
