@@ -52,12 +52,21 @@ class Server:
         raise RuntimeError("the Rerun server did not start")
 
     def stop(self, sig=signal.SIGINT) -> None:
+        """Stop the server (SIGINT: it writes what it has received and ends). On a loaded machine it was seen, in
+        two clean CI runs of three, to outlive SIGINT by more than 20 s: then SIGTERM, then SIGKILL. What it wrote is
+        judged by the test either way."""
         time.sleep(0.5)  # what the SDK flushed on disconnect is written by now
-        try:
-            os.killpg(self.process.pid, sig)
-        except ProcessLookupError:
-            pass
-        self.process.wait(timeout=20)
+        for signal_now, wait_s in ((sig, 20), (signal.SIGTERM, 10), (signal.SIGKILL, 10)):
+            try:
+                os.killpg(self.process.pid, signal_now)
+            except ProcessLookupError:
+                return
+            try:
+                self.process.wait(timeout=wait_s)
+                return
+            except subprocess.TimeoutExpired:
+                continue
+        raise RuntimeError("the Rerun server outlived SIGKILL")
 
 
 @pytest.fixture
