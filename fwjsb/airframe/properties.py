@@ -152,8 +152,9 @@ class PropertyNodes:
         pm = fdm.get_property_manager()
         missing = []
         for attr, prop in _ATTRIBUTES:
-            node = pm.get_node(prop.name) if uncertainty or not prop.uncertainty else None
-            if node is None and (uncertainty or not prop.uncertainty):
+            wanted = uncertainty or not prop.uncertainty
+            node = pm.get_node(prop.name) if wanted else None
+            if wanted and node is None:
                 missing.append(prop.name)
             setattr(self, attr, node)
         if missing:

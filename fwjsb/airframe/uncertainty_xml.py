@@ -24,6 +24,8 @@ flight flies the same series bit for bit (tests/test_uncertainty.py).
 from __future__ import annotations
 
 import re
+from functools import lru_cache
+from pathlib import Path
 
 from fwjsb.airframe import properties as P
 from fwjsb.core.errors import InputError
@@ -111,6 +113,13 @@ def _once(pattern: str, text: str, where: str, what: str) -> re.Match:
         raise InputError("uncertainty", f"{where} has {len(found) or 'no'} {what}: an uncertain airplane needs one "
                          "(fwjsb/airframe/uncertainty_xml.py)")
     return found[0]
+
+
+@lru_cache(maxsize=32)
+def check_fits(xml: Path) -> None:
+    """Raise the InputError add_uncertainty_machinery would for the file `xml`, once per file and process (a sweep
+    validates every flight's scenario)."""
+    add_uncertainty_machinery(xml.read_text(), str(xml))
 
 
 def add_uncertainty_machinery(text: str, where: str = "aircraft XML") -> str:

@@ -309,6 +309,10 @@ class _TabulatedPath(Path):
                 return s
         return self.closest_s(x, y, s_hint=s_prev)
 
+    def _table_range(self, lo: int, hi: int, m: int) -> np.ndarray:
+        """Table indices lo..hi-1, around the end on a closed path, cut at the ends on an open one."""
+        return np.arange(lo, hi) % m if self.closed else np.arange(max(0, lo), min(m, hi))
+
     def _grids(self, m: int, coarse: np.ndarray) -> tuple[_Grid, _Grid]:
         """The table's points and its coarse copy bucketed by cell (built once per path)."""
         if getattr(self, "_grid_cache", None) is None:
@@ -357,8 +361,7 @@ class _TabulatedPath(Path):
             if i_prev is not None and half > GRID_WINDOW_MIN:
                 i_local, d_local = self._nearest_in_window(grid, px, py, m, half, i_prev, xk, yk)
             elif i_prev is not None:  # a small table: measuring the whole window is cheaper
-                idx = (np.arange(i_prev - half, i_prev + half + 1) % m if self.closed
-                       else np.arange(max(0, i_prev - half), min(m, i_prev + half + 1)))
+                idx = self._table_range(i_prev - half, i_prev + half + 1, m)
                 d2 = (px[idx] - xk) ** 2 + (py[idx] - yk) ** 2
                 j = int(np.argmin(d2))
                 i_local, d_local = int(idx[j]), math.sqrt(float(d2[j]))
@@ -370,8 +373,7 @@ class _TabulatedPath(Path):
             else:  # only a coarse point nearer than that can take over: the nearest of those, if any
                 jc = _nearest_within(coarse_grid, cx, cy, xk, yk, min(d_local - 1.0, 0.9 * d_local))
             if jc is not None:
-                lo_c, hi_c = int(coarse[jc]) - stride, int(coarse[jc]) + stride + 1
-                idx = np.arange(lo_c, hi_c) % m if self.closed else np.arange(max(0, lo_c), min(m, hi_c))
+                idx = self._table_range(int(coarse[jc]) - stride, int(coarse[jc]) + stride + 1, m)
                 d2 = (px[idx] - xk) ** 2 + (py[idx] - yk) ** 2
                 i_local = int(idx[int(np.argmin(d2))])
             i_prev = i_local

@@ -596,10 +596,9 @@ def _check_consistency(sc: Scenario) -> None:
     if sc.aircraft not in aircraft_names():
         raise InputError("aircraft", f"unknown aircraft {sc.aircraft!r:.40} (shipped: {', '.join(aircraft_names())})")
     if kind.flies_all_uncertainty and sc.uncertainty != UncertaintySpec():
-        from fwjsb.airframe.uncertainty_xml import add_uncertainty_machinery
+        from fwjsb.airframe.uncertainty_xml import check_fits
 
-        xml = sc.airframe_xml()  # the uncertain airplane's copy must be writable from this file: say so now
-        add_uncertainty_machinery(xml.read_text(), str(xml))
+        check_fits(sc.airframe_xml())  # the uncertain airplane's copy must be writable from this file: say so now
     try:
         path = sc.path.build()
     except ValueError as e:

@@ -15,8 +15,8 @@ flight can tell:
 A model is not given back after a flight with a discrete gust (JSBSim's gust profile is not reset by InitModel) or
 one that ended on a numerical fault (a model that produced NaN is not trusted again), and never for an aircraft whose
 files give a component <noise> (a sensor's noise keeps a random state no property reaches: a reused model drew other
-numbers than a fresh one). tests/test_loaded_models.py
-flies the shipped scenarios on reused models against fresh ones, bit for bit.
+numbers than a fresh one). tests/test_loaded_models.py flies the shipped scenarios on reused models against fresh
+ones, bit for bit.
 """
 
 from __future__ import annotations
@@ -33,7 +33,7 @@ AT_REST = Path(__file__).with_name("at_rest.xml")
 _ACTIONS = {P.TRIM.name, P.SET_RUNNING.name, P.RANDOM_SEED.name, P.GUST_START.name, P.GUST_STARTUP.name,
             P.GUST_STEADY.name, P.GUST_END.name, P.GUST_MAGNITUDE.name, P.GUST_FRAME.name, P.GUST_X.name,
             P.GUST_Y.name, P.GUST_Z.name}
-PER_AIRPLANE = 2  # models kept per (file, time step): a flight's and its trim twin's are different files
+PER_AIRPLANE = 2  # models kept per (file, time step, uncertainty): two loops alive at once each give one back
 _kept: dict[tuple, list] = BoundedCache(8)
 
 

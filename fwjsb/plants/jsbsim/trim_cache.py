@@ -19,6 +19,7 @@ import json
 import os
 import stat
 import tempfile
+from functools import lru_cache
 from pathlib import Path
 
 import jsbsim
@@ -28,17 +29,14 @@ FORMAT = 1  # bump when what a file holds changes
 # new key, so a changed procedure never meets a trim of the old one.
 _CODE = tuple(Path(__file__).parent.parent.parent / part for part in (
     "plants/jsbsim/plant.py", "plants/jsbsim/adapter.py", "airframe/variants.py", "airframe/uncertainty_xml.py"))
-_code_digest: str | None = None
 
 
+@lru_cache(maxsize=1)
 def _code() -> str:
-    global _code_digest
-    if _code_digest is None:
-        h = hashlib.sha256()
-        for path in _CODE:
-            h.update(path.read_bytes())
-        _code_digest = h.hexdigest()
-    return _code_digest
+    h = hashlib.sha256()
+    for path in _CODE:
+        h.update(path.read_bytes())
+    return h.hexdigest()
 
 
 MAX_BYTES = 65_536  # a trim's file is ~1 kB: anything larger is not one this code wrote
