@@ -12,6 +12,7 @@ from tools.golden import GOLDEN, golden_flight
 TOLERANCE = {"t_s": 1e-9, "x_m": 1e-3, "y_m": 1e-3, "h_m": 1e-3, "airspeed_mps": 1e-4, "e_s_m": 1e-3,
              "e_d_m": 1e-3, "thrust_cmd_n": 1e-3}
 DEFAULT_TOLERANCE = 1e-5  # angles (rad), normalised actuators
+HEADINGS = {"psi_rad"}  # JSBSim's heading is in [0, 2 pi): a heading of -1e-16 is recorded as 6.28318, and equals 0
 
 
 def test_circle_r40_calm_first_10s_matches_the_golden_trajectory():
@@ -22,6 +23,8 @@ def test_circle_r40_calm_first_10s_matches_the_golden_trajectory():
     problems = []
     for col in baseline.columns:
         diff = np.abs(now[col].to_numpy() - baseline[col].to_numpy())
+        if col in HEADINGS:
+            diff = np.abs(np.remainder(diff + np.pi, 2.0 * np.pi) - np.pi)  # the angle between the two headings
         tol = TOLERANCE.get(col, DEFAULT_TOLERANCE)
         if np.any(diff > tol):
             i = int(np.argmax(diff))

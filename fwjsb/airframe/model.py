@@ -12,7 +12,7 @@ import bisect
 import math
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
-from functools import lru_cache
+from functools import cached_property, lru_cache
 from pathlib import Path
 from typing import NamedTuple
 
@@ -193,6 +193,10 @@ class Airframe:
         return float(np.max(self.cl_table))
 
     def best_lift_to_drag_alpha_rad(self) -> float:
+        return self._best_lift_to_drag_alpha_rad
+
+    @cached_property
+    def _best_lift_to_drag_alpha_rad(self) -> float:  # once per airframe: every flight asks for it twice
         a = np.linspace(0.001, self.stall_alpha_rad, 2000)
         cl = self.cl_static(a)
         return float(a[np.argmax(cl / self.cd(a, cl))])

@@ -82,6 +82,13 @@ TURB_WIND_20FT = Property("atmosphere/turbulence/milspec/windspeed_at_20ft_AGL-f
 TURB_SEVERITY = Property("atmosphere/turbulence/milspec/severity", "-",
                          "Milspec severity (3 light, 4 moderate, 6 severe)", True)
 RANDOM_SEED = Property("simulation/randomseed", "-", "seed of JSBSim's random numbers", True)
+# JSBSim's integrators of the airframe's state (FGPropagate: 0 = none, the state held; the value a model loads with
+# is its own choice): held while the rotor alone spins up at the initial state (plants/jsbsim/plant.py)
+INTEGRATOR_ROTATION_RATE = Property("simulation/integrator/rate/rotational", "-", "integrator of p, q, r", True)
+INTEGRATOR_TRANSLATION_RATE = Property("simulation/integrator/rate/translational", "-", "integrator of u, v, w", True)
+INTEGRATOR_ATTITUDE = Property("simulation/integrator/position/rotational", "-", "integrator of the attitude", True)
+INTEGRATOR_POSITION = Property("simulation/integrator/position/translational", "-", "integrator of the position",
+                               True)
 TOTAL_WIND_NORTH = Property("atmosphere/total-wind-north-fps", "ft/s", "wind + gusts + turbulence, north (blows to)")
 TOTAL_WIND_EAST = Property("atmosphere/total-wind-east-fps", "ft/s", "wind + gusts + turbulence, east (blows to)")
 TOTAL_WIND_DOWN = Property("atmosphere/total-wind-down-fps", "ft/s", "wind + gusts + turbulence, down")

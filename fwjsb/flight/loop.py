@@ -119,7 +119,7 @@ class FlightLoop:
         self.substeps = max(1, int(round(sc.rate_hz / sc.guidance_rate_hz)))
         self.n_guidance = sc.guidance_steps
         self.dt_s = self.substeps / sc.rate_hz
-        self.recorder = Recorder(self.n_guidance, post=TRACK_COLUMNS)  # replaced once the law is built
+        self.recorder = Recorder(0, post=TRACK_COLUMNS)  # no rows yet: replaced once the law is built (reset)
 
     @property
     def done(self) -> bool:

@@ -125,6 +125,9 @@ class Environment6DOF:
 
 
 _digest = lru_cache(maxsize=32)(aircraft_digest)  # per file, per process (variants are written once)
+ROTOR_SETTLED_PER_STEP = 1e-9  # the held spin-up's end: the rotor's speed changes by less than this of itself a step
+ROTOR_SPIN_UP_MAX_S = 5.0  # and at most this long (uav3kg's light rotor settles in ~1.6 s)
+SPIN_UP_STEP_S = 0.025  # the held spin-up's first phase steps this long (the steady speed does not depend on it)
 _TRIM_CONTROLS = ("pitch_trim", "roll_trim", "yaw_trim", "throttle_cmd", "elevator_cmd", "aileron_cmd", "rudder_cmd")
 _TWIN_TRIMS: dict[tuple, tuple] = BoundedCache(256)  # (aircraft, dt, origin, initial, uncertainty) -> the twin's trim,
 # per process
@@ -261,19 +264,27 @@ class JSBSimPlant:
         alpha0 = math.radians(6.0) if initial.theta_rad is None else initial.theta_rad - initial.gamma_rad
         ad.set_initial_conditions(initial.x_m, initial.y_m, initial.h_m, initial.airspeed_mps,
                                   initial.psi_rad, initial.gamma_rad, alpha0)
-        self.nodes.set_running.set_double_value(-1)
+        twin = initial.trimmed and self._flies_physical_rotor and self.airframe.propeller.ixx_kg_m2 < TRIM_ROTOR_IXX
+        if not twin:
+            # JSBSim's start of the engines (FGPropulsion::InitRunning) ends in a search for their steady state, ~0.5
+            # ms, that JSBSim's trim and the free spin-up below start from. A brushless motor's Calculate does not
+            # read whether it runs, and a twin's trim spins the rotor up itself: a twin's flight skips the start,
+            # and flies the same bits.
+            self.nodes.set_running.set_double_value(-1)
         self.fdm.run_ic()
-        # Spin the rotor up before trimming: JSBSim's engine steady-state search starts from the
-        # current rpm and does not converge from rest on a light electric rotor.
-        self.nodes.throttle_cmd.set_double_value(initial.throttle)
-        for _ in range(int(0.5 / self.dt)):
-            self._run()
-        ad.set_initial_conditions(initial.x_m, initial.y_m, initial.h_m, initial.airspeed_mps,
-                                  initial.psi_rad, initial.gamma_rad, alpha0)
-        self.fdm.run_ic()
+        if not twin:
+            # Spin the rotor up in 0.5 s of free flight before trimming (or flying untrimmed): JSBSim's engine
+            # steady-state search starts from the current rpm and does not converge from rest on a light electric
+            # rotor. (A twin's trim spins the rotor up at the trimmed state instead: _trim_with_twin.)
+            self.nodes.throttle_cmd.set_double_value(initial.throttle)
+            for _ in range(int(0.5 / self.dt)):
+                self._run()
+            ad.set_initial_conditions(initial.x_m, initial.y_m, initial.h_m, initial.airspeed_mps,
+                                      initial.psi_rad, initial.gamma_rad, alpha0)
+            self.fdm.run_ic()
         if not initial.trimmed:
             trim = None
-        elif self._flies_physical_rotor and self.airframe.propeller.ixx_kg_m2 < TRIM_ROTOR_IXX:
+        elif twin:
             trim = self._trim_with_twin(initial, alpha0)
         else:
             trim = self._trim(initial)
@@ -390,15 +401,54 @@ class JSBSimPlant:
         for node, value in controls.items():
             getattr(n, node).set_double_value(value)
         ad = self.adapter
-        for _ in range(int(0.5 / self.dt)):  # the rotor to its trimmed speed (its time constant is ~0.05 s)
-            ad.set_initial_conditions(initial.x_m, initial.y_m, initial.h_m, initial.airspeed_mps,
-                                      initial.psi_rad, initial.gamma_rad, trim.alpha_rad, phi)
-            self.fdm.run_ic()
-            self._run()
         ad.set_initial_conditions(initial.x_m, initial.y_m, initial.h_m, initial.airspeed_mps,
                                   initial.psi_rad, initial.gamma_rad, trim.alpha_rad, phi)
         self.fdm.run_ic()
+        self._spin_rotor_up_held()
+        ad.set_initial_conditions(initial.x_m, initial.y_m, initial.h_m, initial.airspeed_mps,
+                                  initial.psi_rad, initial.gamma_rad, trim.alpha_rad, phi)
+        self.fdm.run_ic()  # the airframe's derivatives at the initial state again, the rotor kept at its speed
         return trim
+
+    def _spin_rotor_up_held(self) -> None:
+        """The rotor to its steady speed at the state set last, the airframe held there.
+
+        JSBSim's integrators of the airframe's state are set to none (FGPropagate leaves the state as it is) while the
+        rest, the motor and the propeller among it, steps on. The steady speed is where the motor's and the
+        propeller's torques balance, whatever the step (the servos' lags, too, end at their commands), so the rotor
+        first steps in SPIN_UP_STEP_S steps, 3x the default dt: ~60 of them instead of ~190, since the rotor's
+        speed is a first-order lag (~0.08 s on uav3kg) that an Euler step of 0.025 s follows stably for any
+        rotor lag over 0.0125 s (an overshoot that grows ends that phase at once). Then at the flight's dt, which
+        settles in a step or two, or the whole way if the first phase did not. Each phase ends when the speed
+        changes by less than ROTOR_SETTLED_PER_STEP of itself in a step, or after ROTOR_SPIN_UP_MAX_S.
+        (Before issue 27 the airframe was held by writing its initial state and run_ic() at every step of 0.5 s:
+        7x the cost of a step, and it ended 1.5e-5 of the speed away from the steady one; this ends ~1e-8 away.)"""
+        n = self.nodes
+        held = (n.integrator_rotation_rate, n.integrator_translation_rate, n.integrator_attitude,
+                n.integrator_position)
+        kinds = [node.get_double_value() for node in held]
+        for node in held:
+            node.set_double_value(0.0)
+        if SPIN_UP_STEP_S > self.dt:
+            self.fdm.set_dt(SPIN_UP_STEP_S)
+            self._settle_rotor(int(ROTOR_SPIN_UP_MAX_S / SPIN_UP_STEP_S))
+            self.fdm.set_dt(self.dt)
+        self._settle_rotor(int(ROTOR_SPIN_UP_MAX_S / self.dt))
+        for node, kind in zip(held, kinds, strict=True):
+            node.set_double_value(kind)
+
+    def _settle_rotor(self, max_steps: int) -> None:
+        rpm_node, run = self.nodes.prop_rpm, self._run
+        rpm, change = rpm_node.get_double_value(), 0.0
+        for _ in range(max_steps):
+            run()
+            last, last_change = rpm, change
+            rpm = rpm_node.get_double_value()
+            change = rpm - last
+            if abs(change) <= ROTOR_SETTLED_PER_STEP * abs(rpm):
+                return
+            if change * last_change < 0.0 and abs(change) > abs(last_change):
+                return  # a growing overshoot: the step is too long for this rotor (the next phase: the flight's dt)
 
     def _trim(self, initial: InitialState) -> TrimResult:
         try:
