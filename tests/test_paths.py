@@ -170,3 +170,39 @@ def test_the_tabulated_paths_grid_search_finds_the_rules_nearest_points(path, gr
 
     monkeypatch.setattr(paths, "GRID_WINDOW_MIN", grid_from)
     np.testing.assert_array_equal(path.nearest_table_points(x, y), _window_search_reference(path, x, y))
+
+
+@pytest.mark.parametrize("path", [FigureEight(half_length_m=120.0), FigureEight(half_length_m=1e4),
+                                  Waypoints(points_m=((0.0, 0.0), (100.0, 0.0), (100.0, 80.0), (20.0, 60.0),
+                                                      (90.0, 10.0)), fillet_radius_m=10.0)],
+                         ids=["figure-eight", "a 10 km figure-eight (wide cells)", "waypoints (crossing itself)"])
+def test_samples_near_the_path_take_the_certain_nearest_point_and_it_is_the_rules(path):
+    """Within centimetres to metres of the path (where a flight is), through its crossings: the points found for all
+    samples at once (certain_nearest) are those of the one-sample rule, and most samples are certain."""
+    import fwjsb.core.paths as paths
+
+    rng = np.random.default_rng(11)
+    n = 600 if path.length_m < 1e4 else 200
+    s = np.linspace(0.0, 2.0 * path.length_m, n) % path.length_m if path.closed else np.linspace(0.0, path.length_m, n)
+    xy = np.array([path.point(float(v)) for v in s])
+    x = xy[:, 0] + rng.normal(0.0, 0.3, n) * rng.choice([0.01, 1.0, 10.0], n)
+    y = xy[:, 1] + rng.normal(0.0, 0.3, n) * rng.choice([0.01, 1.0, 10.0], n)
+    np.testing.assert_array_equal(path.nearest_table_points(x, y), _window_search_reference(path, x, y))
+    m = len(path._s) - 1 if path.closed else len(path._s)
+    grid, fine, _ = path._grids(m, np.arange(0, m, max(1, m // 4096)))
+    assert grid.nx * grid.ny <= 1.01 * paths.MAX_GRID_CELLS and fine.nx * fine.ny <= 1.01 * paths.MAX_GRID_CELLS
+    pts = path._table_points
+    _, certain = paths.certain_nearest(((fine, 1), (grid, 2), (grid, 8)), pts[:m, 0], pts[:m, 1], x, y)
+    assert certain.mean() > 0.9
+
+
+def test_certain_nearest_is_not_certain_of_a_tie_nor_beyond_its_reach():
+    import fwjsb.core.paths as paths
+
+    px, py = np.array([0.0, 2.0, 0.0, 50.0]), np.array([0.0, 0.0, 1.0, 50.0])
+    grid = paths._Grid(px, py, 2.0)
+    index, certain = paths.certain_nearest(((grid, 1),), px, py, np.array([1.0, 0.1, 25.0, np.nan]),
+                                           np.array([0.0, 0.1, 25.0, 0.0]))
+    # (1, 0) is as far from (0, 0) as from (2, 0); (0.1, 0.1) is nearest (0, 0); (25, 25) is beyond a cell's reach
+    assert certain.tolist() == [False, True, False, False]
+    assert index[1] == 0

@@ -228,13 +228,20 @@ class Circle(Path):
 
 
 GRID_CELL_M = 2.0  # a tabulated path's points are bucketed in cells this wide (its table is <= 0.5 m apart)
+FINE_CELL_M = 0.5  # and in cells this wide for certain_nearest's first pass (most samples are within 0.5 m)
 GRID_WINDOW_MIN = 1024  # table points either side of the last nearest one, above which the grid beats measuring all
+MAX_GRID_CELLS = 1 << 18  # a grid's cells widen to keep within this many (2 MB of index, ~3 ms to build; the 2 m
+# cells of a 10 km figure-eight were 84 million, 1.3 GB and 2.5 s to build)
 
 
 class _Grid:
-    """Points bucketed by square cell: the ones within a distance of a position, without measuring them all."""
+    """Points bucketed by square cell: the ones within a distance of a position, without measuring them all. The
+    cells are `cell` wide, or wider on a path too large for MAX_GRID_CELLS of them (what a search finds does not
+    depend on the width: only how many points it looks at)."""
 
     def __init__(self, px: np.ndarray, py: np.ndarray, cell: float):
+        span_x, span_y = float(px.max() - px.min()), float(py.max() - py.min())
+        cell = max(cell, math.sqrt(span_x * span_y / MAX_GRID_CELLS), max(span_x, span_y) / MAX_GRID_CELLS)
         self.cell, self.x0, self.y0 = cell, float(px.min()), float(py.min())
         ix = ((px - self.x0) // cell).astype(np.int64)
         iy = ((py - self.y0) // cell).astype(np.int64)
@@ -251,6 +258,64 @@ class _Grid:
             return self.order[:0]
         start, ny = self.start, self.ny
         return np.concatenate([self.order[start[i * ny + iy0]:start[i * ny + iy1 + 1]] for i in range(ix0, ix1 + 1)])
+
+
+CERTAIN_CHUNK = 8192  # samples at a time (a sample meets ~100 table points in its block)
+
+
+def certain_nearest(grids: tuple[tuple[_Grid, int], ...], px, py, x: np.ndarray,
+                    y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(index, certain) for every sample: the point of (px, py) nearest it, found in the block of cells around the
+    sample's own, and whether it certainly is the nearest of all: unique (no other point at the same distance) and
+    nearer than the block's reach (every point outside a block of r cells on each side is at least r cells away).
+    `grids`: (grid, r) for each pass, the samples not certain after one tried in the next. All samples at once, in
+    numpy; the distances are computed as the one-sample searches compute them, so `certain` holds bit for bit."""
+    index, certain = np.zeros(len(x), dtype=np.int64), np.zeros(len(x), dtype=bool)
+    todo = np.arange(len(x))
+    for grid, r in grids:
+        for lo in range(0, len(todo), CERTAIN_CHUNK):
+            part = todo[lo:lo + CERTAIN_CHUNK]
+            index[part], certain[part] = _certain_nearest_chunk(grid, r, px, py, x[part], y[part])
+        todo = todo[~certain[todo]]
+    return index, certain
+
+
+def _certain_nearest_chunk(grid: _Grid, r: int, px, py, x: np.ndarray,
+                           y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    n, ny = len(x), grid.ny
+    with np.errstate(invalid="ignore"):  # a NaN position: no cell, no candidate
+        ix = np.nan_to_num((x - grid.x0) // grid.cell, nan=-10.0 * r, posinf=-10.0 * r, neginf=-10.0 * r)
+        iy = np.nan_to_num((y - grid.y0) // grid.cell, nan=-10.0 * r, posinf=-10.0 * r, neginf=-10.0 * r)
+    ix = np.clip(ix, -10 * r, grid.nx + 10 * r).astype(np.int64)
+    iy = np.clip(iy, -10 * r, ny + 10 * r).astype(np.int64)
+    row_lo, row_hi = np.clip(iy - r, 0, ny - 1), np.clip(iy + r, 0, ny - 1)
+    rows_met = (iy + r >= 0) & (iy - r <= ny - 1)
+    # each block is 2r + 1 columns of cells, each a contiguous run of grid.order (cells are ordered by column)
+    cols = ix[:, None] + np.arange(-r, r + 1)[None, :]
+    met = rows_met[:, None] & (cols >= 0) & (cols < grid.nx)
+    cols = np.clip(cols, 0, grid.nx - 1)
+    first = np.where(met, grid.start[cols * ny + row_lo[:, None]], 0)
+    length = np.where(met, grid.start[cols * ny + row_hi[:, None] + 1], 0) - first
+    length = length.ravel()
+    total = int(length.sum())
+    run_start = np.cumsum(length) - length
+    cand = grid.order[np.repeat(first.ravel() - run_start, length) + np.arange(total)]
+    per_sample = length.reshape(n, -1).sum(axis=1)
+    sample = np.repeat(np.arange(n), per_sample)
+    d2 = (px[cand] - x[sample]) ** 2 + (py[cand] - y[sample]) ** 2
+    index, certain = np.zeros(n, dtype=np.int64), np.zeros(n, dtype=bool)
+    has = per_sample > 0
+    if not has.any():
+        return index, certain
+    starts = (np.cumsum(per_sample) - per_sample)[has]
+    best = np.minimum.reduceat(d2, starts)
+    at_best = d2 == np.repeat(best, per_sample[has])
+    ties = np.add.reduceat(at_best, starts)
+    where_best = np.flatnonzero(at_best)
+    first_best = where_best[np.searchsorted(where_best, starts)]  # the first candidate at the best distance
+    index[has] = cand[first_best]
+    certain[has] = (ties == 1) & (np.sqrt(best) < 0.999 * r * grid.cell)
+    return index, certain
 
 
 def _nearest_within(grid: _Grid, px, py, x: float, y: float, r: float) -> int | None:
@@ -313,11 +378,12 @@ class _TabulatedPath(Path):
         """Table indices lo..hi-1, around the end on a closed path, cut at the ends on an open one."""
         return np.arange(lo, hi) % m if self.closed else np.arange(max(0, lo), min(m, hi))
 
-    def _grids(self, m: int, coarse: np.ndarray) -> tuple[_Grid, _Grid]:
-        """The table's points and its coarse copy bucketed by cell (built once per path)."""
+    def _grids(self, m: int, coarse: np.ndarray) -> tuple[_Grid, _Grid, _Grid]:
+        """The table's points bucketed by cell, in fine cells, and its coarse copy (built once per path)."""
         if getattr(self, "_grid_cache", None) is None:
             pts = self._table_points
             object.__setattr__(self, "_grid_cache", (_Grid(pts[:m, 0], pts[:m, 1], GRID_CELL_M),
+                                                     _Grid(pts[:m, 0], pts[:m, 1], FINE_CELL_M),
                                                      _Grid(pts[coarse, 0], pts[coarse, 1], 4.0 * GRID_CELL_M)))
         return self._grid_cache
 
@@ -356,8 +422,20 @@ class _TabulatedPath(Path):
         cx, cy = pts[coarse, 0], pts[coarse, 1]
         px, py = pts[:m, 0], pts[:m, 1]
         nearest = np.empty(len(x), dtype=np.int64)
-        grid, coarse_grid = self._grids(m, coarse)
+        grid, fine_grid, coarse_grid = self._grids(m, coarse)
+        # Most samples are within metres of the path: their nearest point of the whole table is found for all of
+        # them at once (within 0.5 m, then 4 m, then 16 m), and where it is certainly the nearest and lies in the sample's
+        # window, it is the rule's point (the window's unique nearest; no coarse point can be nearer): the search
+        # below is for the others (issue 27: 19 -> ~2 us a sample on a figure-eight; the same points).
+        found, certain = certain_nearest(((fine_grid, 1), (grid, 2), (grid, 8)), px, py, x, y)
+        found, certain = found.tolist(), certain.tolist()
         for k, (xk, yk) in enumerate(zip(x.tolist(), y.tolist(), strict=True)):
+            if i_prev is not None and certain[k]:
+                g = found[k]
+                if ((g - i_prev + half) % m <= 2 * half if self.closed
+                        else i_prev - half <= g <= i_prev + half):
+                    nearest[k] = i_prev = g
+                    continue
             if i_prev is not None and half > GRID_WINDOW_MIN:
                 i_local, d_local = self._nearest_in_window(grid, px, py, m, half, i_prev, xk, yk)
             elif i_prev is not None:  # a small table: measuring the whole window is cheaper
