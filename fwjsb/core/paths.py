@@ -424,9 +424,9 @@ class _TabulatedPath(Path):
         nearest = np.empty(len(x), dtype=np.int64)
         grid, fine_grid, coarse_grid = self._grids(m, coarse)
         # Most samples are within metres of the path: their nearest point of the whole table is found for all of
-        # them at once (within 0.5 m, then 4 m, then 16 m), and where it is certainly the nearest and lies in the sample's
-        # window, it is the rule's point (the window's unique nearest; no coarse point can be nearer): the search
-        # below is for the others (issue 27: 19 -> ~2 us a sample on a figure-eight; the same points).
+        # them at once (within 0.5 m, then 4 m, then 16 m), and where it is certainly the nearest and lies in the
+        # sample's window, it is the rule's point (the window's unique nearest; no coarse point can be nearer): the
+        # search below is for the others (issue 27: 19 -> ~1 us a sample on a figure-eight; the same points).
         found, certain = certain_nearest(((fine_grid, 1), (grid, 2), (grid, 8)), px, py, x, y)
         found, certain = found.tolist(), certain.tolist()
         for k, (xk, yk) in enumerate(zip(x.tolist(), y.tolist(), strict=True)):
