@@ -3,9 +3,10 @@
     python benchmarks/fixed_cost.py [--readme]
 
 - Warm: paper-circle flown again and again in this process, 5 s and 300 s flights interleaved (200 and 12,000 rows
-  at 40 Hz); outside the loop = fwjsb.run's wall time minus its loop's (metrics loop_wall_time_s): the set-up (the
-  JSBSim model taken back, the trim, the law built) and the finish (the track errors, the law's columns, the
-  metrics, the frame). The two lengths give the fixed part and the part per recorded row.
+  at 40 Hz), and likewise the figure-eight and the waypoint mission (90 s: it ends there), whose paths are tables;
+  outside the loop = fwjsb.run's wall time minus its loop's (metrics loop_wall_time_s): the set-up (the JSBSim model
+  taken back, the trim, the law built) and the finish (the track errors, the law's columns, the metrics, the frame).
+  The two lengths give the fixed part and the part per recorded row.
 - A sweep worker: `fwjsb sweep`'s own figure (setup_wall_s: the flight's wall time outside its loop) on one Dask
   worker flying 24 flights of 5 s (circle-r40-calm, a turbulence seed each): its first flight, and its later ones.
 - A fresh process: `python -c` flying one 2 s flight, with the package's bytecode compiled (as pip installs it) and
@@ -34,12 +35,12 @@ def _load() -> str:
     return f"{os.getloadavg()[0]:.1f}"
 
 
-def warm() -> tuple[float, float, str]:
-    """(fixed ms, us per row, load) from flights of 200 and 12,000 rows in this process."""
+def warm(name: str = "paper-circle", long_s: float = 300.0) -> tuple[float, float, str]:
+    """(fixed ms, us per row, load) from flights of 5 s and long_s (200 and 12,000 rows at 40 Hz) in this process."""
     import fwjsb
     from fwjsb.flight.loop import run
 
-    short, long = (fwjsb.load("paper-circle", [f"duration_s={d}"]) for d in (5, 300))
+    short, long = (fwjsb.load(name, [f"duration_s={d}"]) for d in (5, long_s))
 
     def outside(sc) -> tuple[float, int]:
         t0 = time.perf_counter()
@@ -113,6 +114,7 @@ def fresh_process() -> tuple[float, float, float, str]:
 
 def main() -> str:
     fixed, per_row, warm_load = warm()
+    tabulated = [(name, *warm(name, long_s)) for name, long_s in (("figure-eight", 300.0), ("waypoints", 90.0))]
     first, later, rows, worker_load = sweep_worker()
     imports, cold, hot, fresh_load = fresh_process()
 
@@ -123,6 +125,8 @@ def main() -> str:
         "outside the guidance loop (set-up and finish), paper-circle at 40 Hz unless said:",
         f"  warm, in one process:   {fixed:.2f} ms + {per_row:.2f} us a row (load {warm_load} on {os.cpu_count()} "
         f"cores)   target 3 ms + 1 us a row: {verdict(fixed < 3.0 and per_row < 1.0)}",
+        *(f"  warm, {name} (a tabulated path):   {f:.2f} ms + {r:.2f} us a row (load {load})   target 3 ms + 1 us a "
+          f"row: {verdict(f < 3.0 and r < 1.0)}" for name, f, r, load in tabulated),
         f"  a sweep worker (circle-r40-calm, light turbulence, 5 s = {rows:.0f} rows): first flight {first:.1f} ms, "
         f"later ones {later:.2f} ms (load {worker_load})   target 3 ms + 1 us a row: "
         f"{verdict(later < 3.0 + 1e-3 * rows)}",
