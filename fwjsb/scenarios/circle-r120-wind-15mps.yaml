@@ -16,5 +16,5 @@ expect:
   min: {stall_margin_min: 1.2, altitude_min_m: 50, path_speed_mps: 5}
   known_miss: |
     The paper's law holds its airspeed at V_d (12.87 m/s), below the 15 m/s wind: it is blown off the circle
-    (cross-track 255 m RMS, path speed 0.09 m/s). The law has no wind input and no airspeed
+    (cross-track 256 m RMS, path speed 0.09 m/s). The law has no wind input and no airspeed
     adaptation; NPFG raises the airspeed to keep 5 m/s over the ground and flies 0.76 m RMS.
