@@ -268,3 +268,36 @@ def test_the_heading_disturbance_is_the_papers_sine():
     assert d(math.pi) == pytest.approx(20.0) and d(3 * math.pi) == pytest.approx(-20.0)
     sc = load_scenario("scenarios/paper-sec4-reduced-disturbed.yaml")
     assert (sc.environment.psi_disturbance_amplitude, sc.environment.psi_disturbance_frequency_rad_s) == (20.0, 0.5)
+
+
+@pytest.mark.parametrize("sets", [[], ["uncertainty.drag_scale=0.8", "uncertainty.mass_scale=0.9"],
+                                  ["environment.wind_ned_mps=[0, -4, 0]"], ["environment.wind_ned_mps=[3, 3, 0]"]],
+                         ids=["from the west", "from the west, uncertain airframe", "from the east", "from the SW"])
+def test_the_turbulence_is_aligned_with_the_wind_it_blows_in(sets):
+    """JSBSim orients its Dryden turbulence along the steady wind's heading (FGWinds' psiw), which it works out only
+    while the wind has a north component: a wind straight from the west once flew with the heading its initial-condition
+    writes left, 180 deg on the uncertain airplane (its turbulence turned by 90 deg). The adapter sets it."""
+    from fwjsb.flight.loop import FlightLoop
+
+    loop = FlightLoop(load_scenario("fwjsb/scenarios/circle-r40-wind-3mps-turbulence-seed1.yaml",
+                                    ["duration_s=1", *sets]))
+    loop.reset()
+    north, east, _ = loop.scenario.environment.wind_vector_ned_mps
+    assert loop.plant.nodes.wind_heading.get_double_value() == math.atan2(east, north) % (2 * math.pi)
+    loop.step()
+    assert loop.plant.nodes.wind_heading.get_double_value() == pytest.approx(math.atan2(east, north) % (2 * math.pi))
+
+
+def test_setting_the_winds_heading_keeps_the_wind_as_given():
+    """Writing JSBSim's wind heading rewrites its wind from the magnitude, with no down component (FGWinds::SetWindPsi):
+    the adapter writes the heading before the wind's three components."""
+    from fwjsb.flight.loop import FlightLoop
+    from fwjsb.plants.jsbsim.adapter import FT_TO_M
+
+    loop = FlightLoop(load_scenario("fwjsb/scenarios/circle-r40-wind-3mps-turbulence-seed1.yaml",
+                                    ["duration_s=1", "environment.wind_ned_mps=[0, 3, 1]"]))
+    loop.reset()
+    n = loop.plant.nodes
+    assert [node.get_double_value() * FT_TO_M for node in (n.wind_north, n.wind_east, n.wind_down)] == \
+        pytest.approx([0.0, 3.0, 1.0], abs=1e-12)
+    assert n.wind_north.get_double_value() == 0.0

@@ -76,6 +76,7 @@ RUDDER_POS = Property("fcs/rudder-pos-rad", "rad", "rudder angle after the servo
 WIND_NORTH = Property("atmosphere/wind-north-fps", "ft/s", "air-mass velocity north (blows to)", True)
 WIND_EAST = Property("atmosphere/wind-east-fps", "ft/s", "air-mass velocity east (blows to)", True)
 WIND_DOWN = Property("atmosphere/wind-down-fps", "ft/s", "air-mass velocity down", True)
+WIND_HEADING = Property("atmosphere/psiw-rad", "rad", "the steady wind's heading (the turbulence's axis)", True)
 TURB_TYPE = Property("atmosphere/turb-type", "-", "turbulence model (3 = Milspec/Dryden)", True)
 TURB_WIND_20FT = Property("atmosphere/turbulence/milspec/windspeed_at_20ft_AGL-fps", "ft/s",
                           "Milspec reference wind at 20 ft", True)

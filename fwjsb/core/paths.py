@@ -230,8 +230,8 @@ class Circle(Path):
 GRID_CELL_M = 2.0  # a tabulated path's points are bucketed in cells this wide (its table is <= 0.5 m apart)
 FINE_CELL_M = 0.5  # and in cells this wide for certain_nearest's first pass (most samples are within 0.5 m)
 GRID_WINDOW_MIN = 1024  # table points either side of the last nearest one, above which the grid beats measuring all
-MAX_GRID_CELLS = 1 << 18  # a grid's cells widen to keep within this many (2 MB of index, ~3 ms to build; the 2 m
-# cells of a 10 km figure-eight were 84 million, 1.3 GB and 2.5 s to build)
+MAX_GRID_CELLS = 1 << 20  # a grid's cells widen to keep within this many (8 MB of index, <= ~15 ms to build, once a
+# path; the 2 m cells of a 10 km figure-eight were 84 million, 1.3 GB and 2.5 s to build)
 
 
 class _Grid:
@@ -412,8 +412,9 @@ class _TabulatedPath(Path):
         """The index of each sample's nearest table point, searched within a quarter of the path around the previous
         sample's (from i_prev; None: anywhere), the first on a tie, unless a point of a coarse copy of the table is
         clearly nearer (the other lobe of a figure-eight, once the airplane has left the branch it was near). The
-        search looks only at the table's points within reach, through a grid of cells, when the window is large (issue
-        27: a figure-eight's 20,000-point table, 84 -> 20 us a sample; the same points)."""
+        search looks only at the table's points within reach, through a grid of cells, when the window is large, and
+        not at all where certain_nearest is certain (issue 27: a figure-eight's 20,000-point table, 84 -> 20 -> ~0.5 us
+        a sample; the same points)."""
         pts = self._table_points
         m = len(self._s) - 1 if self.closed else len(self._s)  # a closed table repeats its first point at the end
         half = max(1, m // 4)
@@ -428,35 +429,54 @@ class _TabulatedPath(Path):
         # sample's window, it is the rule's point (the window's unique nearest; no coarse point can be nearer): the
         # search below is for the others (issue 27: 19 -> ~1 us a sample on a figure-eight; the same points).
         found, certain = certain_nearest(((fine_grid, 1), (grid, 2), (grid, 8)), px, py, x, y)
-        found, certain = found.tolist(), certain.tolist()
-        for k, (xk, yk) in enumerate(zip(x.tolist(), y.tolist(), strict=True)):
-            if i_prev is not None and certain[k]:
-                g = found[k]
-                if ((g - i_prev + half) % m <= 2 * half if self.closed
-                        else i_prev - half <= g <= i_prev + half):
-                    nearest[k] = i_prev = g
-                    continue
-            if i_prev is not None and half > GRID_WINDOW_MIN:
-                i_local, d_local = self._nearest_in_window(grid, px, py, m, half, i_prev, xk, yk)
-            elif i_prev is not None:  # a small table: measuring the whole window is cheaper
-                idx = self._table_range(i_prev - half, i_prev + half + 1, m)
-                d2 = (px[idx] - xk) ** 2 + (py[idx] - yk) ** 2
-                j = int(np.argmin(d2))
-                i_local, d_local = int(idx[j]), math.sqrt(float(d2[j]))
-            # Elsewhere on the path (the other lobe of a figure-eight), a point clearly nearer (by 1 m and 10 %)
-            # takes over: at the start, or once the airplane has left the branch it was near.
-            if i_prev is None:
-                d2c = (cx - xk) ** 2 + (cy - yk) ** 2
-                jc = int(np.argmin(d2c))
-            else:  # only a coarse point nearer than that can take over: the nearest of those, if any
-                jc = _nearest_within(coarse_grid, cx, cy, xk, yk, min(d_local - 1.0, 0.9 * d_local))
-            if jc is not None:
-                idx = self._table_range(int(coarse[jc]) - stride, int(coarse[jc]) + stride + 1, m)
-                d2 = (px[idx] - xk) ** 2 + (py[idx] - yk) ** 2
-                i_local = int(idx[int(np.argmin(d2))])
-            i_prev = i_local
-            nearest[k] = i_prev
+        # A sample whose certain point lies in the window of the previous sample's certain point follows it: after a
+        # sample that took its certain point, a run of followers takes theirs, without a look at each.
+        follows = np.zeros(len(x), dtype=bool)
+        steps = found[1:] - found[:-1]
+        follows[1:] = certain[1:] & certain[:-1] & ((steps + half) % m <= 2 * half if self.closed
+                                                   else np.abs(steps) <= half)
+        run_ends = np.append(np.flatnonzero(~follows), len(x))  # a run of followers ends at the next non-follower
+        xs, ys, found_at, certain_at = x.tolist(), y.tolist(), found.tolist(), certain.tolist()
+        k = 0
+        while k < len(x):
+            xk, yk = xs[k], ys[k]
+            if i_prev is not None and certain_at[k] and (
+                    (found_at[k] - i_prev + half) % m <= 2 * half if self.closed
+                    else i_prev - half <= found_at[k] <= i_prev + half):
+                i_local = found_at[k]
+            else:
+                i_local = self._searched_nearest(grid, coarse_grid, px, py, cx, cy, coarse, m, half, stride,
+                                                 i_prev, xk, yk)
+            nearest[k] = i_prev = i_local
+            k += 1
+            if k < len(x) and follows[k] and i_local == found_at[k - 1]:
+                end = int(run_ends[np.searchsorted(run_ends, k)])
+                nearest[k:end] = found[k:end]
+                i_prev, k = found_at[end - 1], end
         return nearest
+
+    def _searched_nearest(self, grid, coarse_grid, px, py, cx, cy, coarse, m: int, half: int, stride: int,
+                          i_prev: int | None, xk: float, yk: float) -> int:
+        """One sample's nearest table point by the rule (nearest_table_points), searched."""
+        if i_prev is not None and half > GRID_WINDOW_MIN:
+            i_local, d_local = self._nearest_in_window(grid, px, py, m, half, i_prev, xk, yk)
+        elif i_prev is not None:  # a small table: measuring the whole window is cheaper
+            idx = self._table_range(i_prev - half, i_prev + half + 1, m)
+            d2 = (px[idx] - xk) ** 2 + (py[idx] - yk) ** 2
+            j = int(np.argmin(d2))
+            i_local, d_local = int(idx[j]), math.sqrt(float(d2[j]))
+        # Elsewhere on the path (the other lobe of a figure-eight), a point clearly nearer (by 1 m and 10 %) takes
+        # over: at the start, or once the airplane has left the branch it was near.
+        if i_prev is None:
+            d2c = (cx - xk) ** 2 + (cy - yk) ** 2
+            jc = int(np.argmin(d2c))
+        else:  # only a coarse point nearer than that can take over: the nearest of those, if any
+            jc = _nearest_within(coarse_grid, cx, cy, xk, yk, min(d_local - 1.0, 0.9 * d_local))
+        if jc is not None:
+            idx = self._table_range(int(coarse[jc]) - stride, int(coarse[jc]) + stride + 1, m)
+            d2 = (px[idx] - xk) ** 2 + (py[idx] - yk) ** 2
+            i_local = int(idx[int(np.argmin(d2))])
+        return i_local
 
     def track_errors(self, x: np.ndarray, y: np.ndarray, i_prev: int | None = None):
         """(s, cross-track, the last nearest table index) of track_errors() on the table, the search starting near

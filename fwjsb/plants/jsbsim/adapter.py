@@ -141,7 +141,14 @@ class JSBSimAdapter:
         return self.nodes.phi.get_double_value(), self.nodes.theta.get_double_value()
 
     def set_wind_ned_mps(self, north: float, east: float, down: float) -> None:
+        """The steady wind, and its heading, which JSBSim's turbulence is aligned with (FGWinds' psiw). JSBSim works the
+        heading out at each step only while the wind has a north component (FGWinds::Run: `if (vWindNED(eX) != 0.0)
+        psiw = atan2(...)`): a wind straight from the east or west kept whatever the initial-condition writes had left,
+        ulp noise in the wind they derive, a heading of 90 deg or of 180 (the turbulence's axes turned by 90 deg). The
+        heading first: writing it rewrites the wind from its magnitude (FGWinds::SetWindPsi), down component dropped."""
         n = self.nodes
+        if north or east:
+            n.wind_heading.set_double_value(math.atan2(east, north) % (2.0 * math.pi))
         n.wind_north.set_double_value(north / FT_TO_M)
         n.wind_east.set_double_value(east / FT_TO_M)
         n.wind_down.set_double_value(down / FT_TO_M)
