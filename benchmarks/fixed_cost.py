@@ -36,7 +36,7 @@ def _load() -> str:
 
 
 def warm(name: str = "paper-circle", long_s: float = 300.0) -> tuple[float, float, str]:
-    """(fixed ms, us per row, load) from flights of 5 s and long_s (200 and 12,000 rows at 40 Hz) in this process."""
+    """(fixed ms, us per row, load) from flights of 5 s and long_s (200 and 40 long_s rows at 40 Hz) in this process."""
     import fwjsb
     from fwjsb.flight.loop import run
 

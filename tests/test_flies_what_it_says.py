@@ -271,8 +271,11 @@ def test_the_heading_disturbance_is_the_papers_sine():
 
 
 @pytest.mark.parametrize("sets", [[], ["uncertainty.drag_scale=0.8", "uncertainty.mass_scale=0.9"],
-                                  ["environment.wind_ned_mps=[0, -4, 0]"], ["environment.wind_ned_mps=[3, 3, 0]"]],
-                         ids=["from the west", "from the west, uncertain airframe", "from the east", "from the SW"])
+                                  ["environment.wind_ned_mps=[0, -4, 0]"], ["environment.wind_ned_mps=[3, 3, 0]"],
+                                  ["environment.wind_ned_mps=[0, 0, 0]"], ["environment.wind_ned_mps=[0, 0, 1]"],
+                                  ["environment.wind_ned_mps=[0, 0, 0]", "initial.heading_deg=270"]],
+                         ids=["from the west", "from the west, uncertain airframe", "from the east", "from the SW",
+                              "calm", "vertical only", "calm, flying west"])
 def test_the_turbulence_is_aligned_with_the_wind_it_blows_in(sets):
     """JSBSim orients its Dryden turbulence along the steady wind's heading (FGWinds' psiw), which it works out only
     while the wind has a north component: a wind straight from the west once flew with the heading its initial-condition
@@ -282,10 +285,15 @@ def test_the_turbulence_is_aligned_with_the_wind_it_blows_in(sets):
     loop = FlightLoop(load_scenario("fwjsb/scenarios/circle-r40-wind-3mps-turbulence-seed1.yaml",
                                     ["duration_s=1", *sets]))
     loop.reset()
-    north, east, _ = loop.scenario.environment.wind_vector_ned_mps
-    assert loop.plant.nodes.wind_heading.get_double_value() == math.atan2(east, north) % (2 * math.pi)
+    from fwjsb.plants.jsbsim.adapter import FT_TO_M
+
+    n = loop.plant.nodes
+    wind = loop.scenario.environment.wind_vector_ned_mps
+    heading = math.atan2(wind[1], wind[0]) % (2 * math.pi) if any(wind[:2]) else 0.0  # 0: calm air's (no noise's)
+    assert [node.get_double_value() for node in (n.wind_north, n.wind_east, n.wind_down)] == [w / FT_TO_M for w in wind]
+    assert n.wind_heading.get_double_value() == heading
     loop.step()
-    assert loop.plant.nodes.wind_heading.get_double_value() == pytest.approx(math.atan2(east, north) % (2 * math.pi))
+    assert n.wind_heading.get_double_value() == pytest.approx(heading)
 
 
 def test_setting_the_winds_heading_keeps_the_wind_as_given():

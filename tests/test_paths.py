@@ -206,3 +206,47 @@ def test_certain_nearest_is_not_certain_of_a_tie_nor_beyond_its_reach():
     # (1, 0) is as far from (0, 0) as from (2, 0); (0.1, 0.1) is nearest (0, 0); (25, 25) is beyond a cell's reach
     assert certain.tolist() == [False, True, False, False]
     assert index[1] == 0
+
+
+def test_a_position_that_is_not_a_number_has_no_track_error_and_the_search_goes_on_from_the_last_point():
+    path = FigureEight(half_length_m=120.0)
+    s = np.linspace(0.0, path.length_m, 300)
+    xy = np.array([path.point(float(v)) for v in s]) + 0.2
+    x, y = xy[:, 0].copy(), xy[:, 1].copy()
+    bad = [0, 57, 58, 200]
+    x[bad[:2]], y[bad[2:]] = np.nan, np.inf
+    nearest = path.nearest_table_points(x, y)
+    good = np.setdiff1d(np.arange(len(x)), bad)
+    np.testing.assert_array_equal(nearest[good], _window_search_reference(path, x[good], y[good]))
+    s_out, e_out, _ = path.track_errors(x, y)
+    assert np.isnan(e_out[bad]).all() and np.isfinite(e_out[good]).all()
+
+
+def test_track_errors_in_pieces_of_a_row_are_those_of_one_call():
+    """The live viewer's pieces (TrackErrors): each search starts at the last piece's last nearest point."""
+    from fwjsb.core.paths import TrackErrors
+
+    path = FigureEight(half_length_m=120.0)
+    s = np.linspace(0.0, 2.5 * path.length_m, 2000) % path.length_m
+    rng = np.random.default_rng(3)
+    xy = np.array([path.point(float(v)) for v in s]) + rng.normal(0.0, 1.5, (len(s), 2))
+    whole = path.track_errors(xy[:, 0], xy[:, 1])
+    pieces = TrackErrors(path)
+    parts = [pieces(xy[k:k + 1, 0], xy[k:k + 1, 1]) for k in range(len(s))]
+    np.testing.assert_array_equal(np.concatenate([p[0] for p in parts]), whole[0])
+    np.testing.assert_array_equal(np.concatenate([p[1] for p in parts]), whole[1])
+
+
+def test_a_path_over_the_same_ground_many_times_is_searched_in_bounded_memory():
+    import tracemalloc
+
+    square = ((0.0, 0.0), (60.0, 0.0), (60.0, 60.0), (0.0, 60.0))
+    path = Waypoints(points_m=square * 30 + ((0.0, 0.0),), fillet_radius_m=5.0)
+    s = np.linspace(0.0, path.length_m, 8000)
+    xy = np.array([path.point(float(v)) for v in s]) + 0.3
+    tracemalloc.start()
+    nearest = path.nearest_table_points(xy[:, 0], xy[:, 1])
+    peak = tracemalloc.get_traced_memory()[1]
+    tracemalloc.stop()
+    assert peak < 200e6, f"{peak / 1e6:.0f} MB"
+    np.testing.assert_array_equal(nearest, _window_search_reference(path, xy[:, 0], xy[:, 1]))

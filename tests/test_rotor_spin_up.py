@@ -60,9 +60,9 @@ def test_a_step_too_long_for_the_rotor_ends_at_its_first_growing_overshoot_and_t
     calls = []
     settle = plant_module.JSBSimPlant._settle_rotor
 
-    def counted(self, max_steps):
+    def counted(self, max_steps, **kind):
         t0 = self.nodes.sim_time.get_double_value()
-        settle(self, max_steps)
+        settle(self, max_steps, **kind)
         calls.append(round((self.nodes.sim_time.get_double_value() - t0) / self.fdm.get_delta_t()))
 
     monkeypatch.setattr(plant_module, "SPIN_UP_STEP_S", 0.4)
@@ -72,3 +72,4 @@ def test_a_step_too_long_for_the_rotor_ends_at_its_first_growing_overshoot_and_t
     assert math.isfinite(plant.nodes.prop_rpm.get_double_value())
     rotor_change, _ = _drift_when_held(plant)
     assert rotor_change < 1e-7
+    assert plant.fdm.get_delta_t() == plant.dt

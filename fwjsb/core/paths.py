@@ -230,8 +230,8 @@ class Circle(Path):
 GRID_CELL_M = 2.0  # a tabulated path's points are bucketed in cells this wide (its table is <= 0.5 m apart)
 FINE_CELL_M = 0.5  # and in cells this wide for certain_nearest's first pass (most samples are within 0.5 m)
 GRID_WINDOW_MIN = 1024  # table points either side of the last nearest one, above which the grid beats measuring all
-MAX_GRID_CELLS = 1 << 20  # a grid's cells widen to keep within this many (8 MB of index, <= ~15 ms to build, once a
-# path; the 2 m cells of a 10 km figure-eight were 84 million, 1.3 GB and 2.5 s to build)
+MAX_GRID_CELLS = 1 << 20  # a grid's cells widen to keep within this many (8 MB of index; a path's three grids take
+# <= ~30 ms to build, once a path; the 2 m cells of a 10 km figure-eight were 84 million, 1.3 GB and 2.5 s to build)
 
 
 class _Grid:
@@ -260,7 +260,8 @@ class _Grid:
         return np.concatenate([self.order[start[i * ny + iy0]:start[i * ny + iy1 + 1]] for i in range(ix0, ix1 + 1)])
 
 
-CERTAIN_CHUNK = 8192  # samples at a time (a sample meets ~100 table points in its block)
+CERTAIN_CHUNK = 8192  # samples at a time (a sample meets ~10-100 table points in its block)
+CERTAIN_MAX_CANDIDATES = 1 << 21  # and at most this many table points met at once (~100 MB of work arrays)
 
 
 def certain_nearest(grids: tuple[tuple[_Grid, int], ...], px, py, x: np.ndarray,
@@ -273,15 +274,22 @@ def certain_nearest(grids: tuple[tuple[_Grid, int], ...], px, py, x: np.ndarray,
     index, certain = np.zeros(len(x), dtype=np.int64), np.zeros(len(x), dtype=bool)
     todo = np.arange(len(x))
     for grid, r in grids:
-        for lo in range(0, len(todo), CERTAIN_CHUNK):
-            part = todo[lo:lo + CERTAIN_CHUNK]
-            index[part], certain[part] = _certain_nearest_chunk(grid, r, px, py, x[part], y[part])
+        chunks = [todo[lo:lo + CERTAIN_CHUNK] for lo in range(0, len(todo), CERTAIN_CHUNK)]
+        while chunks:
+            part = chunks.pop()
+            found = _certain_nearest_chunk(grid, r, px, py, x[part], y[part])
+            if found is None:  # too many candidates at once (a path over the same ground many times): in halves
+                chunks += [part[:len(part) // 2], part[len(part) // 2:]]
+                continue
+            index[part], certain[part] = found
         todo = todo[~certain[todo]]
     return index, certain
 
 
 def _certain_nearest_chunk(grid: _Grid, r: int, px, py, x: np.ndarray,
-                           y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+                           y: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
+    """certain_nearest for some samples; None if they meet more than CERTAIN_MAX_CANDIDATES table points (and are more
+    than one sample: a sample meets at most the whole table)."""
     n, ny = len(x), grid.ny
     with np.errstate(invalid="ignore"):  # a NaN position: no cell, no candidate
         ix = np.nan_to_num((x - grid.x0) // grid.cell, nan=-10.0 * r, posinf=-10.0 * r, neginf=-10.0 * r)
@@ -298,6 +306,8 @@ def _certain_nearest_chunk(grid: _Grid, r: int, px, py, x: np.ndarray,
     length = np.where(met, grid.start[cols * ny + row_hi[:, None] + 1], 0) - first
     length = length.ravel()
     total = int(length.sum())
+    if total > CERTAIN_MAX_CANDIDATES and n > 1:
+        return None
     run_start = np.cumsum(length) - length
     cand = grid.order[np.repeat(first.ravel() - run_start, length) + np.arange(total)]
     per_sample = length.reshape(n, -1).sum(axis=1)
@@ -413,8 +423,8 @@ class _TabulatedPath(Path):
         sample's (from i_prev; None: anywhere), the first on a tie, unless a point of a coarse copy of the table is
         clearly nearer (the other lobe of a figure-eight, once the airplane has left the branch it was near). The
         search looks only at the table's points within reach, through a grid of cells, when the window is large, and
-        not at all where certain_nearest is certain (issue 27: a figure-eight's 20,000-point table, 84 -> 20 -> ~0.5 us
-        a sample; the same points)."""
+        not at all where certain_nearest is certain (issue 27: a figure-eight's 20,000-point table, 84 -> 20 -> ~1 us a
+        sample; the same points)."""
         pts = self._table_points
         m = len(self._s) - 1 if self.closed else len(self._s)  # a closed table repeats its first point at the end
         half = max(1, m // 4)
@@ -432,17 +442,17 @@ class _TabulatedPath(Path):
         # A sample whose certain point lies in the window of the previous sample's certain point follows it: after a
         # sample that took its certain point, a run of followers takes theirs, without a look at each.
         follows = np.zeros(len(x), dtype=bool)
-        steps = found[1:] - found[:-1]
-        follows[1:] = certain[1:] & certain[:-1] & ((steps + half) % m <= 2 * half if self.closed
-                                                   else np.abs(steps) <= half)
+        follows[1:] = certain[1:] & certain[:-1] & self._in_window(found[1:], found[:-1], half, m)
         run_ends = np.append(np.flatnonzero(~follows), len(x))  # a run of followers ends at the next non-follower
         xs, ys, found_at, certain_at = x.tolist(), y.tolist(), found.tolist(), certain.tolist()
         k = 0
         while k < len(x):
             xk, yk = xs[k], ys[k]
-            if i_prev is not None and certain_at[k] and (
-                    (found_at[k] - i_prev + half) % m <= 2 * half if self.closed
-                    else i_prev - half <= found_at[k] <= i_prev + half):
+            if not (math.isfinite(xk) and math.isfinite(yk)):  # no position: the previous point, and no search from it
+                nearest[k] = i_prev if i_prev is not None else 0
+                k += 1
+                continue
+            if i_prev is not None and certain_at[k] and self._in_window(found_at[k], i_prev, half, m):
                 i_local = found_at[k]
             else:
                 i_local = self._searched_nearest(grid, coarse_grid, px, py, cx, cy, coarse, m, half, stride,
@@ -454,6 +464,11 @@ class _TabulatedPath(Path):
                 nearest[k:end] = found[k:end]
                 i_prev, k = found_at[end - 1], end
         return nearest
+
+    def _in_window(self, index, i_prev, half: int, m: int):
+        """Whether table index `index` is within `half` points of i_prev (around the end on a closed path): ints or
+        arrays of them."""
+        return (index - i_prev + half) % m <= 2 * half if self.closed else abs(index - i_prev) <= half
 
     def _searched_nearest(self, grid, coarse_grid, px, py, cx, cy, coarse, m: int, half: int, stride: int,
                           i_prev: int | None, xk: float, yk: float) -> int:
@@ -488,7 +503,7 @@ class _TabulatedPath(Path):
         nearest = self.nearest_table_points(x, y, i_prev)
         # project on the segments before and after the nearest point; keep the nearer projection
         best_d2 = np.full(len(x), np.inf)
-        s_out, e_out = np.empty(len(x)), np.empty(len(x))
+        s_out, e_out = np.full(len(x), np.nan), np.full(len(x), np.nan)  # NaN where a position is not a number
         for lo in (nearest - 1, nearest):
             if self.closed:
                 a, b = lo % m, lo % m + 1
@@ -513,7 +528,7 @@ class _TabulatedPath(Path):
             best_d2 = np.where(better, d2, best_d2)
             s_out = np.where(better, s_here, s_out)
             e_out = np.where(better, cross, e_out)
-        return s_out, e_out, i_prev
+        return s_out, e_out, (int(nearest[-1]) if len(nearest) else i_prev)  # where the next piece's search starts
 
     def _wrap_diff(self, a, b):
         d = a - (b % self.length_m if self.closed else b)

@@ -258,7 +258,10 @@ class FlightLoop:
         sc, ctl = self.scenario, self.ctl
         loop_wall = time.perf_counter() - self._loop0 if self._loop0 is not None else 0.0
         recorder = self.recorder
-        self._track_columns()
+        try:
+            self._track_columns()
+        except Exception as e:  # noqa: BLE001 - the flight is kept; its track errors are missing (NaN)
+            self._late_fault(e)
         frame = recorder.frame()
         unnamed = {}  # post-flight columns the law did not name in flight_column_names
         try:

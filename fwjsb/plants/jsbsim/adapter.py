@@ -141,17 +141,20 @@ class JSBSimAdapter:
         return self.nodes.phi.get_double_value(), self.nodes.theta.get_double_value()
 
     def set_wind_ned_mps(self, north: float, east: float, down: float) -> None:
-        """The steady wind, and its heading, which JSBSim's turbulence is aligned with (FGWinds' psiw). JSBSim works the
-        heading out at each step only while the wind has a north component (FGWinds::Run: `if (vWindNED(eX) != 0.0)
-        psiw = atan2(...)`): a wind straight from the east or west kept whatever the initial-condition writes had left,
-        ulp noise in the wind they derive, a heading of 90 deg or of 180 (the turbulence's axes turned by 90 deg). The
-        heading first: writing it rewrites the wind from its magnitude (FGWinds::SetWindPsi), down component dropped."""
+        """The steady wind, exactly, and its heading, which JSBSim's turbulence is aligned with (FGWinds' psiw; 0
+        without a horizontal wind). JSBSim works the heading out at each step only while the wind has a north component
+        (FGWinds::Run: `if (vWindNED(eX) != 0.0) psiw = atan2(...)`), so a wind straight from the east or west, or
+        none, kept the heading of the ulp noise the initial-condition writes leave in the wind: 90 deg, 180, or any
+        in calm air (the turbulence's axes turned with it). Writing the heading rewrites the wind from its magnitude,
+        without its down component (FGWinds::SetWindPsi), and is lost on a zero wind: so the components, then the
+        heading, then the components again."""
         n = self.nodes
-        if north or east:
-            n.wind_heading.set_double_value(math.atan2(east, north) % (2.0 * math.pi))
-        n.wind_north.set_double_value(north / FT_TO_M)
-        n.wind_east.set_double_value(east / FT_TO_M)
-        n.wind_down.set_double_value(down / FT_TO_M)
+        components = ((n.wind_north, north / FT_TO_M), (n.wind_east, east / FT_TO_M), (n.wind_down, down / FT_TO_M))
+        for node, value in components:
+            node.set_double_value(value)
+        n.wind_heading.set_double_value(math.atan2(east, north) % (2.0 * math.pi) if north or east else 0.0)
+        for node, value in components:
+            node.set_double_value(value)
 
     def set_milspec_turbulence(self, wind_at_20ft_mps: float, severity: int, seed: int) -> None:
         n = self.nodes
@@ -162,8 +165,8 @@ class JSBSimAdapter:
 
     def set_initial_conditions(self, x_m: float, y_m: float, h_m: float, airspeed_mps: float,
                                psi_rad: float, gamma_rad: float, alpha_rad: float, phi_rad: float = 0.0) -> None:
-        """Initial state in still air (the trim is found there). The set-up writes the same state up to 60 times in a
-        row (the rotor's spin-up holds the airframe there): the writes are worked out once per state."""
+        """Initial state in still air (the trim is found there). The set-up writes the same state two or three times
+        (before and after the rotor's spin-up): the writes are worked out once per state."""
         args = (x_m, y_m, h_m, airspeed_mps, psi_rad, gamma_rad, alpha_rad, phi_rad)
         if self._ic_writes is None or self._ic_writes[0] != args:
             self._ic_writes = (args, self._initial_condition_writes(*args))

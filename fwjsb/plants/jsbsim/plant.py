@@ -297,7 +297,10 @@ class JSBSimPlant:
                                               initial.psi_rad, initial.gamma_rad, theta, n.phi.get_double_value(),
                                               env.wind_ned_mps)
             self.fdm.run_ic()
-            ad.set_wind_ned_mps(*env.wind_ned_mps)  # and the vertical part, which the IC wind does not carry
+        if any(env.wind_ned_mps) or env.turbulence_severity:
+            # the wind exactly as given, with its vertical part, which the IC wind does not carry, and its heading, the
+            # turbulence's axis (in calm air too: the IC writes leave ulp noise in the wind, which JSBSim heads by)
+            ad.set_wind_ned_mps(*env.wind_ned_mps)
         if env.turbulence_severity:
             ad.set_milspec_turbulence(env.turbulence_wind_20ft_mps, env.turbulence_severity, env.seed)
         self.t_s = 0.0
@@ -420,24 +423,29 @@ class JSBSimPlant:
         speed is a first-order lag (~0.08 s on uav3kg) that an Euler step of 0.025 s follows stably for any
         rotor lag over 0.0125 s (an overshoot that grows ends that phase at once). Then at the flight's dt, which
         settles in a step or two, or the whole way if the first phase did not. Each phase ends when the speed
-        changes by less than ROTOR_SETTLED_PER_STEP of itself in a step, or after ROTOR_SPIN_UP_MAX_S.
-        (Before issue 27 the airframe was held by writing its initial state and run_ic() at every step of 0.5 s:
-        7x the cost of a step, and it ended 1.5e-5 of the speed away from the steady one; this ends ~1e-8 away.)"""
+        changes by less than ROTOR_SETTLED_PER_STEP of itself in a step, or after ROTOR_SPIN_UP_MAX_S (a rotor that
+        has not settled then starts the flight as it is). It ends ~2e-9 of the speed from steady on uav3kg
+        (tests/test_rotor_spin_up.py); before issue 27 the airframe was held by writing its initial state and
+        run_ic() at every step of 0.5 s, 7x the cost of a step, and that ended 1.5e-5 of the speed away."""
         n = self.nodes
         held = (n.integrator_rotation_rate, n.integrator_translation_rate, n.integrator_attitude,
                 n.integrator_position)
         kinds = [node.get_double_value() for node in held]
-        for node in held:
-            node.set_double_value(0.0)
-        if SPIN_UP_STEP_S > self.dt:
-            self.fdm.set_dt(SPIN_UP_STEP_S)
-            self._settle_rotor(int(ROTOR_SPIN_UP_MAX_S / SPIN_UP_STEP_S))
-            self.fdm.set_dt(self.dt)
-        self._settle_rotor(int(ROTOR_SPIN_UP_MAX_S / self.dt))
-        for node, kind in zip(held, kinds, strict=True):
-            node.set_double_value(kind)
+        try:
+            for node in held:
+                node.set_double_value(0.0)
+            if SPIN_UP_STEP_S > self.dt:
+                self.fdm.set_dt(SPIN_UP_STEP_S)
+                try:
+                    self._settle_rotor(int(ROTOR_SPIN_UP_MAX_S / SPIN_UP_STEP_S), stop_on_growing_overshoot=True)
+                finally:
+                    self.fdm.set_dt(self.dt)
+            self._settle_rotor(int(ROTOR_SPIN_UP_MAX_S / self.dt), stop_on_growing_overshoot=False)
+        finally:
+            for node, kind in zip(held, kinds, strict=True):
+                node.set_double_value(kind)
 
-    def _settle_rotor(self, max_steps: int) -> None:
+    def _settle_rotor(self, max_steps: int, stop_on_growing_overshoot: bool) -> None:
         rpm_node, run = self.nodes.prop_rpm, self._run
         rpm, change = rpm_node.get_double_value(), 0.0
         for _ in range(max_steps):
@@ -447,8 +455,8 @@ class JSBSimPlant:
             change = rpm - last
             if abs(change) <= ROTOR_SETTLED_PER_STEP * abs(rpm):
                 return
-            if change * last_change < 0.0 and abs(change) > abs(last_change):
-                return  # a growing overshoot: the step is too long for this rotor (the next phase: the flight's dt)
+            if stop_on_growing_overshoot and change * last_change < 0.0 and abs(change) > abs(last_change):
+                return  # the step is too long for this rotor: the flight's dt takes over
 
     def _trim(self, initial: InitialState) -> TrimResult:
         try:
