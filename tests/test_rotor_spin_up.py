@@ -1,6 +1,6 @@
-"""The rotor's spin-up before a flight trimmed through its twin (plants/jsbsim/plant.py, _spin_rotor_up_held): the
-airframe held at its initial state, the rotor brought to its steady speed there, in long steps and then at the
-flight's dt."""
+"""The rotor's spin-up before a flight trimmed through its twin (plants/jsbsim/plant.py, airframe_held and
+_spin_rotor_up): the airframe held at its initial state, the rotor brought to its steady speed there, in long steps
+and then at the flight's dt."""
 
 import math
 
@@ -17,30 +17,23 @@ def _reset_plant(name="circle-r40-calm"):
     return loop.plant
 
 
-def _held(plant):
-    n = plant.nodes
-    return (n.integrator_rotation_rate, n.integrator_translation_rate, n.integrator_attitude, n.integrator_position)
-
-
 def _drift_when_held(plant, seconds=2.0):
     """(relative change of the rotor's speed, change of the airspeed) over `seconds` more of the held spin-up at the
     flight's dt, the inner loops off (they would move the throttle)."""
     n = plant.nodes
     n.ap_enabled.set_double_value(0.0)
-    kinds = [node.get_double_value() for node in _held(plant)]
-    for node in _held(plant):
-        node.set_double_value(0.0)
-    rpm0, v0 = n.prop_rpm.get_double_value(), n.airspeed.get_double_value()
-    for _ in range(round(seconds / plant.dt)):
-        plant.fdm.run()
-    for node, kind in zip(_held(plant), kinds, strict=True):
-        node.set_double_value(kind)
+    with plant.airframe_held():
+        rpm0, v0 = n.prop_rpm.get_double_value(), n.airspeed.get_double_value()
+        for _ in range(round(seconds / plant.dt)):
+            plant.fdm.run()
     return abs(n.prop_rpm.get_double_value() - rpm0) / rpm0, n.airspeed.get_double_value() - v0
 
 
 def test_the_rotor_starts_at_its_steady_speed_and_the_integrators_are_put_back():
     plant = _reset_plant()
-    kinds = [node.get_double_value() for node in _held(plant)]
+    n = plant.nodes
+    kinds = [node.get_double_value() for node in (n.integrator_rotation_rate, n.integrator_translation_rate,
+                                                  n.integrator_attitude, n.integrator_position)]
     assert kinds == [1.0, 3.0, 1.0, 4.0]  # uav3kg's (JSBSim's defaults): none of them left at 0 (held)
     rotor_change, airspeed_change = _drift_when_held(plant)
     assert rotor_change < 1e-7, f"the rotor was {rotor_change:.2g} of its speed from steady"

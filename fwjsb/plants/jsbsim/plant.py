@@ -11,6 +11,7 @@ loops (throttle, elevator, aileron, rudder) closed at that rate.
 from __future__ import annotations
 
 import math
+from contextlib import contextmanager
 from dataclasses import asdict, dataclass, replace
 from functools import lru_cache
 from pathlib import Path
@@ -265,17 +266,18 @@ class JSBSimPlant:
         ad.set_initial_conditions(initial.x_m, initial.y_m, initial.h_m, initial.airspeed_mps,
                                   initial.psi_rad, initial.gamma_rad, alpha0)
         twin = initial.trimmed and self._flies_physical_rotor and self.airframe.propeller.ixx_kg_m2 < TRIM_ROTOR_IXX
-        if not twin:
-            # JSBSim's start of the engines (FGPropulsion::InitRunning) ends in a search for their steady state, ~0.5
-            # ms, that JSBSim's trim and the free spin-up below start from. A brushless motor's Calculate does not
-            # read whether it runs, and a twin's trim spins the rotor up itself: a twin's flight skips the start,
-            # and flies the same bits.
+        if twin:
+            # A twin's trim spins the rotor up itself, at the trimmed state (_trim_with_twin). JSBSim's start of the
+            # engines (FGPropulsion::InitRunning, below) ends in a ~0.5 ms search for their steady state, which only
+            # JSBSim's trim and the free spin-up start from; a brushless motor's Calculate does not read whether it
+            # runs: a twin's flight skips the start, and flies the same bits.
+            self.fdm.run_ic()
+        else:
             self.nodes.set_running.set_double_value(-1)
-        self.fdm.run_ic()
-        if not twin:
+            self.fdm.run_ic()
             # Spin the rotor up in 0.5 s of free flight before trimming (or flying untrimmed): JSBSim's engine
             # steady-state search starts from the current rpm and does not converge from rest on a light electric
-            # rotor. (A twin's trim spins the rotor up at the trimmed state instead: _trim_with_twin.)
+            # rotor.
             self.nodes.throttle_cmd.set_double_value(initial.throttle)
             for _ in range(int(0.5 / self.dt)):
                 self._run()
@@ -403,21 +405,38 @@ class JSBSimPlant:
         n = self.nodes
         for node, value in controls.items():
             getattr(n, node).set_double_value(value)
-        ad = self.adapter
-        ad.set_initial_conditions(initial.x_m, initial.y_m, initial.h_m, initial.airspeed_mps,
-                                  initial.psi_rad, initial.gamma_rad, trim.alpha_rad, phi)
-        self.fdm.run_ic()
-        self._spin_rotor_up_held()
-        ad.set_initial_conditions(initial.x_m, initial.y_m, initial.h_m, initial.airspeed_mps,
-                                  initial.psi_rad, initial.gamma_rad, trim.alpha_rad, phi)
-        self.fdm.run_ic()  # the airframe's derivatives at the initial state again, the rotor kept at its speed
+
+        def at_trimmed_state() -> None:
+            self.adapter.set_initial_conditions(initial.x_m, initial.y_m, initial.h_m, initial.airspeed_mps,
+                                                initial.psi_rad, initial.gamma_rad, trim.alpha_rad, phi)
+            self.fdm.run_ic()
+
+        at_trimmed_state()
+        with self.airframe_held():
+            self._spin_rotor_up()
+        at_trimmed_state()  # the airframe's derivatives at the initial state again, the rotor kept at its speed
         return trim
 
-    def _spin_rotor_up_held(self) -> None:
-        """The rotor to its steady speed at the state set last, the airframe held there.
+    @contextmanager
+    def airframe_held(self):
+        """JSBSim's integrators of the airframe's state set to none (FGPropagate leaves the state as it is) while the
+        rest, the motor and the propeller among it, steps on; put back as they were on leaving."""
+        n = self.nodes
+        held = (n.integrator_rotation_rate, n.integrator_translation_rate, n.integrator_attitude,
+                n.integrator_position)
+        kinds = [node.get_double_value() for node in held]
+        try:
+            for node in held:
+                node.set_double_value(0.0)
+            yield
+        finally:
+            for node, kind in zip(held, kinds, strict=True):
+                node.set_double_value(kind)
 
-        JSBSim's integrators of the airframe's state are set to none (FGPropagate leaves the state as it is) while the
-        rest, the motor and the propeller among it, steps on. The steady speed is where the motor's and the
+    def _spin_rotor_up(self) -> None:
+        """The rotor to its steady speed at the state set last, the airframe held there (airframe_held).
+
+        The steady speed is where the motor's and the
         propeller's torques balance, whatever the step (the servos' lags, too, end at their commands), so the rotor
         first steps in SPIN_UP_STEP_S steps, 3x the default dt: ~60 of them instead of ~190, since the rotor's
         speed is a first-order lag (~0.08 s on uav3kg) that an Euler step of 0.025 s follows stably for any
@@ -427,23 +446,13 @@ class JSBSimPlant:
         has not settled then starts the flight as it is). It ends ~2e-9 of the speed from steady on uav3kg
         (tests/test_rotor_spin_up.py); before issue 27 the airframe was held by writing its initial state and
         run_ic() at every step of 0.5 s, 7x the cost of a step, and that ended 1.5e-5 of the speed away."""
-        n = self.nodes
-        held = (n.integrator_rotation_rate, n.integrator_translation_rate, n.integrator_attitude,
-                n.integrator_position)
-        kinds = [node.get_double_value() for node in held]
-        try:
-            for node in held:
-                node.set_double_value(0.0)
-            if SPIN_UP_STEP_S > self.dt:
-                self.fdm.set_dt(SPIN_UP_STEP_S)
-                try:
-                    self._settle_rotor(int(ROTOR_SPIN_UP_MAX_S / SPIN_UP_STEP_S), stop_on_growing_overshoot=True)
-                finally:
-                    self.fdm.set_dt(self.dt)
-            self._settle_rotor(int(ROTOR_SPIN_UP_MAX_S / self.dt), stop_on_growing_overshoot=False)
-        finally:
-            for node, kind in zip(held, kinds, strict=True):
-                node.set_double_value(kind)
+        if SPIN_UP_STEP_S > self.dt:
+            self.fdm.set_dt(SPIN_UP_STEP_S)
+            try:
+                self._settle_rotor(int(ROTOR_SPIN_UP_MAX_S / SPIN_UP_STEP_S), stop_on_growing_overshoot=True)
+            finally:
+                self.fdm.set_dt(self.dt)
+        self._settle_rotor(int(ROTOR_SPIN_UP_MAX_S / self.dt), stop_on_growing_overshoot=False)
 
     def _settle_rotor(self, max_steps: int, stop_on_growing_overshoot: bool) -> None:
         rpm_node, run = self.nodes.prop_rpm, self._run
