@@ -52,7 +52,6 @@ class JSBSimAdapter:
     def __init__(self, nodes: PropertyNodes, origin: GeoOrigin):
         self.nodes = nodes
         self.origin = origin
-        self._ic_writes = None  # (the last initial state set, its writes)
         self._m_per_rad_lat = origin.meridian_radius_m
         self._m_per_rad_lon = origin.parallel_radius_m
         n = nodes
@@ -165,24 +164,19 @@ class JSBSimAdapter:
 
     def set_initial_conditions(self, x_m: float, y_m: float, h_m: float, airspeed_mps: float,
                                psi_rad: float, gamma_rad: float, alpha_rad: float, phi_rad: float = 0.0) -> None:
-        """Initial state in still air (the trim is found there). The set-up writes the same state two or three times
-        (before and after the rotor's spin-up): the writes are worked out once per state."""
-        args = (x_m, y_m, h_m, airspeed_mps, psi_rad, gamma_rad, alpha_rad, phi_rad)
-        if self._ic_writes is None or self._ic_writes[0] != args:
-            self._ic_writes = (args, self._initial_condition_writes(*args))
-        for setter, value in self._ic_writes[1]:
-            setter(value)
-
-    def _initial_condition_writes(self, x_m, y_m, h_m, airspeed_mps, psi_rad, gamma_rad, alpha_rad, phi_rad):
-        """(property setter, value) in the order JSBSim's initial-condition object must get them."""
+        """Initial state in still air (the trim is found there)."""
         n = self.nodes
-        lat, lon = self.origin.geodetic(x_m, y_m)
-        return tuple((node.set_double_value, value) for node, value in (
-            (n.ic_wind_speed, 0.0), (n.ic_wind_direction, math.degrees(math.atan2(0.0, 0.0))),  # still air
-            (n.ic_terrain, 0.0), (n.ic_latitude, lat), (n.ic_longitude, lon), (n.ic_altitude, h_m / FT_TO_M),
-            (n.ic_psi, psi_rad), (n.ic_phi, phi_rad), (n.ic_beta, 0.0), (n.ic_p, 0.0), (n.ic_q, 0.0), (n.ic_r, 0.0),
-            # JSBSim's IC keeps what was set last: the air-relative velocity goes last.
-            (n.ic_gamma, gamma_rad), (n.ic_alpha, alpha_rad), (n.ic_airspeed, airspeed_mps / FT_TO_M)))
+        self._set_ic_wind(0.0, 0.0)
+        self._set_ic_position(x_m, y_m, h_m)
+        n.ic_psi.set_double_value(psi_rad)
+        n.ic_phi.set_double_value(phi_rad)
+        n.ic_beta.set_double_value(0.0)
+        for node in (n.ic_p, n.ic_q, n.ic_r):
+            node.set_double_value(0.0)
+        # JSBSim's IC keeps what was set last: the air-relative velocity goes last.
+        n.ic_gamma.set_double_value(gamma_rad)
+        n.ic_alpha.set_double_value(alpha_rad)
+        n.ic_airspeed.set_double_value(airspeed_mps / FT_TO_M)
 
     def set_initial_conditions_in_wind(self, x_m: float, y_m: float, h_m: float, airspeed_mps: float,
                                        psi_rad: float, gamma_rad: float, theta_rad: float, phi_rad: float,
