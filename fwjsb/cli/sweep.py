@@ -110,6 +110,12 @@ def _sweep(args, plan, specs, keep, out, target) -> int:
     if STOP():
         print("fwjsb: interrupted after every flight had finished (the sweep is complete)", file=sys.stderr)
         return STOP.exit_code
+    broken = df[df["fault"] == "internal_error"]
+    if len(broken):  # not a flight's result but a failure of fwjsb or the law's code: the sweep did not do its job
+        first = str(broken["missed"].iloc[0]) if "missed" in broken and broken["missed"].iloc[0] else ""
+        print(f"fwjsb: {len(broken):,} of {len(df):,} flights ended in internal_error (the law's or fwjsb's code "
+              f"failed, not the flight){': first: ' + first if first else ''}", file=sys.stderr)
+        return EXIT_FAULT
     return EXIT_OK
 
 

@@ -26,6 +26,7 @@ from types import ModuleType
 from typing import Literal
 
 from fwjsb.control.law import Controller, LawSetup, LawSpec
+from fwjsb.core import interrupts
 from fwjsb.core.errors import InputError
 
 ENTRY_POINT_GROUP = "fwjsb.laws"
@@ -95,6 +96,7 @@ def get(name: str) -> Law:
 _entry_points_loaded = False
 
 
+@interrupts.interruptible
 def load_entry_points() -> None:
     """Register the laws installed packages declare (group fwjsb.laws), once per process. A broken entry point is
     one InputError naming it."""
@@ -106,12 +108,19 @@ def load_entry_points() -> None:
         where = f"entry point {ep.name} ({ep.value}, group {ENTRY_POINT_GROUP})"
         try:
             found = ep.load()
-        except Exception as e:  # noqa: BLE001 - a user's package: any failure is one line
+        except BaseException as e:  # noqa: BLE001 - a user's package: any failure is one line, SystemExit included
             _entry_points_loaded = False
-            raise InputError(where, f"cannot load it: {type(e).__name__}: {e}") from None
-        _register_found(found, where)
+            if isinstance(e, KeyboardInterrupt) and interrupts.signalled():
+                raise
+            raise InputError(where, f"cannot load it: {_raised(e)}") from None
+        for law in _register_found(found, where):
+            _ENTRY_POINT_LAWS[law.name] = law
 
 
+_ENTRY_POINT_LAWS: dict[str, Law] = {}  # the laws installed packages declare: every process loads them itself
+
+
+@interrupts.interruptible
 def import_plugin(name: str, where: str = "--plugin") -> None:
     """Import a module that registers laws when imported (a plugin named by --plugin or a scenario's plugins:).
     A module in the current directory is found as `python -m` finds it. Importing twice is harmless."""
@@ -125,9 +134,11 @@ def import_plugin(name: str, where: str = "--plugin") -> None:
     before = set(LAWS)
     try:
         module = importlib.import_module(name)
-    except Exception as e:  # noqa: BLE001 - a user's module: any failure is one line
+    except BaseException as e:  # noqa: BLE001 - a user's module: any failure is one line, SystemExit included
         sys.modules.pop(name, None)
-        raise InputError(where, f"cannot import {name}: {type(e).__name__}: {e}") from None
+        if isinstance(e, KeyboardInterrupt) and interrupts.signalled():
+            raise  # a real Ctrl-C (or the stop's escalation) while the module was importing: the command stops
+        raise InputError(where, f"cannot import {name}: {_raised(e)}") from None
     # its laws: registered by this import, or by an earlier one of the same module (a script imported it first)
     own = set(LAWS) != before or any(law.spec.__module__ == name for law in LAWS.values())
     if not own:
@@ -136,14 +147,44 @@ def import_plugin(name: str, where: str = "--plugin") -> None:
             raise InputError(where, f"{name} registered no law (call fwjsb.register_law(...) in it, or list them in "
                              "FWJSB_LAWS)")
         _register_found(found, where)
+    for law_name in set(LAWS) - before:
+        _ORIGIN[law_name] = name
     _PLUGINS.add(name)
 
 
 _PLUGINS: set[str] = set()  # the plug-in modules imported (and checked) in this process
+_ORIGIN: dict[str, str] = {}  # a plug-in's law -> the module whose import registered it
 
 
-def _register_found(found, where: str) -> None:
-    """An entry point's or a plugin's object: a Law, a list of Laws, or a module that registered its own."""
+def _raised(e: BaseException) -> str:
+    """What a user's module raised, in a few words: SystemExit(3) and KeyboardInterrupt are named as raised, not
+    obeyed (a module that exits while imported must not end fwjsb, or read as a flight's fault)."""
+    if isinstance(e, SystemExit):
+        return f"it raised SystemExit({e.code!r:.60})"
+    if isinstance(e, KeyboardInterrupt):
+        return "it raised KeyboardInterrupt"
+    return f"{type(e).__name__}: {e}"
+
+
+def modules_for(names) -> tuple[str, ...]:
+    """The modules another process (a sweep's Dask worker) must import to know these laws: the plug-in module that
+    registered each (--plugin), else the module that defines its controller block (a law registered from a user's
+    module). Shipped laws and entry points need none: every process loads those itself. A law defined in a running
+    script (__main__) has no module to import by name; a worker that is not started from that script cannot fly it."""
+    modules = []
+    for name in names:
+        law = LAWS.get(name)
+        if law is None or name in BUILT_IN or LAWS.get(name) is _ENTRY_POINT_LAWS.get(name):
+            continue
+        module = _ORIGIN.get(name, law.spec.__module__)
+        if module != "__main__" and MODULE_NAME.fullmatch(module):
+            modules.append(module)
+    return tuple(dict.fromkeys(modules))
+
+
+def _register_found(found, where: str) -> list[Law]:
+    """An entry point's or a plugin's object: a Law, a list of Laws, or a module that registered its own. Returns
+    the Laws it gave."""
     if isinstance(found, ModuleType):
         found = getattr(found, "FWJSB_LAWS", ())
     laws = found if isinstance(found, list | tuple) else [found]
@@ -155,6 +196,7 @@ def _register_found(found, where: str) -> None:
                 register(law)
             except (TypeError, ValueError) as e:
                 raise InputError(where, str(e)) from None
+    return list(laws)
 
 
 def all_metric_names() -> tuple[str, ...]:

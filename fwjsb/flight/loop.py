@@ -10,9 +10,10 @@ from __future__ import annotations
 
 import contextlib
 import math
+import numbers
 import time
 import warnings
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from operator import itemgetter
 
@@ -23,6 +24,7 @@ from fwjsb.airframe.model import load_airframe
 from fwjsb.control import registry
 from fwjsb.control.law import LawSetup
 from fwjsb.control.references import altitude_demand_m, design_airspeed_mps
+from fwjsb.core import interrupts
 from fwjsb.core.errors import FlightFault, TrimError
 from fwjsb.core.paths import Path, track_errors
 from fwjsb.core.states import Command
@@ -130,13 +132,16 @@ class FlightLoop:
     def t_s(self) -> float:
         return self.plant.t_s if self.state is not None else 0.0
 
+    @interrupts.interruptible
     def reset(self):
         """Build the law, the sensors and the plant (load and trim); return the first observed true state (None if
         the flight faulted in its set-up: see .fault)."""
         sc, law = self.scenario, self.law
         try:
             if self.commands is None:
-                self.ctl = law.build(LawSetup(sc, self.airframe, self.path, self.v_ref, self.dt_s))
+                # the law's own copy of the scenario: what it does to it cannot change how its flight is judged
+                setup = LawSetup(sc.model_copy(deep=True), self.airframe, self.path, self.v_ref, self.dt_s)
+                self.ctl = law.build(setup)
             self.sensors = make_sensors(sc, self.dt_s)  # None: the law reads the truth
             diagnostics = tuple(self.ctl.diagnostics._fields) if self.ctl is not None else ()
             recorded = COLUMNS + diagnostics + ((*MEASURED_COLUMNS, *self.sensors.columns) if self.sensors is not None
@@ -166,10 +171,16 @@ class FlightLoop:
             return first
         except FlightFault as f:
             self.status, self.fault = "fault", FaultRecord(f.name, f.detail, f.t_s)
-        except Exception as e:  # noqa: BLE001 - a bug or a numerical failure: a named fault, what was set up kept
+        except KeyboardInterrupt:
+            if not interrupts.STOP.installed:  # a Python session's Ctrl-C: it stops the caller too
+                raise
+            self.interrupt()  # the `fwjsb` command's stop, escalated into a law that did not return: rows kept
+        except (Exception, SystemExit) as e:  # noqa: BLE001 - a bug or a numerical failure: a named fault, what was
+            # set up kept (a law that raises SystemExit does not end the command)
             self.status, self.fault = "fault", FaultRecord("internal_error", _one_line_summary(e), 0.0)
         return None
 
+    @interrupts.interruptible
     def step(self, command: Command | None = None):
         """One guidance period: observe, decide (the law, or `command`), record, check the faults, advance the plant.
         Returns the true state it observed (what the row records); ends the flight (.done) on a fault or an open
@@ -207,7 +218,12 @@ class FlightLoop:
                 raise FlightFault(self._step_fault, "the plant refused to step", plant.t_s)
         except FlightFault as f:
             self.status, self.fault = "fault", FaultRecord(f.name, f.detail, f.t_s)
-        except Exception as e:  # noqa: BLE001 - a bug or a numerical failure mid-flight: a named fault, flight kept
+        except KeyboardInterrupt:
+            if not interrupts.STOP.installed:  # a Python session's Ctrl-C: it stops the caller too
+                raise
+            self.interrupt()  # the `fwjsb` command's stop, escalated into a law that did not return: rows kept
+        except (Exception, SystemExit) as e:  # noqa: BLE001 - a bug or a numerical failure mid-flight: a named
+            # fault, flight kept
             self.status, self.fault = "fault", FaultRecord("internal_error", _one_line_summary(e),
                                                            self.recorder.last_t_s())
         return self.state
@@ -263,34 +279,14 @@ class FlightLoop:
         except Exception as e:  # noqa: BLE001 - the flight is kept; its track errors are missing (NaN)
             self._late_fault(e)
         frame = recorder.frame()
-        unnamed = {}  # post-flight columns the law did not name in flight_column_names
-        try:
-            for name, column in (ctl.flight_columns(frame) if ctl is not None else {}).items():
-                if name in frame.columns and name not in recorder.post[len(TRACK_COLUMNS):]:
-                    raise ValueError(f"flight_columns returned {name!r:.40}, a column the flight records: it may only "
-                                     "add columns")
-                values = np.asarray(column)  # by position, named or not (a Series' index is not the rows')
-                if values.shape != (len(frame),):
-                    raise ValueError(f"flight_columns' {name!r:.40} has shape {values.shape}, not the flight's "
-                                     f"{len(frame)} rows")
-                if name in recorder.post:
-                    recorder.set_post(name, values.astype(float))  # its reserved row: numbers
-                else:
-                    unnamed[name] = values
-        except Exception as e:  # noqa: BLE001 - the flight is kept; its diagnostics are missing
-            self._late_fault(e)
-            unnamed = {}
+        unnamed = self._law_columns(frame)
         frame = recorder.frame()  # again: one block over the recording, the law's columns now filled
         with _no_fragmentation_warning():
             for name, values in unnamed.items():
                 frame[name] = values
         metrics = self._metrics(recorder.arrays(), wall=time.perf_counter() - self._wall0)
-        own_metrics = {}
-        try:
-            own_metrics = ctl.flight_metrics(frame, metrics) if ctl is not None and len(frame) else {}
-        except Exception as e:  # noqa: BLE001 - the flight is kept; the law's own metrics are missing
-            self._late_fault(e)
-        metrics.update(own_metrics)
+        own_metrics = self._law_metrics(frame, metrics) if ctl is not None and len(frame) else {}
+        metrics.update(own_metrics)  # only names that are not the judge's (_law_metrics refuses those)
         for name in (self.law.metrics if ctl is not None else ()):
             metrics.setdefault(name, math.nan)
         fault = self.fault
@@ -314,10 +310,82 @@ class FlightLoop:
         self._finished = Flight(sc, frame, metrics, self.status, fault, self.path, self.v_ref, self.trim)
         return self._finished
 
-    def _late_fault(self, e: Exception) -> None:
+    @interrupts.interruptible
+    def _law_columns(self, frame: pd.DataFrame) -> dict[str, np.ndarray]:
+        """The law's post-flight columns (Controller.flight_columns): the named ones into their reserved rows, the
+        others returned. A law that fails here, or adds a column the flight records, faults the flight (kept)."""
+        ctl, recorder, unnamed = self.ctl, self.recorder, {}
+        try:
+            for name, column in (ctl.flight_columns(frame) if ctl is not None else {}).items():
+                if name in frame.columns and name not in recorder.post[len(TRACK_COLUMNS):]:
+                    raise ValueError(f"flight_columns returned {name!r:.40}, a column the flight records: it may only "
+                                     "add columns")
+                values = np.asarray(column)  # by position, named or not (a Series' index is not the rows')
+                if values.shape != (len(frame),):
+                    raise ValueError(f"flight_columns' {name!r:.40} has shape {values.shape}, not the flight's "
+                                     f"{len(frame)} rows")
+                if name in recorder.post:
+                    recorder.set_post(name, values.astype(float))  # its reserved row: numbers
+                else:
+                    unnamed[name] = values
+        except KeyboardInterrupt:
+            if not interrupts.STOP.installed:
+                raise
+            self.interrupt()
+            return {}
+        except (Exception, SystemExit) as e:  # noqa: BLE001 - the flight is kept; its diagnostics are missing
+            self._late_fault(e)
+            return {}
+        return unnamed
+
+    @interrupts.interruptible
+    def _law_metrics(self, frame: pd.DataFrame, common: dict) -> dict[str, float]:
+        """The law's own metrics (Controller.flight_metrics), checked: a mapping of new names to numbers. The judge's
+        metrics are the common ones, computed the same way for every law (fwjsb/evaluation/metrics.py): a law that
+        returns one of those names, or something that is not a number, faults its flight (internal_error, kept),
+        and the judge's values stand."""
+        try:
+            own = self.ctl.flight_metrics(frame, dict(common))  # a copy: the law cannot edit the judge's numbers
+            return law_metrics_checked(own, judged=set(common) | set(FINISH_METRICS))
+        except KeyboardInterrupt:
+            if not interrupts.STOP.installed:
+                raise
+            self.interrupt()
+        except (Exception, SystemExit) as e:  # noqa: BLE001 - the flight is kept; the law's own metrics are missing
+            self._late_fault(e)
+        return {}
+
+    def _late_fault(self, e: BaseException) -> None:
         if self.fault is None:
             self.status, self.fault = "fault", FaultRecord("internal_error", _one_line_summary(e),
                                                            self.recorder.last_t_s())
+
+
+# what finish() adds to the metrics after the law's own: the flight's identity and outcome, never a law's to set
+FINISH_METRICS = ("law", "fault", "fault_detail", "fault_t_s", "status", "loop_wall_time_s", "airspeed_ref_mps",
+                  "path_complete_t_s", "wind_to_ned_mps", "wind_speed_mps", "wind_from_deg")
+
+
+def law_metrics_checked(own, judged: set[str]) -> dict[str, float]:
+    """A law's flight_metrics() as the flight's metrics take them: {name: float} (None is NaN), or ValueError /
+    TypeError naming what is wrong: not a mapping, a name that is not a string or is one of the judge's, a value
+    that is not a number."""
+    if not isinstance(own, Mapping):
+        raise TypeError(f"flight_metrics returned {type(own).__name__}, not a dict of metric name -> number")
+    checked = {}
+    for name, value in own.items():
+        if not isinstance(name, str):
+            raise TypeError(f"flight_metrics returned the name {name!r:.40}, not a string")
+        if name in judged:
+            raise ValueError(f"flight_metrics returned {name!r:.60}, a metric the judge computes for every law: a "
+                             "law may only add its own")
+        if value is None:
+            checked[name] = math.nan
+        elif isinstance(value, numbers.Real) and not isinstance(value, bool):
+            checked[name] = float(value)
+        else:
+            raise TypeError(f"flight_metrics' {name!r:.60} is {type(value).__name__}, not a number")
+    return checked
 
 
 def run(scenario: Scenario, on_progress: Callable[[float], None] | None = None,

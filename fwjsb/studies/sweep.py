@@ -47,6 +47,7 @@ import numpy as np
 import pandas as pd
 from pydantic import Field, ValidationError, field_validator
 
+from fwjsb.control import registry
 from fwjsb.core import yamlio
 from fwjsb.core.errors import InputError
 from fwjsb.core.spec import Integer, Section, Text, num
@@ -294,11 +295,19 @@ class Flights(Sequence):
         self._seed_varied = "environment.seed" in [a.key for a in plan.axes]
         self.validated = False  # every flight built once (validate)
         self._law_data = []  # the base scenario's data for each law, as JSON text (each flight parses its own copy)
+        gains_file_varied = "controller.gains_from" in [a.key for a in plan.axes]
         for law in plan.laws:
             data = base.to_dict()
             if law != base.controller.law:
                 data["controller"] = law_block(law, base.controller)
+            elif gains_file_varied:  # the varied file's gains fly, under those the scenario writes itself only
+                data["controller"].pop("gains", None)
+                data["controller"].update(_explicit_gains(plan))
+            # the workers import what this process imported to know the law (--plugin: its module, named in the
+            # flight's scenario, so that a kept flight's scenario.yaml flies again with it)
+            data["plugins"] = list(dict.fromkeys([*data.get("plugins", ()), *registry.modules_for([law])]))
             self._law_data.append(json.dumps(data, default=list))
+        self._scenario_folder = Path(plan.scenario_file).parent.resolve()
 
     def __len__(self) -> int:
         return len(self.plan.laws) * self._conditions
@@ -324,6 +333,8 @@ class Flights(Sequence):
         if not self._seed_varied:
             _set_key(flight_data, "environment.seed", seed, "environment.seed")
         for key, value in values:
+            if key == "controller.gains_from" and isinstance(value, str) and not os.path.isabs(value):
+                value = str(self._scenario_folder / value)  # as `run --set` reads it: beside the scenario
             _set_key(flight_data, key, value, f"--vary {key}")
         from fwjsb.scenario.loader import scenario_from_data
 
@@ -349,6 +360,20 @@ class Flights(Sequence):
                     shown_at = time.monotonic()
         self.validated = True
         return True
+
+
+def _explicit_gains(plan: Plan) -> dict:
+    """{"gains": the gains the plan's scenario file (with its overrides) writes itself}, before any gains_from is
+    resolved, or {} if it writes none: what flies over a varied gains file (the resolved base scenario holds every
+    gain, and would hide the file's)."""
+    from fwjsb.core.yamlio import read_input_file
+    from fwjsb.scenario.loader import apply_overrides, parse_yaml_text
+
+    data = parse_yaml_text(read_input_file(Path(plan.scenario_file))).data
+    data = apply_overrides(data, list(plan.overrides)) if plan.overrides else data
+    ctl = data.get("controller") if isinstance(data, dict) else None
+    gains = ctl.get("gains") if isinstance(ctl, dict) else None
+    return {"gains": dict(gains)} if isinstance(gains, dict) else {}
 
 
 def flights(plan: Plan) -> Flights:
