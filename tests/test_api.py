@@ -13,6 +13,7 @@ from pathlib import Path
 
 import pandas as pd
 import pytest
+from support.waiting import HANG_S
 
 import fwjsb
 from fwjsb.control import registry
@@ -88,7 +89,7 @@ def test_model_copy_with_an_update_is_validated():
 # --- a user's law from the command line --------------------------------------------------------------------------
 def _fwjsb(*args, cwd, env=None):
     return subprocess.run([sys.executable, "-m", "fwjsb.cli", *args], capture_output=True, text=True, cwd=cwd,
-                          env={**os.environ, **(env or {})}, timeout=600)
+                          env={**os.environ, **(env or {})}, timeout=HANG_S)
 
 
 SHORT_CIRCLE = """name: pursuit-short
@@ -134,7 +135,7 @@ def test_a_scenarios_plugins_key_is_read_by_run_and_the_pytest_plugin(tmp_path):
     r = _fwjsb("run", str(scenario), "--no-rrd", "--out", "r", cwd=tmp_path)
     assert r.returncode == 0, r.stderr
     r = subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", str(scenario)],
-                       capture_output=True, text=True, cwd=tmp_path, timeout=600)
+                       capture_output=True, text=True, cwd=tmp_path, timeout=HANG_S)
     assert "1 passed" in r.stdout, r.stdout[-2000:]
 
     broken = tmp_path / "broken.yaml"

@@ -11,6 +11,7 @@ import sys
 import numpy as np
 import pandas as pd
 import pytest
+from support.waiting import HANG_S
 
 from fwjsb.evaluation.metrics import band_metrics
 from fwjsb.flight.loop import run
@@ -20,7 +21,7 @@ PRACTICAL = {"controller": {"mode": "practical"}, "references": {"gamma_deg": 0,
 
 
 def fwjsb(*args):
-    return subprocess.run([sys.executable, "-m", "fwjsb.cli", *args], capture_output=True, text=True, timeout=300)
+    return subprocess.run([sys.executable, "-m", "fwjsb.cli", *args], capture_output=True, text=True, timeout=HANG_S)
 
 
 def scenario(**keys):

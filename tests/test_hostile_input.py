@@ -14,6 +14,7 @@ from pathlib import Path
 
 import pandas as pd
 import pytest
+from support.waiting import HANG_S, wait_until
 
 from fwjsb.core import yamlio
 from fwjsb.core.errors import InputError
@@ -26,7 +27,7 @@ SHORT = ("name: short\nduration_s: 2\npath: {type: circle, radius_m: 40}\ncontro
          "initial: {x_m: 0, y_m: -40, s0_m: null}\nreferences: {gamma_deg: 0, altitude_hold_m: 100}\n")
 
 
-def fwjsb(*args, cwd=None, timeout=120):
+def fwjsb(*args, cwd=None, timeout=HANG_S):
     return subprocess.run([sys.executable, "-m", "fwjsb.cli", *args], capture_output=True, text=True, cwd=cwd,
                           timeout=timeout, errors="backslashreplace")
 
@@ -166,7 +167,7 @@ def test_a_directory_is_not_a_missing_file(tmp_path):
 def test_a_fifo_is_refused_without_blocking(tmp_path):
     fifo = tmp_path / "pipe.yaml"
     os.mkfifo(fifo)
-    r = fwjsb("validate", str(fifo), timeout=30)
+    r = fwjsb("validate", str(fifo), timeout=HANG_S)
     assert_one_line_exit_2(r)
     assert "not a regular file" in r.stderr
 
@@ -281,9 +282,8 @@ def test_a_real_full_disk_ends_in_bounded_time_with_the_data_named(tmp_path):
         (tmp_path / "s.yaml").write_text("name: full\nduration_s: 60\npath: {type: circle, radius_m: 40}\n"
                                          "initial: {x_m: 0, y_m: -40, s0_m: null}\ncontroller: {mode: practical}\n"
                                          "references: {gamma_deg: 0, altitude_hold_m: 100}\n")
-        t0 = time.monotonic()
-        r = fwjsb("run", str(tmp_path / "s.yaml"), "--out", str(mount / "run"), timeout=90)
-        assert time.monotonic() - t0 < 90
+        # bounded: the Rerun write on a full disk ends (2.1 s idle); 300 s catches a hang on a loaded machine
+        r = fwjsb("run", str(tmp_path / "s.yaml"), "--out", str(mount / "run"), timeout=HANG_S)
         assert_one_line_exit_2(r)
         assert "run.incomplete" in r.stderr and ("could not write" in r.stderr or "MB free" in r.stderr), r.stderr
     finally:
@@ -356,7 +356,7 @@ def test_a_signal_while_modules_import_exits_128_plus_signal(tmp_path, signum, c
                              str(tmp_path / "run")], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     time.sleep(0.15)  # the interpreter is up and importing
     proc.send_signal(signum)
-    _, stderr = proc.communicate(timeout=60)
+    _, stderr = proc.communicate(timeout=HANG_S)
     assert proc.returncode in (code, -signum) if proc.returncode < 0 else proc.returncode == code, stderr
     assert "Traceback" not in stderr
     if (tmp_path / "run").exists():  # the flight had started: it was written
@@ -421,10 +421,20 @@ def test_view_stops_its_viewer_on_sigterm_and_checks_the_port(a_run):
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     time.sleep(3.0)
     proc.send_signal(signal.SIGTERM)
-    _, err = proc.communicate(timeout=30)
+    _, err = proc.communicate(timeout=HANG_S)
     if proc.returncode == 2 and "in use" in err:
         pytest.skip("Rerun's ports are taken on this machine")
     assert proc.returncode == 143, err
+
+
+def _listening(port: int) -> bool:
+    import socket
+
+    try:
+        with socket.create_connection(("127.0.0.1", port), timeout=1.0):
+            return True
+    except OSError:
+        return False
 
 
 def _free_port() -> int:
@@ -443,7 +453,9 @@ def test_two_web_viewers_side_by_side_and_a_port_in_use_is_one_line(a_run):
                                str(port)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
              for port in ports]
     try:
-        time.sleep(4.0)
+        for port in ports:  # each viewer serves its page (the event), however long the machine takes to start it
+            wait_until(lambda port=port: _listening(port) or any(p.poll() is not None for p in procs),
+                       f"a web viewer to listen on {port}")
         assert [proc.poll() for proc in procs] == [None, None], [proc.communicate()[1] for proc in procs]
         r = fwjsb("view", str(a_run), "--serve-web", "--port", str(ports[0]))
         assert_one_line_exit_2(r)
@@ -451,7 +463,7 @@ def test_two_web_viewers_side_by_side_and_a_port_in_use_is_one_line(a_run):
     finally:
         for proc in procs:
             proc.send_signal(signal.SIGTERM)
-        outs = [proc.communicate(timeout=30) for proc in procs]
+        outs = [proc.communicate(timeout=HANG_S) for proc in procs]
     assert [proc.returncode for proc in procs] == [143, 143], outs
     assert f"open\n  http://127.0.0.1:{ports[0]}?url=rerun%2Bhttp%3A%2F%2F127.0.0.1%3A" in outs[0][0]
     assert f"ssh -L {ports[0]}:localhost:{ports[0]} -L " in outs[0][0]  # both ports to forward

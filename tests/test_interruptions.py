@@ -5,6 +5,7 @@ import signal
 
 import pandas as pd
 import pytest
+from support.waiting import HANG_S
 
 from tools.reliability import start_long_flight
 
@@ -15,7 +16,7 @@ def test_signal_mid_flight_writes_the_flown_part_and_exits_128_plus_signal(tmp_p
 
     proc, out = start_long_flight(tmp_path, settle_s=1.5)
     proc.send_signal(signum)
-    _, stderr = proc.communicate(timeout=120)
+    _, stderr = proc.communicate(timeout=HANG_S)
     assert proc.returncode == code, stderr
     assert "Traceback" not in stderr
     metrics = json.loads((out / "metrics.json").read_text())
@@ -30,6 +31,6 @@ def test_signal_mid_flight_writes_the_flown_part_and_exits_128_plus_signal(tmp_p
 def test_kill_9_leaves_a_directory_marked_incomplete(tmp_path):
     proc, out = start_long_flight(tmp_path, settle_s=1.5)
     proc.kill()
-    proc.communicate(timeout=60)
+    proc.communicate(timeout=HANG_S)
     assert not out.exists(), "a killed run must not look complete"
     assert (tmp_path / "run.incomplete" / "scenario.yaml").is_file()

@@ -9,6 +9,7 @@ import subprocess
 import sys
 
 import pytest
+from support.waiting import HANG_S
 
 from fwjsb.outputs.aircraft_report import NAMES, condition
 
@@ -91,9 +92,9 @@ def test_the_variant_is_selected_by_the_scenario():
 
 def test_fwjsb_aircraft_prints_the_trim_and_the_modes():
     r = subprocess.run([sys.executable, "-m", "fwjsb.cli", "aircraft", "uav3kg", "--airspeed", "15"],
-                       capture_output=True, text=True, timeout=120)
+                       capture_output=True, text=True, timeout=HANG_S)
     assert r.returncode == 0, r.stderr
     assert "trimmed at 15 m/s" in r.stdout and "short period" in r.stdout and "spiral" in r.stdout
     r = subprocess.run([sys.executable, "-m", "fwjsb.cli", "aircraft", "uav3kg", "--airspeed", "100"],
-                       capture_output=True, text=True, timeout=60)
+                       capture_output=True, text=True, timeout=HANG_S)
     assert r.returncode == 2 and "--airspeed: must be within 5-40" in r.stderr

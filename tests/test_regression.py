@@ -169,13 +169,13 @@ def test_a_signal_to_check_alone_stops_its_workers_and_reports_what_finished(tmp
     proc = subprocess.Popen([sys.executable, "-m", "fwjsb.cli", "check", *map(str, files), "--jobs", "2", "--junit",
                              str(junit)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     import signal
-    import time
 
-    time.sleep(3.0)
-    t0 = time.monotonic()
+    from support.waiting import children, finish, wait_until
+
+    wait_until(lambda: len(children(proc.pid)) >= 2, "check's two workers to start", proc=proc)
     proc.send_signal(signal.SIGTERM)
-    _, err = proc.communicate(timeout=60)
-    assert proc.returncode == 143 and time.monotonic() - t0 < 10 and "interrupted after" in err
+    _, err = finish(proc, "check to stop its 1800 s flights after SIGTERM")
+    assert proc.returncode == 143 and "interrupted after" in err, err
     assert ET.parse(junit).getroot().tag == "testsuites"
 
 

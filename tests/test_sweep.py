@@ -10,6 +10,7 @@ from pathlib import Path
 
 import pandas as pd
 import pytest
+from support.waiting import HANG_S, finish, parts_written, wait_until
 
 from fwjsb.core.errors import InputError
 from fwjsb.core.resources import SCENARIO_DIR
@@ -127,7 +128,7 @@ def test_a_real_scheduler_and_two_workers_on_loopback_give_the_local_rows(tmp_pa
         from distributed import Client
 
         with Client(address, timeout="20s") as client:
-            client.wait_for_workers(2, timeout=30)
+            client.wait_for_workers(2, timeout=HANG_S)
         p = plan("environment.wind_ned_mps.1=0,3", "environment.seed=5,6",
                  sets=[*SHORT, "environment.turbulence=light"])
         remote = sweep.run_sweep(p, tmp_path / "remote", scheduler=address)
@@ -140,7 +141,7 @@ def test_a_real_scheduler_and_two_workers_on_loopback_give_the_local_rows(tmp_pa
                 os.killpg(proc.pid, signal.SIGTERM)
             except ProcessLookupError:
                 pass
-            proc.wait(timeout=30)
+            proc.wait(timeout=HANG_S)
 
 
 def test_fwjsb_sweep_writes_the_parquet_summary_and_figures_and_refuses_bad_specs(tmp_path):
@@ -179,13 +180,11 @@ def test_ctrl_c_keeps_a_valid_parquet_and_resume_completes_it(tmp_path):
     args = [sys.executable, "-m", "fwjsb.cli", "sweep", CIRCLE, "--vary", "environment.seed=1:12:12", "--set",
             "duration_s=1200", "--workers", "1", "--out", str(out)]
     proc = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    deadline = time.monotonic() + 60
-    while time.monotonic() < deadline:  # wait until some flights are written (a part, as they arrive), then interrupt
-        if sum(len(pd.read_parquet(part)) for part in (out / "sweep.parts").glob("part-*.parquet")) >= 2:
-            break
-        time.sleep(0.2)
+    # some flights written (a part, as they arrive), then interrupt
+    wait_until(lambda: sum(len(pd.read_parquet(part)) for part in parts_written(out)) >= 2, "two rows in the parts",
+               proc=proc)
     proc.send_signal(signal.SIGINT)
-    _, err = proc.communicate(timeout=60)
+    _, err = finish(proc, "the sweep to stop after SIGINT")
     assert proc.returncode == 130, err
     kept = pd.read_parquet(out / "sweep.parquet")
     assert 2 <= len(kept) < 12 and "--resume" in err

@@ -18,6 +18,7 @@ from pathlib import Path
 
 import pandas as pd
 import pytest
+from support.waiting import HANG_S, finish, parts_written, wait_until
 
 from fwjsb.core.errors import InputError
 from fwjsb.core.resources import SCENARIO_DIR
@@ -87,9 +88,7 @@ def test_a_sweep_killed_outright_keeps_its_parts_and_resume_merges_them(tmp_path
     # 20 flights of 600 s: ~14 s on an idle machine (200 s flights, 0.24 s each, could end before the first part,
     # written after 5 s), so that the kill comes mid-sweep
     proc = _cli("--vary", "environment.seed=1:20:20", "--set", "duration_s=600", "--workers", "1", "--out", str(out))
-    deadline = time.monotonic() + 90
-    while time.monotonic() < deadline and not list((out / "sweep.parts").glob("part-*.parquet")):
-        time.sleep(0.2)
+    wait_until(lambda: parts_written(out), "the sweep's first part", proc=proc)
     proc.kill()
     proc.communicate()
     parts = list((out / "sweep.parts").glob("part-*.parquet"))
@@ -98,7 +97,7 @@ def test_a_sweep_killed_outright_keeps_its_parts_and_resume_merges_them(tmp_path
     (out / "sweep.parts" / "part-999999.parquet.tmp").write_bytes(b"half a file")  # killed while writing a part
     done = _cli("--vary", "environment.seed=1:20:20", "--set", "duration_s=600", "--workers", "1", "--out", str(out),
                 "--resume")
-    _, err = done.communicate(timeout=300)
+    _, err = finish(done, "the resumed sweep to fly the rest")
     assert done.returncode == 0, err
     final = pd.read_parquet(out / "sweep.parquet")
     assert sorted(final["index"]) == list(range(20)) and not (out / "sweep.parts").exists()
@@ -118,7 +117,7 @@ def test_a_signal_before_the_first_flight_ends_with_130_and_one_line(tmp_path, w
         head = proc.stderr.readline()
         assert head.startswith("sweep: 20 flights"), head
     proc.send_signal(signal.SIGINT)
-    _, err = proc.communicate(timeout=60)
+    _, err = proc.communicate(timeout=HANG_S)
     assert proc.returncode == 130, head + err
     assert "Traceback" not in err and "KeyError" not in err, err
     assert len(err.strip().splitlines()) <= 3, err  # the line it stopped at, and the progress it had
@@ -151,7 +150,7 @@ def test_two_sweeps_started_together_into_one_folder_one_is_refused(tmp_path):
     out = tmp_path / "both"
     procs = [_cli("--vary", "environment.seed=1:6:6", "--seed", str(seed), "--workers", "1", "--out", str(out))
              for seed in (1, 2)]
-    results = [(proc.wait(timeout=300), proc.communicate()[1]) for proc in procs]
+    results = [(proc.wait(timeout=HANG_S), proc.communicate()[1]) for proc in procs]
     codes = sorted(code for code, _ in results)
     assert codes == [0, 2], results
     refused = next(err for code, err in results if code == 2)
@@ -234,11 +233,9 @@ def test_a_lost_scheduler_is_one_line_and_keeps_the_rows(tmp_path):
         # part (written after 5 s)
         proc = _cli("--vary", "environment.seed=1:200:200", "--set", "duration_s=60", "--scheduler", address,
                     "--out", str(out))
-        deadline = time.monotonic() + 90
-        while time.monotonic() < deadline and not list((out / "sweep.parts").glob("part-*.parquet")):
-            time.sleep(0.2)
+        wait_until(lambda: parts_written(out), "the sweep's first part", proc=proc)
         os.killpg(scheduler.pid, signal.SIGKILL)
-        _, err = proc.communicate(timeout=120)
+        _, err = finish(proc, "the sweep to end after its scheduler was killed")
     finally:
         for p in (scheduler, worker):
             if p is not None:
@@ -246,7 +243,7 @@ def test_a_lost_scheduler_is_one_line_and_keeps_the_rows(tmp_path):
                     os.killpg(p.pid, signal.SIGKILL)
                 except ProcessLookupError:
                     pass
-                p.wait(timeout=30)
+                p.wait(timeout=HANG_S)
     assert proc.returncode == 3, err
     assert "Traceback" not in err and "CommClosedError" not in err, err
     assert "the scheduler was lost" in err and "--resume" in err

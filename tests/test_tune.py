@@ -10,6 +10,7 @@ from pathlib import Path
 
 import pandas as pd
 import pytest
+from support.waiting import HANG_S
 
 from fwjsb.core.errors import InputError
 from fwjsb.studies import tune
@@ -172,11 +173,11 @@ def test_the_tuned_gains_file_flies_the_metrics_the_study_measured_through_fwjsb
 def test_fwjsb_tune_runs_on_a_local_cluster_and_reports(tmp_path):
     (tmp_path / "t.yaml").write_text(TUNE.replace("BUDGET", "4"))
     r = subprocess.run([sys.executable, "-m", "fwjsb.cli", "tune", str(tmp_path / "t.yaml"), "--out",
-                        str(tmp_path / "out"), "--workers", "1"], capture_output=True, text=True, timeout=300)
+                        str(tmp_path / "out"), "--workers", "1"], capture_output=True, text=True, timeout=HANG_S)
     assert r.returncode == 0, r.stderr
     assert "mean cost per set" in r.stdout and (tmp_path / "out" / "tuned.yaml").is_file()
     again = subprocess.run([sys.executable, "-m", "fwjsb.cli", "tune", str(tmp_path / "t.yaml"), "--out",
-                            str(tmp_path / "out")], capture_output=True, text=True, timeout=60)
+                            str(tmp_path / "out")], capture_output=True, text=True, timeout=HANG_S)
     assert again.returncode == 2 and "--resume continues it" in again.stderr
     assert len(again.stderr.strip().splitlines()) == 1
 

@@ -15,6 +15,7 @@ from pathlib import Path
 
 import pandas as pd
 import pytest
+from support.waiting import HANG_S
 
 import fwjsb
 from fwjsb.control import registry
@@ -62,7 +63,7 @@ fwjsb.register_law(fwjsb.Law("hostile", HostileSpec, Hostile, command="attitude"
     return folder / "sc.yaml"
 
 
-def _fwjsb(*args, cwd, timeout=600):
+def _fwjsb(*args, cwd, timeout=HANG_S):
     return subprocess.run([sys.executable, "-m", "fwjsb.cli", *args], capture_output=True, text=True, cwd=cwd,
                           timeout=timeout)
 
@@ -221,7 +222,7 @@ def test_a_second_signal_ends_a_law_that_blocks_keeping_what_was_flown(tmp_path,
     for s in signals:
         proc.send_signal(s)
         time.sleep(0.3)
-    _, stderr = proc.communicate(timeout=300)
+    _, stderr = proc.communicate(timeout=HANG_S)
     assert proc.returncode == interrupts.EXIT_SIGNAL[signals[0]], stderr
     assert "Traceback" not in stderr and _rows_kept(out) >= 80, stderr  # 2 s at 40 Hz flown before it blocked
 
@@ -232,7 +233,7 @@ def test_one_signal_ends_a_blocking_law_after_the_bounded_wait(tmp_path):
     proc = _start(tmp_path, "run", "--plugin", "hostile", str(scenario), "--out", str(out), "--no-rrd")
     _wait_for_progress(proc, out)
     proc.send_signal(signal.SIGINT)
-    _, stderr = proc.communicate(timeout=300)
+    _, stderr = proc.communicate(timeout=HANG_S)
     assert proc.returncode == 130 and "Traceback" not in stderr and _rows_kept(out) >= 80, stderr
 
 
@@ -245,7 +246,7 @@ def test_a_plugin_that_blocks_while_imported_is_ended_by_a_signal(tmp_path):
         time.sleep(0.05)
     proc.send_signal(signal.SIGINT)
     proc.send_signal(signal.SIGINT)
-    _, stderr = proc.communicate(timeout=300)
+    _, stderr = proc.communicate(timeout=HANG_S)
     assert proc.returncode == 130 and "Traceback" not in stderr, stderr
 
 
@@ -255,7 +256,7 @@ def test_a_law_that_swallows_every_interrupt_is_left_saying_so(tmp_path):
     proc = _start(tmp_path, "run", "--plugin", "hostile", str(scenario), "--out", str(out), "--no-rrd")
     _wait_for_progress(proc, out)
     proc.send_signal(signal.SIGINT)
-    _, stderr = proc.communicate(timeout=300)
+    _, stderr = proc.communicate(timeout=HANG_S)
     assert proc.returncode == 130 and "did not return" in stderr and "exiting without saving" in stderr, stderr
     assert "Traceback" not in stderr
 

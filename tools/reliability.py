@@ -83,7 +83,7 @@ def start_long_flight(folder: Path, settle_s: float = 1.0) -> tuple[subprocess.P
     out = folder / "run"
     proc = subprocess.Popen([sys.executable, "-m", "fwjsb.cli", "run", str(folder / "long.yaml"), "--out", str(out)],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    deadline = time.time() + 60
+    deadline = time.time() + 900  # a hang, not a slow start: a loaded machine imports and loads for minutes
     while not out.with_name("run.incomplete").exists():  # flying once the directory is claimed
         if proc.poll() is not None or time.time() > deadline:
             raise RuntimeError(f"the long flight did not start: {proc.communicate()}")

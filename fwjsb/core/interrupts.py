@@ -54,7 +54,6 @@ class Stop:
 
     signum: int | None = None
     abandon: bool = False  # a Rerun writer thread is stuck: exit with os._exit, not through atexit
-    installed: bool = False  # fwjsb's handlers own the signals (the CLI); a library user keeps Python's own
     polled: bool = False  # the flag has been read since it was set: fwjsb's own code is ending the command
 
     def __call__(self) -> bool:
@@ -73,9 +72,9 @@ class Stop:
             elif in_interruptible(frame):
                 raise KeyboardInterrupt  # a second signal: the user's code in this frame did not return
 
+        self._handler = handler
         signal.signal(signal.SIGINT, handler)
         signal.signal(signal.SIGTERM, handler)
-        self.installed = True
         if self.signum is not None:
             self._watch(threading.main_thread().ident)
 
@@ -96,6 +95,14 @@ class Stop:
             os._exit(self.exit_code)
 
         threading.Thread(target=watch, name="fwjsb-stop-watchdog", daemon=True).start()
+
+    _handler = None
+
+    @property
+    def installed(self) -> bool:
+        """fwjsb's handler owns SIGINT (the `fwjsb` command); a library user's process keeps Python's own, whose
+        KeyboardInterrupt is the user's Ctrl-C."""
+        return self._handler is not None and signal.getsignal(signal.SIGINT) is self._handler
 
     @property
     def exit_code(self) -> int:
