@@ -40,6 +40,42 @@ def shipped_scenarios() -> list[str]:
     return sorted(p.stem for p in SCENARIO_DIR.glob("*.yaml"))
 
 
+def _kind(value) -> str:
+    return "None" if value is None else type(value).__name__
+
+
+def _strings(value, what: str, paths: bool = False) -> list:
+    """`value` as a list of strings (paths: or os.PathLike). A lone string would be read a character at a time, and a
+    dict as its keys: both are refused, as is anything else, by a TypeError naming `what`."""
+    if isinstance(value, str):
+        raise TypeError(f"{what} is a list of strings, got the string {value!r:.60}: write [{value!r:.60}]")
+    if isinstance(value, Mapping) or not isinstance(value, Iterable):
+        raise TypeError(f"{what} is a list of strings, got {_kind(value)}")
+    items = list(value)
+    for item in items:
+        if not isinstance(item, str | os.PathLike if paths else str):
+            raise TypeError(f"{what} is a list of strings, got an item of type {_kind(item)}")
+    return items
+
+
+def _path(value, what: str, optional: bool = False):
+    if not (isinstance(value, str | os.PathLike) or optional and value is None):
+        raise TypeError(f"{what} is a folder's path{' or None' if optional else ''}, got {_kind(value)}")
+    return value
+
+
+def _flight(value, who: str) -> Flight:
+    if not isinstance(value, Flight):
+        raise TypeError(f"{who} takes a Flight (what fwjsb.run returns), got {_kind(value)}")
+    return value
+
+
+def _integer(value, what: str, optional: bool = False) -> int | None:
+    if not (isinstance(value, int) and not isinstance(value, bool) or optional and value is None):
+        raise TypeError(f"{what} is an integer{' or None' if optional else ''}, got {_kind(value)}")
+    return value
+
+
 def _scenario_file(source: str | os.PathLike) -> Path:
     """A file path, or the name of a shipped scenario ("paper-circle", with or without .yaml)."""
     p = Path(source)
@@ -54,7 +90,9 @@ def load(source: str | os.PathLike | Mapping | Scenario, overrides: Sequence[str
 
     overrides: `KEY=VALUE` strings, each parsed and validated as `fwjsb run --set` does ("duration_s=20",
     "path.radius_m=40", "controller.gains.k_delta=0.05"). Bad input raises InputError with one located line."""
-    overrides = list(overrides)
+    overrides = _strings(overrides, "overrides")
+    if not isinstance(source, str | os.PathLike | Mapping | Scenario):
+        raise TypeError(f"a scenario is a file, a shipped scenario's name, a dict or a Scenario, got {_kind(source)}")
     if isinstance(source, Scenario):
         return override(source, *overrides)
     if isinstance(source, Mapping):
@@ -66,6 +104,13 @@ def load(source: str | os.PathLike | Mapping | Scenario, overrides: Sequence[str
 def override(scenario: Scenario, *settings: str) -> Scenario:
     """A copy of `scenario` with `KEY=VALUE` settings applied and the whole scenario validated again, as `--set`
     does (`scenario.model_copy(update=...)` validates too, but without the located messages)."""
+    if not isinstance(scenario, Scenario):
+        raise TypeError(f"fwjsb.override takes a Scenario (fwjsb.load makes one from a file, a name or a dict), got "
+                        f"{_kind(scenario)}")
+    for setting in settings:
+        if not isinstance(setting, str):
+            raise TypeError("fwjsb.override's settings are 'KEY=VALUE' strings, each its own argument "
+                            f"(override(sc, *settings) for a list), got {_kind(setting)}")
     if not settings:
         return scenario
     return scenario_from_data(apply_overrides(scenario.to_dict(), list(settings)))
@@ -96,7 +141,8 @@ def save(flight: Flight, out: str | os.PathLike, rrd: bool = True) -> Path:
     flight.rrd for the Rerun viewer. `out` must not exist yet; returns the folder written."""
     from fwjsb.outputs.rundir import finish_run, normalise_out, refuse_existing, start_run
 
-    folder = normalise_out(out)
+    _flight(flight, "fwjsb.save")
+    folder = normalise_out(_path(out, "out"))
     refuse_existing(folder)
     return finish_run(flight, start_run(folder, flight.scenario), folder, rrd=rrd)
 
@@ -106,6 +152,8 @@ def check(flight: Flight, baseline_dir: str | os.PathLike | None = None):
     `fwjsb check --save-baseline` stored): a Verdict with .passed, .bounds and .drift, as `fwjsb check` prints."""
     from fwjsb.evaluation import regression
 
+    _flight(flight, "fwjsb.check")
+    _path(baseline_dir, "baseline_dir", optional=True)
     baseline = None
     if baseline_dir is not None:
         baseline = regression.load_baseline(regression.check_baseline_dir(baseline_dir, must_exist=True),
@@ -120,13 +168,15 @@ def compare(scenarios: Iterable[str | os.PathLike], laws: Sequence[str], overrid
     figures, each flight's parquet and (rrd) comparison.rrd there."""
     from fwjsb.studies import compare as study
 
-    files = [_scenario_file(s) for s in scenarios]
-    plan = study.plan_flights(files, list(laws), list(overrides))  # every flight validated before out is made
+    files = [_scenario_file(s) for s in _strings(scenarios, "scenarios", paths=True)]
+    laws, overrides = _strings(laws, "laws"), _strings(overrides, "overrides")
+    _path(out, "out", optional=True)
+    plan = study.plan_flights(files, laws, overrides)  # every flight validated before out is made
     if out is None:  # the table is all that is kept: no flight's series is held
-        return study.table(study.fly_all(files, list(laws), list(overrides), plan=plan,
+        return study.table(study.fly_all(files, laws, overrides, plan=plan,
                                          keep=lambda _, __, flight: replace(flight, frame=None)))
     writer = study.ComparisonWriter(Path(out))  # each series to disk as it is flown
-    flights = study.fly_all(files, list(laws), list(overrides), plan=plan, keep=writer.add)
+    flights = study.fly_all(files, laws, overrides, plan=plan, keep=writer.add)
     writer.finish(rrd)
     return study.table(flights)
 
@@ -138,12 +188,23 @@ def sweep(scenario: str | os.PathLike, vary: Mapping[str, str] | Sequence[str], 
     scheduler at `scheduler`): vary maps keys to specs ({"path.radius_m": "30:60:4", "environment.wind_ned_mps.1":
     "uniform(-5,5)"}); rows stream to out/sweep.parts/ as flights finish and are merged into out/sweep.parquet at the
     end (docs/sweeps.md); returns every row (one per flight), sorted by index. Every flight is validated before any
-    flies; out is claimed by this sweep (another sweep writing there is refused)."""
+    flies; out is claimed by this sweep (another sweep writing there is refused). From a script, call it under
+    `if __name__ == "__main__":`: the LocalCluster's workers import the script again (refused outside the guard)."""
     from fwjsb.studies import sweep as study
 
-    items = [f"{k}={v}" for k, v in vary.items()] if isinstance(vary, Mapping) else list(vary)
+    if not isinstance(scenario, str | os.PathLike):
+        raise TypeError(f"scenario is a file's path or a shipped scenario's name, got {_kind(scenario)}")
+    if not isinstance(vary, Mapping | Iterable):
+        raise TypeError(f"vary is a dict of KEY: SPEC or a list of strings, got {_kind(vary)}")
+    items = [f"{k}={v}" for k, v in vary.items()] if isinstance(vary, Mapping) else _strings(vary, "vary")
+    laws = _strings(laws, "laws") if laws is not None else None
+    overrides = _strings(overrides, "overrides")
+    _path(out, "out")
+    runs, seed, workers = _integer(runs, "runs"), _integer(seed, "seed"), _integer(workers, "workers", optional=True)
+    if scheduler is not None and not isinstance(scheduler, str):
+        raise TypeError(f"scheduler is an address (tcp://host:8786) or None, got {_kind(scheduler)}")
     plan = study.plan_from_args(os.fspath(_scenario_file(scenario)), items, ",".join(laws) if laws else None, runs,
-                                seed, list(overrides))
+                                seed, overrides)
     return study.run_sweep(plan, Path(out), workers=workers, scheduler=scheduler)
 
 

@@ -238,6 +238,76 @@ def test_a_fault_in_a_stepped_flight_ends_it_with_the_flight_kept():
     assert flight.status == "fault" and flight.fault.name == "ground_contact" and len(flight.frame) > 0
 
 
+def test_a_loop_used_before_reset_says_reset_first_in_one_line():
+    sc = fwjsb.load("paper-circle", ["duration_s=0.05"])
+    for call in (lambda loop: loop.step(), lambda loop: loop.observe(), lambda loop: loop.finish(),
+                 lambda loop: loop.running_metrics()):
+        with pytest.raises(RuntimeError, match=r"before reset\(\): reset\(\) the loop first") as e:
+            call(fwjsb.FlightLoop(sc))
+        assert "\n" not in str(e.value)
+    loop = fwjsb.FlightLoop(sc)
+    loop.reset()
+    with pytest.raises(RuntimeError, match="reset\\(\\) once per loop"):
+        loop.reset()
+
+
+def test_a_loop_whose_set_up_faulted_says_so_when_observed_and_finishes_with_the_fault():
+    loop = fwjsb.FlightLoop(fwjsb.load("circle-r40-calm", ["duration_s=1", "initial.airspeed_mps=3"]))
+    assert loop.reset() is None and loop.done
+    with pytest.raises(RuntimeError, match="the flight ended in its set-up \\(trim_failure\\)"):
+        loop.observe()
+    with pytest.raises(RuntimeError, match="has ended \\(fault\\)"):
+        loop.step()
+    flight = loop.finish()
+    assert flight.status == "fault" and flight.fault.name == "trim_failure" and len(flight.frame) == 0
+
+
+@pytest.mark.parametrize(("call", "message"), [
+    (lambda sc, fl: fwjsb.FlightLoop(None), "FlightLoop takes a Scenario .*got None"),
+    (lambda sc, fl: fwjsb.FlightLoop({"name": "x"}), "FlightLoop takes a Scenario .*got dict"),
+    (lambda sc, fl: fwjsb.load(None), "a scenario is a file, a shipped scenario's name, a dict or a Scenario, got "
+     "None"),
+    (lambda sc, fl: fwjsb.load(5), "a scenario is a file, .*got int"),
+    (lambda sc, fl: fwjsb.load("paper-circle", "duration_s=3"),
+     "overrides is a list of strings, got the string 'duration_s=3': write \\['duration_s=3'\\]"),
+    (lambda sc, fl: fwjsb.load("paper-circle", {"duration_s": 3}), "overrides is a list of strings, got dict"),
+    (lambda sc, fl: fwjsb.run(None), "a scenario is a file, .*got None"),
+    (lambda sc, fl: fwjsb.override({"name": "x"}, "duration_s=3"), "fwjsb.override takes a Scenario .*got dict"),
+    (lambda sc, fl: fwjsb.override(None), "fwjsb.override takes a Scenario .*got None"),
+    (lambda sc, fl: fwjsb.override(sc, ["duration_s=3"]), "each its own argument .*got list"),
+    (lambda sc, fl: fwjsb.check(None), "fwjsb.check takes a Flight .*got None"),
+    (lambda sc, fl: fwjsb.check(sc), "fwjsb.check takes a Flight .*got Scenario"),
+    (lambda sc, fl: fwjsb.check(fl, 5), "baseline_dir is a folder's path or None, got int"),
+    (lambda sc, fl: fwjsb.save(sc, "runs/x"), "fwjsb.save takes a Flight .*got Scenario"),
+    (lambda sc, fl: fwjsb.save(fl, None), "out is a folder's path, got None"),
+    (lambda sc, fl: fwjsb.compare(None, ["flores"]), "scenarios is a list of strings, got None"),
+    (lambda sc, fl: fwjsb.compare("paper-circle", ["flores"]), "scenarios is a list of strings, got the string"),
+    (lambda sc, fl: fwjsb.compare([sc], ["flores"]), "scenarios is a list of strings, got an item of type Scenario"),
+    (lambda sc, fl: fwjsb.compare(["paper-circle"], "flores"), "laws is a list of strings, got the string 'flores'"),
+    (lambda sc, fl: fwjsb.compare(["paper-circle"], None), "laws is a list of strings, got None"),
+    (lambda sc, fl: fwjsb.sweep(None, {"path.radius_m": "30,40"}, "sw"), "scenario is a file's path or a shipped "
+     "scenario's name, got None"),
+    (lambda sc, fl: fwjsb.sweep(sc, {"path.radius_m": "30,40"}, "sw"), "scenario is a file's path .*got Scenario"),
+    (lambda sc, fl: fwjsb.sweep("paper-circle", None, "sw"), "vary is a dict of KEY: SPEC or a list of strings, got "
+     "None"),
+    (lambda sc, fl: fwjsb.sweep("paper-circle", "path.radius_m=30,40", "sw"), "vary is .*got the string"),
+    (lambda sc, fl: fwjsb.sweep("paper-circle", {"path.radius_m": "30,40"}, None), "out is a folder's path, got None"),
+    (lambda sc, fl: fwjsb.sweep("paper-circle", {"path.radius_m": "30,40"}, "sw", laws="flores"),
+     "laws is a list of strings, got the string 'flores'"),
+    (lambda sc, fl: fwjsb.sweep("paper-circle", {"path.radius_m": "30,40"}, "sw", runs="3"),
+     "runs is an integer, got str"),
+    (lambda sc, fl: fwjsb.sweep("paper-circle", {"path.radius_m": "30,40"}, "sw", workers="2"),
+     "workers is an integer or None, got str"),
+], ids=lambda v: "" if callable(v) else v[:50])
+def test_the_face_given_the_wrong_kind_of_argument_says_which_in_one_line(tmp_path, monkeypatch, call, message):
+    monkeypatch.chdir(tmp_path)
+    sc = fwjsb.load("paper-circle", ["duration_s=0.05"])
+    flight = fwjsb.run(sc)
+    with pytest.raises(TypeError, match=message) as e:
+        call(sc, flight)
+    assert "\n" not in str(e.value) and not list(tmp_path.iterdir())  # nothing written
+
+
 # --- the Gymnasium environment ----------------------------------------------------------------------------------
 def test_the_gymnasium_environment_passes_gymnasiums_checker_and_its_episode_is_a_flight():
     gym = pytest.importorskip("gymnasium")
@@ -255,6 +325,29 @@ def test_the_gymnasium_environment_passes_gymnasiums_checker_and_its_episode_is_
         steps, done = steps + 1, terminated or truncated
     assert truncated and not terminated and steps == 80 and len(env.flight().frame) == 80
     assert env.observation_space.contains(obs) and isinstance(env.action_space, gym.spaces.Box)
+
+
+def test_the_environment_before_reset_after_its_end_and_given_a_wrong_action_says_so_in_one_line():
+    pytest.importorskip("gymnasium")
+    from fwjsb.envs.path_following import PathFollowingEnv
+
+    sc = fwjsb.load("circle-r40-calm", ["duration_s=0.05"])
+    with pytest.raises(TypeError, match="PathFollowingEnv takes a Scenario .*got None"):
+        PathFollowingEnv(None)
+    env = PathFollowingEnv(sc)
+    with pytest.raises(RuntimeError, match=r"step\(\) before reset\(\)"):
+        env.step([0.0, 0.0, 0.0])
+    with pytest.raises(RuntimeError, match=r"flight\(\) before reset\(\)"):
+        env.flight()
+    env.reset()
+    for action in ([0.0], 0.0, None, [0.0, 0.0, 0.0, 0.0], [[0.0, 0.0, 0.0]], ["a", "b", "c"]):
+        with pytest.raises(ValueError, match=r"an action is 3 numbers \(throttle, pitch, bank, each in \[-1, 1\]\)"):
+            env.step(action)
+    _, _, terminated, truncated, _ = env.step([0.0, 0.0, 0.0])  # the episode's 2 steps: the refused ones flew nothing
+    assert not (terminated or truncated)
+    env.step([0.0, 0.0, 0.0])
+    with pytest.raises(RuntimeError, match=r"the episode has ended \(completed\): reset\(\) the environment"):
+        env.step([0.0, 0.0, 0.0])
 
 
 def test_the_environments_reward_follows_the_expect_block_and_a_fault_terminates():
@@ -327,3 +420,27 @@ def test_compare_with_out_validates_every_flight_before_it_makes_out(tmp_path, l
     with pytest.raises(fwjsb.InputError):
         fwjsb.compare(["circle-r40-calm"], laws, overrides, out=tmp_path / "cmp")
     assert not (tmp_path / "cmp").exists()
+
+
+SWEEP_SCRIPT = """import fwjsb
+
+def sweep():
+    rows = fwjsb.sweep("circle-r40-calm", {"path.radius_m": "35,45"}, "out", overrides=["duration_s=2"], workers=2)
+    print("rows", len(rows), "lost", int(rows["lost"].sum()))
+
+"""
+
+
+def test_a_sweep_from_a_script_without_the_main_guard_is_one_line_saying_to_add_it(tmp_path):
+    """The sweep's worker processes import the script again (multiprocessing's spawn): outside the guard each would
+    start the sweep again (Dask's 'Nanny failed to start'). Refused before anything starts; under the guard it flies."""
+    (tmp_path / "unguarded.py").write_text(SWEEP_SCRIPT + "sweep()\n")
+    r = subprocess.run([sys.executable, "unguarded.py"], capture_output=True, text=True, cwd=tmp_path, timeout=600)
+    last = r.stderr.strip().splitlines()[-1] if r.stderr.strip() else ""
+    assert r.returncode == 1 and last.startswith("RuntimeError: ") and 'if __name__ == "__main__":' in last, r.stderr
+    assert "unguarded.py" in last and "Nanny" not in r.stderr and not (tmp_path / "out").exists(), r.stderr
+    assert r.stderr.count("Traceback") == 1, r.stderr  # the script's own, and no worker's
+
+    (tmp_path / "guarded.py").write_text(SWEEP_SCRIPT + 'if __name__ == "__main__":\n    sweep()\n')
+    r = subprocess.run([sys.executable, "guarded.py"], capture_output=True, text=True, cwd=tmp_path, timeout=600)
+    assert r.returncode == 0 and "rows 2 lost 0" in r.stdout, r.stdout + r.stderr

@@ -3,11 +3,13 @@
 import json
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
 import pytest
 
+ROOT = Path(__file__).resolve().parents[1]
 SHORT_JSBSIM = """
 name: short-circle
 plant: jsbsim
@@ -145,6 +147,24 @@ def test_compare_off_a_terminal_names_each_flight_by_scenario_and_law_in_its_pro
     assert code == 0, err
     assert "circle-r40-calm / l1_tecs: 2/2 s flown (100 %)" in err and "compare: 2/2 flights (100 %)" in err
 
+
+
+@pytest.mark.parametrize(("scenario", "sets", "flown", "how"), [
+    ("fwjsb/scenarios/waypoints.yaml", ["duration_s=20", "path.points_m=[[0, 0], [100, 0]]"], "9/20 s flown (47 %)",
+     "path complete"),
+    ("tests/fault_scenarios/ground.yaml", [], "/30 s flown", "fault ground_contact"),
+])
+def test_a_flight_that_ends_early_says_what_was_flown_and_why_in_its_last_progress_line(tmp_path, monkeypatch, capsys,
+                                                                                          scenario, sets, flown, how):
+    from fwjsb.cli import main as cli
+    from fwjsb.cli import progress
+
+    monkeypatch.setattr(progress, "LINE_EVERY_S", 0.0)
+    cli.main(["run", str(ROOT / scenario), *(a for s in sets for a in ("--set", s)), "--out", str(tmp_path / "r"),
+              "--no-rrd"])
+    lines = [line for line in capsys.readouterr().err.splitlines() if " s flown (" in line]
+    assert lines and flown in lines[-1] and lines[-1].endswith(how) and "left" not in lines[-1], lines[-3:]
+    assert not any(line.split(": ")[1].startswith(("20/20", "30/30")) for line in lines), lines[-3:]
 
 def test_live_progress_on_a_terminal_draws_rich_bars_and_leaves_no_line(monkeypatch):
     import io

@@ -5,6 +5,7 @@ import tempfile
 from pathlib import Path
 
 from hypothesis import HealthCheck, given, settings
+from support.fuzz_laws import check_law, hostile_laws
 from support.fuzz_studies import baseline_files, check_baseline, check_sweep, check_sweep_file, sweep_files, sweep_specs
 from test_fuzz_scenarios import _timeout
 
@@ -54,3 +55,11 @@ def test_the_generators_reach_both_outcomes():
     assert _outcomes(sweep_specs(), check_sweep, 60) == {"valid", "rejected"}
     with tempfile.TemporaryDirectory() as d:
         assert _outcomes(baseline_files(), lambda raw: check_baseline(raw, Path(d)), 80) == {"valid", "rejected"}
+
+
+@settings(max_examples=120, **SETTINGS)
+@given(hostile_laws())
+def test_fuzzed_plugin_laws_are_refused_in_one_line_or_flown_and_judged_by_fwjsb(drawn):
+    with tempfile.TemporaryDirectory() as d, _timeout(60):
+        outcome, message = check_law(drawn, Path(d))
+    assert outcome in ("valid", "rejected"), message

@@ -212,15 +212,16 @@ def test_a_viewer_stopped_mid_flight_costs_a_bounded_wait_and_one_line(server, t
 
 
 class _Listener:
-    """A TCP listener that accepts and then says nothing (or answers `reply`): not a Rerun viewer."""
+    """A TCP listener that accepts and then says nothing (or answers `reply`, `delay_s` after the connection): not a
+    Rerun viewer, or (a SETTINGS frame) a busy one."""
 
-    def __init__(self, reply: bytes = b""):
+    def __init__(self, reply: bytes = b"", delay_s: float = 0.0):
         import threading
 
         self.sock = socket.socket()
         self.sock.bind(("127.0.0.1", 0))
         self.sock.listen(8)
-        self.port, self.reply, self.conns = self.sock.getsockname()[1], reply, []
+        self.port, self.reply, self.delay_s, self.conns = self.sock.getsockname()[1], reply, delay_s, []
         threading.Thread(target=self._serve, daemon=True).start()
 
     def _serve(self):
@@ -231,20 +232,43 @@ class _Listener:
                 return
             self.conns.append(conn)
             if self.reply:
+                time.sleep(self.delay_s)
                 conn.sendall(self.reply)
 
 
-@pytest.mark.parametrize(("reply", "message"), [
-    (b"", "accepted the connection but did not answer as a Rerun viewer within 3 s"),
-    (b"HTTP/1.0 400 Bad request\r\n\r\n", "but not as a Rerun viewer (no gRPC there)"),
-])
-def test_an_address_that_is_not_a_viewer_is_refused_before_flying(tmp_path, reply, message):
-    listener = _Listener(reply)
-    t0 = time.monotonic()
+def test_an_address_that_speaks_another_protocol_is_refused_before_flying(tmp_path):
+    listener = _Listener(b"HTTP/1.0 400 Bad request\r\n\r\n")
     r = fwjsb("run", str(SCENARIOS / "paper-circle.yaml"), "--set", "duration_s=1", "--out", str(tmp_path / "r"),
               "--connect", str(listener.port), timeout=60)
-    assert r.returncode == 2 and message in r.stderr and len(r.stderr.strip().splitlines()) == 1, r.stderr
-    assert time.monotonic() - t0 < 30 and not (tmp_path / "r").exists()
+    assert r.returncode == 2 and len(r.stderr.strip().splitlines()) == 1, r.stderr
+    assert "but not as a Rerun viewer (no gRPC there)" in r.stderr and not (tmp_path / "r").exists()
+
+
+def test_a_listener_that_accepts_and_says_nothing_is_refused_once_the_probe_has_waited_its_bound(tmp_path, monkeypatch,
+                                                                                                  capsys):
+    from fwjsb.cli import main as cli
+    from fwjsb.outputs.viewer import live
+
+    monkeypatch.setattr(live, "PROBE_S", 1.0)  # the bound (30 s), shortened: the wait is the thing tested
+    listener = _Listener()
+    code = cli.main(["run", str(SCENARIOS / "paper-circle.yaml"), "--set", "duration_s=1", "--out",
+                     str(tmp_path / "r"), "--connect", str(listener.port)])
+    err = capsys.readouterr().err.strip()
+    assert code == 2 and len(err.splitlines()) == 1 and not (tmp_path / "r").exists(), err
+    assert "accepted the connection but did not answer as a Rerun viewer (an HTTP/2 SETTINGS frame) within 1 s" in err
+
+
+def test_a_slow_but_healthy_viewer_is_waited_for_and_nothing_listening_is_refused_at_once():
+    from fwjsb.core.errors import InputError
+    from fwjsb.outputs.viewer import live
+
+    busy = _Listener(live.HTTP2_PREFACE[-9:], delay_s=4.0)  # a SETTINGS frame, later than a 3 s probe waited
+    assert live.LiveTarget.parse(str(busy.port)).url == f"rerun+http://127.0.0.1:{busy.port}/proxy"
+    nothing = _free_port()
+    t0 = time.monotonic()
+    with pytest.raises(InputError, match=f"--connect: no viewer answers at 127.0.0.1:{nothing} \\(Connection refused"):
+        live.LiveTarget.parse(str(nothing))
+    assert time.monotonic() - t0 < 5.0  # the system's refusal, not the probe's bound
 
 
 @pytest.mark.parametrize(("args", "message"), [

@@ -310,3 +310,31 @@ def test_parts_with_different_columns_and_kinds_merge_into_one_table(tmp_path):
     assert rows["k"].tolist() == ["1", "a", "2.5"] and rows["m"].tolist()[1] == 2.5 and rows["x"].isna().tolist() == [
         True, False, True]
     assert not parts.exists() and sweep_store.done_flights(tmp_path, 3).tolist() == [True, True, False]
+
+
+def test_resume_on_a_damaged_results_file_is_one_line_naming_it_exit_2_and_keeps_every_file_as_it_was(tmp_path,
+                                                                                                        capsys):
+    """A truncated sweep.parquet (a copy cut short, a full disk outside fwjsb), then a part that is not parquet: the
+    merge --resume starts with must not replace or remove anything it cannot read."""
+    from fwjsb.cli import main as cli
+
+    out = tmp_path / "t"
+    args = ["sweep", CIRCLE, "--vary", "path.radius_m=35,45", *(a for s in SHORT for a in ("--set", s)), "--workers",
+            "1", "--out", str(out)]
+    assert cli.main(args) == 0, capsys.readouterr().err
+    results = out / sweep_store.RESULTS
+    whole = results.read_bytes()
+    results.write_bytes(whole[: len(whole) // 2])
+    part = out / sweep_store.PARTS / "part-000007.parquet"
+    for damaged in (results, part):
+        if damaged == part:
+            results.write_bytes(whole)
+            part.parent.mkdir()
+            part.write_bytes(b"not a parquet file")
+        before = {p: p.read_bytes() for p in out.rglob("*") if p.is_file()}
+        capsys.readouterr()
+        assert cli.main([*args, "--resume"]) == 2
+        err = capsys.readouterr().err.strip()
+        assert err.splitlines()[-1].startswith(f"fwjsb: --resume: {damaged} is not readable"), err
+        assert err.count("fwjsb: ") == 1 and "Traceback" not in err, err  # below the sweep's heading, one line
+        assert {p: p.read_bytes() for p in out.rglob("*") if p.is_file()} == before  # nothing replaced or removed

@@ -43,10 +43,19 @@ def fly(sc, label: str | None = None, live=None):
             task = p.add(label or sc.name, sc.duration_s, "s flown")
             flight = run(sc, on_progress=lambda fraction: task.update(fraction * sc.duration_s), should_stop=STOP,
                          on_step=on_step)
-            task.update(sc.duration_s)
+            task.finish(*_flown(flight))
     if on_step is not None:
         live.finished(flight, on_step)
     return flight
+
+
+def _flown(flight) -> tuple[float, str]:
+    """(seconds flown, how the flight ended) for its last progress line: a flight ends early at its path's end (a
+    waypoint mission), on a fault or on Ctrl-C, and says so rather than the whole duration."""
+    if flight.status == "completed":
+        return flight.scenario.duration_s, ""
+    how = {"path_complete": "path complete", "interrupted": "interrupted"}.get(flight.status)
+    return flight.metrics["sim_time_s"], how or f"fault {flight.fault.name if flight.fault else flight.status}"
 
 
 def speed_arg(text: str) -> float | None:

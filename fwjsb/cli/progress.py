@@ -35,6 +35,7 @@ class Task:
         self.t0 = time.monotonic()
         self.printed_at: float | None = None
         self.done = 0.0
+        self.ended = False
         self.rich_id = progress.rich.add_task(label, total=self.total) if progress.rich is not None else None
 
     def update(self, done: float, note: str = "") -> None:
@@ -50,6 +51,16 @@ class Task:
             self.printed_at = now
             p.line(self, note)
 
+    def finish(self, done: float, note: str = "") -> None:
+        """The task has ended at `done`, which may be short of total (a flight ended by its path's end, a fault or
+        Ctrl-C: `note` says which); a task that printed prints its last line, with no time left in it."""
+        self.done, self.ended = done, True
+        p = self.progress
+        if p.rich is not None:
+            p.rich.update(self.rich_id, completed=done, description=f"{self.label} {note}".rstrip())
+        elif self.printed_at is not None:
+            p.line(self, note)
+
     def text(self, note: str = "") -> str:
         elapsed = time.monotonic() - self.t0
         rate = self.done / elapsed if elapsed > 0 else math.nan
@@ -57,8 +68,8 @@ class Task:
         share = 100.0 * self.done / self.total if self.total > 0 else 100.0
         digits = 0 if self.total >= 10 or self.total == int(self.total) else 1  # a 0.5 s flight is not "0/0 s"
         done = f"{self.done:,.{digits}f}/{self.total:,.{digits}f}" + (f" {self.unit}" if self.unit else "")
-        return (f"{self.label}: {done} ({share:.0f} %), {_duration(elapsed)} elapsed, ~{_duration(left)} left"
-                + (f", {note}" if note else ""))
+        return (f"{self.label}: {done} ({share:.0f} %), {_duration(elapsed)} elapsed"
+                + ("" if self.ended else f", ~{_duration(left)} left") + (f", {note}" if note else ""))
 
 
 class Progress:

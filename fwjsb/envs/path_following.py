@@ -30,6 +30,7 @@ from fwjsb.control.references import altitude_demand_m
 from fwjsb.control.registry import Law
 from fwjsb.core.states import Command
 from fwjsb.flight.loop import FlightLoop
+from fwjsb.scenario.schema import Scenario
 
 OBSERVATION = ("cross_track_m", "sin_heading_error", "cos_heading_error", "airspeed_error_mps", "altitude_error_m",
                "gamma_rad", "phi_rad", "theta_rad", "alpha_rad", "p_rad_s", "q_rad_s", "r_rad_s")
@@ -48,7 +49,13 @@ def observation(scenario, path, v_ref: float, h0: float, s: float, state) -> np.
 
 def command(limits, action) -> Command:
     """The attitude command of an action in [-1, 1]^3 (throttle, pitch, bank), clipped to the box."""
-    a = np.clip(np.asarray(action, dtype=float), -1.0, 1.0)
+    try:
+        a = np.asarray(action, dtype=float)
+    except (TypeError, ValueError):
+        a = None
+    if a is None or a.shape != (3,):
+        raise ValueError(f"an action is 3 numbers (throttle, pitch, bank, each in [-1, 1]), got {action!r:.60}")
+    a = np.clip(a, -1.0, 1.0)
     throttle = limits.throttle_min + 0.5 * (a[0] + 1.0) * (limits.throttle_max - limits.throttle_min)
     return Command.attitude(float(throttle), float(a[1]) * math.radians(limits.pitch_deg),
                             float(a[2]) * math.radians(limits.bank_deg))
@@ -61,6 +68,9 @@ class PathFollowingEnv(gym.Env):
     metadata = {"render_modes": []}
 
     def __init__(self, scenario):
+        if not isinstance(scenario, Scenario):
+            raise TypeError("PathFollowingEnv takes a Scenario (fwjsb.load makes one from a file, a name or a dict), "
+                            f"got {'None' if scenario is None else type(scenario).__name__}")
         if scenario.plant != "jsbsim":
             raise ValueError("PathFollowingEnv flies the 6-DOF plant (plant: jsbsim): the point-mass model has no "
                              "throttle or bank to command")
@@ -84,6 +94,11 @@ class PathFollowingEnv(gym.Env):
         self._h0, self._s = state.h_m, self._loop.path.closest_s(state.x_m, state.y_m)
         return self._observe(measured), self._info()
 
+    def _started(self, what: str) -> FlightLoop:
+        if self._loop is None:
+            raise RuntimeError(f"{what} before reset(): reset() the environment first")
+        return self._loop
+
     def _observe(self, state) -> np.ndarray:
         loop = self._loop
         self._s = loop.path.closest_s(state.x_m, state.y_m, s_hint=self._s)
@@ -94,7 +109,9 @@ class PathFollowingEnv(gym.Env):
         return {"t_s": loop.t_s, "status": loop.status, "fault": loop.fault.name if loop.fault else None}
 
     def step(self, action):
-        loop = self._loop
+        loop = self._started("step()")
+        if loop.done:
+            raise RuntimeError(f"the episode has ended ({loop.status}): reset() the environment for another")
         loop.step(command(loop.scenario.limits, action))
         # what the policy reads next: the coming step's observation (the loop reuses it, so nothing is measured twice)
         state, measured = (loop.state, loop.measured) if loop.done else loop.observe()
@@ -116,7 +133,7 @@ class PathFollowingEnv(gym.Env):
 
     def flight(self):
         """The episode's Flight (frame, metrics), as `fwjsb run` records it."""
-        return self._loop.finish()
+        return self._started("flight()").finish()
 
 
 class _NoDiagnostics(NamedTuple):

@@ -102,6 +102,9 @@ class FlightLoop:
     def __init__(self, scenario: Scenario, commands: str | None = None):
         if commands not in (None, "paper", "attitude"):
             raise ValueError(f"commands must be None, 'paper' or 'attitude', got {commands!r}")
+        if not isinstance(scenario, Scenario):
+            raise TypeError("FlightLoop takes a Scenario (fwjsb.load makes one from a file, a name or a dict), got "
+                            f"{'None' if scenario is None else type(scenario).__name__}")
         sc = self.scenario = scenario
         self.commands = commands
         self.law = registry.get(sc.controller.law)
@@ -111,6 +114,7 @@ class FlightLoop:
         self.state = self.measured = None  # the last observed true state, and what the law read (sensors on)
         self.output = None  # the law's last LawOutput (None when the caller commands)
         self.steps_done = 0
+        self._started = False  # reset() was called (whether or not the set-up succeeded)
         self._observed = None  # the coming step's (state, measured), once observe() has read them
         self._wall0 = time.perf_counter()
         self._loop0 = None  # when the guidance loop started (after JSBSim's load and trim)
@@ -136,6 +140,9 @@ class FlightLoop:
     def reset(self):
         """Build the law, the sensors and the plant (load and trim); return the first observed true state (None if
         the flight faulted in its set-up: see .fault)."""
+        if self._started:
+            raise RuntimeError("reset() once per loop: make a new FlightLoop for another flight")
+        self._started = True
         sc, law = self.scenario, self.law
         try:
             if self.commands is None:
@@ -171,13 +178,8 @@ class FlightLoop:
             return first
         except FlightFault as f:
             self.status, self.fault = "fault", FaultRecord(f.name, f.detail, f.t_s)
-        except KeyboardInterrupt:
-            if not interrupts.STOP.installed:  # a Python session's Ctrl-C: it stops the caller too
-                raise
-            self.interrupt()  # the `fwjsb` command's stop, escalated into a law that did not return: rows kept
-        except (Exception, SystemExit) as e:  # noqa: BLE001 - a bug or a numerical failure: a named fault, what was
-            # set up kept (a law that raises SystemExit does not end the command)
-            self.status, self.fault = "fault", FaultRecord("internal_error", _one_line_summary(e), 0.0)
+        except BaseException as e:  # noqa: BLE001 - a bug or a numerical failure: a named fault, what was set up kept
+            self._user_code_failed(e, at_t_s=0.0)
         return None
 
     @interrupts.interruptible
@@ -185,7 +187,8 @@ class FlightLoop:
         """One guidance period: observe, decide (the law, or `command`), record, check the faults, advance the plant.
         Returns the true state it observed (what the row records); ends the flight (.done) on a fault or an open
         path's end."""
-        if self.done:
+        if not self._started or self.done:
+            self._check_started("step()")
             raise RuntimeError(f"the flight has ended ({self.status}): finish() it")
         if (command is None) != (self.commands is None):
             raise ValueError("step(command) needs FlightLoop(..., commands='attitude' or 'paper'); step() lets the "
@@ -218,25 +221,27 @@ class FlightLoop:
                 raise FlightFault(self._step_fault, "the plant refused to step", plant.t_s)
         except FlightFault as f:
             self.status, self.fault = "fault", FaultRecord(f.name, f.detail, f.t_s)
-        except KeyboardInterrupt:
-            if not interrupts.STOP.installed:  # a Python session's Ctrl-C: it stops the caller too
-                raise
-            self.interrupt()  # the `fwjsb` command's stop, escalated into a law that did not return: rows kept
-        except (Exception, SystemExit) as e:  # noqa: BLE001 - a bug or a numerical failure mid-flight: a named
-            # fault, flight kept
-            self.status, self.fault = "fault", FaultRecord("internal_error", _one_line_summary(e),
-                                                           self.recorder.last_t_s())
+        except BaseException as e:  # noqa: BLE001 - a bug or a numerical failure mid-flight: a named fault, flight
+            # kept
+            self._user_code_failed(e, at_t_s=self.recorder.last_t_s())
         return self.state
 
     def observe(self):
         """(true state, measured state) at the start of the coming step: what the row records and what the law (or
         the caller deciding this step's command) reads. Observed once per step, however often it is asked."""
         if self._observed is None:
+            self._check_started("observe()")
+            if self._loop0 is None:  # reset() ended in a fault: there is no plant to observe
+                raise RuntimeError(f"the flight ended in its set-up ({self.fault.name}): nothing to observe")
             st = self.plant.observe()  # the truth: recorded, and what the fault monitor judges
             meas = self.sensors.measure(st, self.plant.wind_ned_mps()) if self.sensors is not None else st
             self.state, self.measured = st, meas
             self._observed = (st, meas)
         return self._observed
+
+    def _check_started(self, what: str) -> None:
+        if not self._started:
+            raise RuntimeError(f"{what} before reset(): reset() the loop first (it loads and trims the airplane)")
 
     def interrupt(self) -> None:
         """End the flight here (Ctrl-C): finish() keeps what was flown, with status "interrupted"."""
@@ -245,6 +250,7 @@ class FlightLoop:
 
     def running_metrics(self) -> dict:
         """The common metrics of the rows flown so far (fwjsb/evaluation/metrics.py): O(rows), for occasional use."""
+        self._check_started("running_metrics()")
         self._track_columns()
         return self._metrics(self.recorder.arrays(), wall=time.perf_counter() - self._wall0)
 
@@ -271,13 +277,14 @@ class FlightLoop:
         """The Flight: the recorded frame with its post-flight columns, and the metrics. Once per loop."""
         if self._finished is not None:
             return self._finished
+        self._check_started("finish()")
         sc, ctl = self.scenario, self.ctl
         loop_wall = time.perf_counter() - self._loop0 if self._loop0 is not None else 0.0
         recorder = self.recorder
         try:
             self._track_columns()
         except Exception as e:  # noqa: BLE001 - the flight is kept; its track errors are missing (NaN)
-            self._late_fault(e)
+            self._user_code_failed(e, at_t_s=self.recorder.last_t_s())
         frame = recorder.frame()
         unnamed = self._law_columns(frame)
         frame = recorder.frame()  # again: one block over the recording, the law's columns now filled
@@ -328,13 +335,8 @@ class FlightLoop:
                     recorder.set_post(name, values.astype(float))  # its reserved row: numbers
                 else:
                     unnamed[name] = values
-        except KeyboardInterrupt:
-            if not interrupts.STOP.installed:
-                raise
-            self.interrupt()
-            return {}
-        except (Exception, SystemExit) as e:  # noqa: BLE001 - the flight is kept; its diagnostics are missing
-            self._late_fault(e)
+        except BaseException as e:  # noqa: BLE001 - the flight is kept; its diagnostics are missing
+            self._user_code_failed(e, at_t_s=self.recorder.last_t_s())
             return {}
         return unnamed
 
@@ -347,18 +349,24 @@ class FlightLoop:
         try:
             own = self.ctl.flight_metrics(frame, dict(common))  # a copy: the law cannot edit the judge's numbers
             return law_metrics_checked(own, judged=set(common) | set(FINISH_METRICS))
-        except KeyboardInterrupt:
-            if not interrupts.STOP.installed:
-                raise
-            self.interrupt()
-        except (Exception, SystemExit) as e:  # noqa: BLE001 - the flight is kept; the law's own metrics are missing
-            self._late_fault(e)
+        except BaseException as e:  # noqa: BLE001 - the flight is kept; the law's own metrics are missing
+            self._user_code_failed(e, at_t_s=self.recorder.last_t_s())
         return {}
 
-    def _late_fault(self, e: BaseException) -> None:
+    def _user_code_failed(self, e: BaseException, at_t_s: float) -> None:
+        """An exception out of the law's code (or fwjsb's below it) ends the flight, its rows kept: internal_error,
+        SystemExit included (a law does not end the command). KeyboardInterrupt: in a Python session, the user's
+        Ctrl-C, which propagates (a notebook's loop of flights stops, not only this flight); under the `fwjsb`
+        command, after a signal, the stop's escalation into code that did not return (fwjsb/core/interrupts.py),
+        which ends the flight as interrupted; without a signal, the law's own raise: internal_error."""
+        if isinstance(e, KeyboardInterrupt):
+            if not interrupts.STOP.installed:
+                raise e
+            if interrupts.signalled():
+                self.interrupt()
+                return
         if self.fault is None:
-            self.status, self.fault = "fault", FaultRecord("internal_error", _one_line_summary(e),
-                                                           self.recorder.last_t_s())
+            self.status, self.fault = "fault", FaultRecord("internal_error", _one_line_summary(e), at_t_s)
 
 
 # what finish() adds to the metrics after the law's own: the flight's identity and outcome, never a law's to set

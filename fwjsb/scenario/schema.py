@@ -550,6 +550,10 @@ def _check_consistency(sc: Scenario) -> None:
     if env.gust is not None and env.gust.start_s >= sc.duration_s:
         raise InputError("environment.gust.start_s", f"{env.gust.start_s:g} s is at or after the end of the flight "
                          f"(duration_s {sc.duration_s:g} s): the gust would never blow")
+    for i, event in enumerate(sc.sensors.events):
+        if event.start_s >= sc.duration_s:
+            raise InputError(f"sensors.events[{i}].start_s", f"{event.start_s:g} s is at or after the end of the "
+                             f"flight (duration_s {sc.duration_s:g} s): the {event.kind} would never happen")
     if not kind.flies_all_uncertainty:  # it flies mass_scale, lift_scale and drag_scale; the rest it does not have
         nominal = UncertaintySpec()
         for key, what in (("cm_offset", "takes the paper's torque tau directly: it has no aerodynamic pitching moment "

@@ -561,6 +561,44 @@ def start_client(workers: int | None, scheduler: str | None, flights_to_fly: int
     return Client(cluster)
 
 
+def refuse_unguarded_script() -> None:
+    """A LocalCluster's workers are new processes that import the user's script again (multiprocessing's spawn, Dask's
+    default): a sweep started by the script's top level outside `if __name__ == "__main__":` would start again in
+    each of them, and fail as Dask's "Nanny failed to start" with a traceback per worker. Refused first, in one line."""
+    import ast
+    import inspect
+    import sys
+
+    import dask
+
+    main = sys.modules.get("__main__")
+    path = getattr(main, "__file__", None)
+    name = getattr(getattr(main, "__spec__", None), "name", None) or ""
+    # not imported again: an interactive session or a notebook (no file), a package's __main__.py (python -m fwjsb.cli,
+    # python -m pytest), or workers forked instead of spawned
+    if (path is None or name == "__main__" or name.endswith(".__main__")
+            or dask.config.get("distributed.worker.multiprocessing-method", "spawn") == "fork"):
+        return
+    frame = inspect.currentframe()
+    while frame is not None and not (frame.f_code.co_name == "<module>" and frame.f_globals is vars(main)):
+        frame = frame.f_back
+    if frame is None:  # not run by the script's top level (a thread, a callback)
+        return
+    try:
+        statements = ast.parse(Path(path).read_bytes()).body
+    except (OSError, SyntaxError, ValueError):
+        return
+    line = frame.f_lineno
+    for statement in statements:  # the top-level statement running now: the guard, or not
+        if statement.lineno <= line <= (statement.end_lineno or statement.lineno):
+            if isinstance(statement, ast.If) and any(isinstance(n, ast.Name) and n.id == "__name__"
+                                                     for n in ast.walk(statement.test)):
+                return
+            raise RuntimeError(f"{path}, line {line}, starts a sweep outside `if __name__ == \"__main__\":`: its "
+                               "worker processes import the script again, and each would start the sweep again; put "
+                               "the sweep under that guard")
+
+
 def _probe(address: str) -> None:
     """A plain TCP connection first: nothing listening is said at once (Dask would retry it for 10 s and, on a busy
     machine, report only its timeout)."""
@@ -697,6 +735,8 @@ def run_sweep(plan: Plan, folder: Path, workers: int | None = None, scheduler: s
     went away mid-sweep."""
     from fwjsb.studies import sweep_store as store
 
+    if client is None and not scheduler:
+        refuse_unguarded_script()
     specs = specs if specs is not None else flights(plan)
     if not specs.validated and not specs.validate(should_stop):
         return store.read_rows(folder, columns) if (folder / "sweep.parquet").exists() else pd.DataFrame()

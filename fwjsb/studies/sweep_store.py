@@ -126,10 +126,33 @@ def _kept(folder: Path) -> str:
         "the rest"
 
 
+def _unreadable(source: Path, e: Exception) -> InputError:
+    return InputError("--resume", f"{source} is not readable ({type(e).__name__}); it is left as it was (move it "
+                      "away to fly its flights again)")
+
+
+def _schema(source: Path):
+    import pyarrow.parquet as pq
+
+    try:
+        return pq.read_schema(source)
+    except Exception as e:  # noqa: BLE001 - pyarrow raises many kinds for a damaged file
+        raise _unreadable(source, e) from None
+
+
+def _batches(source: Path):
+    import pyarrow.parquet as pq
+
+    try:
+        yield from pq.ParquetFile(source).iter_batches(batch_size=65_536)
+    except Exception as e:  # noqa: BLE001 - a file whose footer reads but whose data does not
+        raise _unreadable(source, e) from None
+
+
 def merge(folder: Path, drop_lost: bool = False) -> None:
     """sweep.parquet := the earlier sweep.parquet + every part, batch by batch; then the parts are removed.
-    drop_lost: without the rows of lost flights (--resume flies them again). A failure (a full disk) leaves the
-    sources as they were and names what is kept."""
+    drop_lost: without the rows of lost flights (--resume flies them again). A failure (a full disk, a damaged
+    source) leaves the sources as they were and names what is kept, or what could not be read."""
     import pyarrow as pa
     import pyarrow.compute as pc
     import pyarrow.parquet as pq
@@ -138,13 +161,13 @@ def merge(folder: Path, drop_lost: bool = False) -> None:
     if not parts and not (drop_lost and _has_lost(folder / RESULTS)):
         return
     sources = _sources(folder)
-    schema = _union_schema([pq.read_schema(p) for p in sources])
+    schema = _union_schema([_schema(p) for p in sources])
     target = folder / RESULTS
     tmp = target.with_name(target.name + ".tmp")
     try:
         with pq.ParquetWriter(tmp, schema) as writer:
             for source in sources:
-                for batch in pq.ParquetFile(source).iter_batches(batch_size=65_536):
+                for batch in _batches(source):
                     table = pa.Table.from_batches([batch])
                     if drop_lost and "lost" in table.column_names:
                         table = table.filter(pc.invert(pc.fill_null(table.column("lost"), False)))
@@ -155,6 +178,9 @@ def merge(folder: Path, drop_lost: bool = False) -> None:
         raise SweepWriteError(str(target), f"could not be written ({_reason(e)}); the rows are kept in "
                               f"{folder / PARTS} and any earlier {RESULTS}; free space, then the same command with "
                               "--resume merges them") from None
+    except InputError:  # a source not readable: named, and nothing replaced or removed
+        remove_quietly(tmp)
+        raise
     for part in parts:
         remove_quietly(part)
     try:
@@ -164,11 +190,13 @@ def merge(folder: Path, drop_lost: bool = False) -> None:
 
 
 def _has_lost(path: Path) -> bool:
-    import pyarrow.parquet as pq
-
-    if not path.exists() or "lost" not in pq.read_schema(path).names:
+    if not path.exists() or "lost" not in _schema(path).names:
         return False
-    return bool(pd.read_parquet(path, columns=["lost"])["lost"].fillna(False).astype(bool).any())
+    try:
+        lost = pd.read_parquet(path, columns=["lost"])["lost"]
+    except Exception as e:  # noqa: BLE001 - pyarrow raises many kinds for a damaged file
+        raise _unreadable(path, e) from None
+    return bool(lost.fillna(False).astype(bool).any())
 
 
 def remove_leftovers(folder: Path) -> None:
@@ -232,7 +260,7 @@ def done_flights(folder: Path, size: int) -> np.ndarray:
             names = pq.read_schema(source).names
             frame = pd.read_parquet(source, columns=[c for c in ("index", "lost") if c in names])
         except Exception as e:  # noqa: BLE001 - pyarrow raises many kinds for a damaged file
-            raise InputError("--resume", f"{source} is not readable ({type(e).__name__})") from None
+            raise _unreadable(source, e) from None
         if "index" not in frame or "lost" not in frame or not pd.api.types.is_integer_dtype(frame["index"]):
             raise InputError("--resume", f"{source} is not a sweep's results (no integer index and lost columns)")
         index = frame["index"].to_numpy()
@@ -246,13 +274,14 @@ def done_flights(folder: Path, size: int) -> np.ndarray:
 
 def read_rows(folder: Path, columns: list[str] | None = None) -> pd.DataFrame:
     """The sweep's rows (every part merged first), sorted by index; `columns`: only these (those present)."""
-    import pyarrow.parquet as pq
-
     path = folder / RESULTS
     if not path.exists():
         return pd.DataFrame()
     if columns is not None:
-        names = set(pq.read_schema(path).names)
+        names = set(_schema(path).names)
         columns = [c for c in dict.fromkeys(["index", *columns]) if c in names]
-    frame = pd.read_parquet(path, columns=columns)
+    try:
+        frame = pd.read_parquet(path, columns=columns)
+    except Exception as e:  # noqa: BLE001 - pyarrow raises many kinds for a damaged file
+        raise _unreadable(path, e) from None
     return frame.sort_values("index", kind="stable").reset_index(drop=True) if "index" in frame else frame

@@ -46,7 +46,9 @@ ALIVE_EVERY_S = 1.0  # how often the stream is asked whether the viewer is still
 SILENT_FOR_S = 5.0  # a viewer that takes nothing for this long is not responding: nothing more is sent to it
 FINAL_FLUSH_S = 5.0  # at the end, what is still queued has this long to go out
 DISCONNECT_WAIT_S = 3.0  # then the connection this long to close; past it, it is left behind (see _Stream.close)
-PROBE_S = 3.0
+# How long a viewer has to accept the probe and answer it: a viewer on a loaded machine may wait seconds for a core.
+# Nothing listening is refused by the system at once, whatever this is.
+PROBE_S = 30.0
 _abandoned: list = []  # streams whose connection would not close: kept, never dropped (dropping one blocks)
 
 
@@ -107,8 +109,11 @@ def _probe(host: str, port: int, tls: bool, option: str) -> None:
     listener that accepts and says nothing (or speaks HTTP/1) is refused here: once streaming, Rerun would wait on it
     for ever at the end."""
     where = f"{host}:{port}"
+    deadline = time.monotonic() + PROBE_S
+    connected = False
     try:
         with socket.create_connection((host, port), timeout=PROBE_S) as raw:
+            connected = True
             conn = raw
             if tls:
                 import ssl
@@ -116,10 +121,11 @@ def _probe(host: str, port: int, tls: bool, option: str) -> None:
                 context = ssl.create_default_context()
                 context.set_alpn_protocols(["h2"])
                 conn = context.wrap_socket(raw, server_hostname=host)
-            conn.settimeout(PROBE_S)
+            conn.settimeout(max(0.01, deadline - time.monotonic()))
             conn.sendall(HTTP2_PREFACE)
             head = b""
             while len(head) < 9:
+                conn.settimeout(max(0.01, deadline - time.monotonic()))  # the whole answer within the bound
                 got = conn.recv(9 - len(head))
                 if not got:
                     break
@@ -127,8 +133,11 @@ def _probe(host: str, port: int, tls: bool, option: str) -> None:
     except (UnicodeError, ValueError):
         raise InputError(option, f"{host!r:.80} is not a host name") from None
     except TimeoutError:
+        if not connected:
+            raise InputError(option, f"nothing at {where} accepted the connection within {PROBE_S:g} s (a host down, "
+                             "or a firewall dropping it?)") from None
         raise InputError(option, f"something at {where} accepted the connection but did not answer as a Rerun viewer "
-                         f"within {PROBE_S:g} s") from None
+                         f"(an HTTP/2 SETTINGS frame) within {PROBE_S:g} s") from None
     except OSError as e:
         what = "TLS failed" if type(e).__module__ == "ssl" else (e.strerror or type(e).__name__)
         raise InputError(option, f"no viewer answers at {where} ({what}); start one with `rerun` (or use --live "
