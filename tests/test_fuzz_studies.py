@@ -1,12 +1,21 @@
-"""Fuzzed sweep specs, sweep files and baseline files (tests/support/fuzz_studies.py): each is planned / loaded, or
-refused with one InputError line; nothing else. Each example is guarded by a timeout: a hang is a failure."""
+"""Fuzzed sweep specs, sweep files, baseline files and tune files (tests/support/fuzz_studies.py): each is planned /
+loaded, or refused with one InputError line; nothing else. Each example is guarded by a timeout: a hang is a failure."""
 
 import tempfile
 from pathlib import Path
 
 from hypothesis import HealthCheck, given, settings
 from support.fuzz_laws import check_law, hostile_laws
-from support.fuzz_studies import baseline_files, check_baseline, check_sweep, check_sweep_file, sweep_files, sweep_specs
+from support.fuzz_studies import (
+    baseline_files,
+    check_baseline,
+    check_sweep,
+    check_sweep_file,
+    check_tune_file,
+    sweep_files,
+    sweep_specs,
+    tune_files,
+)
 from test_fuzz_scenarios import _timeout
 
 SETTINGS = {"deadline": None, "suppress_health_check": list(HealthCheck)}
@@ -38,6 +47,14 @@ def test_fuzzed_baseline_files_load_or_give_one_line(raw):
         assert "fuzz.json" in message, message  # the line names the file
 
 
+@settings(max_examples=150, **SETTINGS)
+@given(tune_files())
+def test_fuzzed_tune_files_load_or_give_one_line_and_fwjsb_tune_exits_2(raw):
+    with tempfile.TemporaryDirectory() as d, _timeout(30):
+        outcome, message = check_tune_file(raw, Path(d))
+    assert outcome in ("valid", "rejected"), message
+
+
 def _outcomes(strategy, check, examples: int) -> set[str]:
     seen = set()
 
@@ -55,6 +72,8 @@ def test_the_generators_reach_both_outcomes():
     assert _outcomes(sweep_specs(), check_sweep, 60) == {"valid", "rejected"}
     with tempfile.TemporaryDirectory() as d:
         assert _outcomes(baseline_files(), lambda raw: check_baseline(raw, Path(d)), 80) == {"valid", "rejected"}
+        assert _outcomes(tune_files(), lambda raw: check_tune_file(raw, Path(d)), 40) == {"valid", "rejected"}
+        assert _outcomes(hostile_laws(), lambda drawn: check_law(drawn, Path(d)), 40) == {"valid", "rejected"}
 
 
 @settings(max_examples=120, **SETTINGS)

@@ -136,3 +136,13 @@ def test_airplane_pose_quaternions_reproduce_random_attitudes():
                       [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
                       [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
         np.testing.assert_allclose(r, expected, atol=2e-6)
+
+
+def test_the_metrics_counted_from_after_s_are_the_ones_nan_when_the_flight_ends_before_it():
+    from fwjsb.evaluation.metrics import COUNTED_FROM_AFTER_S
+
+    frame = _frame()  # 100 s, every column finite
+    whole = compute_metrics(frame, 0.0, 0.8, 8.5, (0.0, 1.0), 0.0)
+    ended_before = compute_metrics(frame, 100.0, 0.8, 8.5, (0.0, 1.0), 0.0)
+    lost = {k for k, v in ended_before.items() if math.isfinite(whole[k]) and not math.isfinite(v)}
+    assert lost == set(COUNTED_FROM_AFTER_S), sorted(lost ^ set(COUNTED_FROM_AFTER_S))

@@ -3,6 +3,7 @@ that resumes where it stopped, and a gains file that flies what the study measur
 
 from __future__ import annotations
 
+import errno
 import json
 import subprocess
 import sys
@@ -106,6 +107,13 @@ def test_a_resumed_study_continues_where_it_stopped(tmp_path):
     ("law: nosuchlaw", "law: unknown law 'nosuchlaw'"),
     ("sampler: grid", "sampler"),
     ("budget_flights: 0", "budget_flights: must be >= 1"),
+    ("pruning: 'yes'", "pruning: "),
+    ("pruning: 1", "pruning: "),
+    ("seed: true", "seed: "),
+    ("batch: '3'", "batch: "),
+    ("cost: {fault: '100'}", "cost.fault: "),
+    ("cost: {fault: 1e308}", "cost.fault: must be <= 1e+06, got 1e+308"),
+    ("cost: {bank_saturation: 1e308}", "cost.bank_saturation: must be <= 1e+06, got 1e+308"),
 ])
 def test_a_tune_file_outside_what_the_law_declares_is_refused(tmp_path, change, message):
     key = change.split(":", 1)[0]
@@ -197,3 +205,226 @@ def test_a_bad_gains_file_is_one_line_naming_gains_from(tmp_path, gains_file, me
                        text=True)
     assert r.returncode == 2 and message.format(dir=tmp_path) in r.stderr, r.stderr
     assert len(r.stderr.strip().splitlines()) == 1
+
+
+ONE_CASE = """law: flores
+controller: {mode: practical}
+gains: [k_delta_per_m]
+train:
+  - CASE
+budget_flights: 2
+batch: 2
+"""
+
+
+@pytest.mark.parametrize(("case", "code", "message"), [
+    ("{scenario: line-offset-30m, set: [duration_s=20, expect.after_s=5, faults.max_cross_track_m=1]}", 3,
+     "no training flight had a cost: all 2 faulted (path_divergence)"),
+    ("{scenario: circle-r40-calm, set: [duration_s=20, expect.after_s=20]}", 2,
+     "train.0: flies 20 s, and cross_track_rms_m counts from expect.after_s = 20 s: no flight of it has a cost"),
+])
+def test_a_study_where_no_flight_has_a_cost_says_so_in_one_line_and_writes_no_tuned_yaml(tmp_path, case, code,
+                                                                                          message):
+    path, out = tmp_path / "t.yaml", tmp_path / "out"
+    path.write_text(ONE_CASE.replace("CASE", case))
+    r = subprocess.run([sys.executable, "-m", "fwjsb.cli", "tune", str(path), "--out", str(out), "--workers", "1"],
+                       capture_output=True, text=True, timeout=300)
+    said = [line for line in r.stderr.splitlines() if line.startswith("fwjsb:")]
+    assert r.returncode == code and len(said) == 1 and message in said[0], r.stderr
+    assert "Traceback" not in r.stderr and path.read_text() == ONE_CASE.replace("CASE", case)
+    assert not (out / "tuned.yaml").exists() and not (out / "summary.md").exists()
+    if code == 3:  # flown: the study and each flight's fault are kept
+        assert set(pd.read_parquet(out / "history.parquet")["fault_train_0"]) == {"path_divergence"}
+
+
+@pytest.mark.parametrize("kind", ["train", "held_out"])
+def test_a_case_whose_flights_end_before_expect_after_s_is_refused_before_flying(tmp_path, kind):
+    case = {"train": "line-offset-30m", "held_out": "figure-eight"}[kind]
+    text = TUNE.replace(f"{case}, set: [duration_s=20, expect.after_s=5]", f"{case}, set: [duration_s=20, "
+                        "expect.after_s=30]")
+    with pytest.raises(InputError) as e:
+        _spec(tmp_path, text=text)
+    index = 1 if kind == "train" else 0
+    assert f"{kind}.{index}: flies 20 s, and cross_track_rms_m counts from expect.after_s = 30 s" in str(e.value)
+    other, _ = _spec(tmp_path, text=text.replace("law: flores", "law: flores\ncost: {metric: airspeed_min_mps}"))
+    assert other.cost.metric == "airspeed_min_mps"  # a metric of the whole flight has a cost in any flight
+
+
+CASE_SET = "circle-r40-calm, set: [duration_s=20, expect.after_s=5"
+
+
+def test_a_cases_set_overrides_the_tune_files_controller_keys_and_the_search_sets_its_gains(tmp_path):
+    text = TUNE.replace(CASE_SET, f"{CASE_SET}, controller.guidance_rate_hz=20, controller.mode=paper, "
+                        "controller.sign_epsilon=0.2, controller.gains.k_s=3")
+    spec, folder = _spec(tmp_path, text=text)
+    own = tune.case_scenario(spec.train[0], folder, "flores", spec.controller, {"k_delta_per_m": 0.05}, "train.0")
+    c = own.controller
+    assert (c.guidance_rate_hz, c.mode, c.sign_epsilon, c.gains.k_s, c.gains.k_delta_per_m) == (20, "paper", 0.2, 3,
+                                                                                                 0.05)
+    other = tune.case_scenario(spec.train[1], folder, "flores", spec.controller, {}, "train.1").controller
+    assert (other.guidance_rate_hz, other.mode, other.gains.k_s) == (None, "practical", None)  # the file's block
+
+
+@pytest.mark.parametrize(("override", "message"), [
+    ("controller.gains.k_delta_per_m=0.1", "train.0.set.2: controller.gains.k_delta_per_m: a searched gain: the search "
+     "sets it"),
+    ("controller.gains={k_s: 3}", "train.0.set.2: controller.gains: name each gain (controller.gains.NAME=VALUE)"),
+    ("controller.law=l1_tecs", "train.0.set.2: controller.law: the tune file's law: names the law"),
+    ("controller.gains_from=g.yaml", "train.0.set.2: controller.gains_from: the gains are what is tuned"),
+    ("controller={mode: paper}", "train.0.set.2: controller: set its keys one by one (controller.KEY=VALUE)"),
+    ("controller.no_such_key=1", "train.0: "),
+])
+def test_a_cases_set_that_would_undo_the_search_is_refused_in_one_line(tmp_path, override, message):
+    text = TUNE.replace(CASE_SET, f"{CASE_SET}, '{override}'")
+    with pytest.raises(InputError) as e:
+        _spec(tmp_path, text=text)
+    assert message in str(e.value) and "\n" not in str(e.value)
+
+
+RESULT = ("tuned.yaml", "summary.md", "held_out.parquet", "cost_vs_trial.png", "importances.png")
+
+
+class StopsWhileJudging(InlineClient):
+    """Asks to stop after two of the judging flights (those flown once history.parquet is written)."""
+
+    def __init__(self, out: Path):
+        self.out, self.judged = out, 0
+
+    def submit(self, fn, *args, pure=False):
+        self.judged += (self.out / "history.parquet").exists()
+        return super().submit(fn, *args)
+
+    def stop(self) -> bool:
+        return self.judged >= 2
+
+
+def test_a_study_interrupted_while_judging_writes_no_result_and_resume_writes_it(tmp_path):
+    spec, folder = _spec(tmp_path, budget=6)
+    out = tmp_path / "s"
+    client = StopsWhileJudging(out)
+    summary = tune.tune(spec, folder, out, client=client, should_stop=client.stop)
+    assert summary["interrupted"] and client.judged == 2
+    assert [f for f in RESULT if (out / f).exists()] == [] and (out / "history.parquet").is_file()
+    resumed = tune.tune(spec, folder, out, client=InlineClient(), resume=True)  # the budget is flown: judging only
+    assert resumed["flights"] == summary["flights"] and all((out / f).exists() for f in RESULT[:4])
+    more, _ = _spec(tmp_path, budget=9)
+    client = StopsWhileJudging(out)
+    (out / "history.parquet").unlink()  # so that the client counts the judging flights of this resumption only
+    again = tune.tune(more, folder, out, client=client, should_stop=client.stop, resume=True)
+    assert again["interrupted"] and again["flights"] > summary["flights"]
+    assert [f for f in RESULT if (out / f).exists()] == []  # the earlier result is not this study's any more
+
+
+@pytest.fixture(scope="module")
+def a_study(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("study")
+    spec, where = _spec(folder, budget=2)
+    tune.tune(spec, where, folder / "s", client=InlineClient())
+    return spec, where, folder / "s"
+
+
+def _lines_damaged(data: bytes, how: str) -> bytes:
+    lines = data.split(b"\n")
+    if how == "junk bytes in a line":
+        lines[2] = lines[2][:40] + b"\xff\xfe\x00junk" + lines[2][40:]
+    elif how == "a line cut short":
+        lines[2] = lines[2][:-20]
+    elif how == "a truncated last line":
+        return data[:-30]
+    elif how == "zero bytes":
+        return b"\x00" * 100
+    else:
+        lines.insert(-1, {"a line that is not an entry": b"[1]", "an entry of no known kind": b'{"op_code": 99}',
+                          "an entry without its fields": b'{"op_code": 4}'}[how])
+    return b"\n".join(lines)
+
+
+@pytest.mark.parametrize("how", ["junk bytes in a line", "a line cut short", "a truncated last line", "zero bytes",
+                                 "a line that is not an entry", "an entry of no known kind",
+                                 "an entry without its fields"])
+def test_resume_on_a_damaged_study_log_is_one_line_naming_it_and_leaves_it_unchanged(a_study, tmp_path, how):
+    spec, folder, study = a_study
+    out = tmp_path / "s"
+    out.mkdir()
+    damaged = _lines_damaged((study / "study.log").read_bytes(), how)
+    (out / "study.log").write_bytes(damaged)
+    with pytest.raises(InputError) as e:
+        tune.tune(spec, folder, out, client=InlineClient(), resume=True)
+    message = str(e.value)
+    assert message.startswith(f"{out / 'study.log'}: ") and "\n" not in message, message
+    assert (out / "study.log").read_bytes() == damaged and sorted(p.name for p in out.iterdir()) == ["study.log"]
+
+
+def test_fwjsb_tune_resume_on_junk_in_its_study_log_exits_2_with_one_line(a_study, tmp_path):
+    _, _, study = a_study
+    (tmp_path / "t.yaml").write_text(TUNE.replace("BUDGET", "2"))
+    (tmp_path / "s").mkdir()
+    (tmp_path / "s" / "study.log").write_bytes(_lines_damaged((study / "study.log").read_bytes(),
+                                                              "junk bytes in a line"))
+    r = subprocess.run([sys.executable, "-m", "fwjsb.cli", "tune", str(tmp_path / "t.yaml"), "--out",
+                        str(tmp_path / "s"), "--resume"], capture_output=True, text=True, timeout=120)
+    assert r.returncode == 2 and r.stderr.startswith(f"fwjsb: {tmp_path / 's' / 'study.log'}: line 3: "), r.stderr
+    assert len(r.stderr.strip().splitlines()) == 1
+
+
+def _full_disk_at(monkeypatch, name: str) -> None:
+    """Every write of `name` (or of a temporary of it: tuned.*.yaml) meets a full disk after a few bytes."""
+    import matplotlib.figure
+
+    stem, suffix = name.split(".")
+
+    def wrap(real, target):
+        def write(self, *args, **kw):
+            where = Path(target(self, *args))
+            if where.name.startswith(f"{stem}.") and where.name.endswith(f".{suffix}"):
+                where.write_bytes(b"part")
+                raise OSError(errno.ENOSPC, "No space left on device")  # as write() raises it: no file name
+            return real(self, *args, **kw)
+        return write
+
+    monkeypatch.setattr(pd.DataFrame, "to_parquet", wrap(pd.DataFrame.to_parquet, lambda _, path, *__: path))
+    monkeypatch.setattr(matplotlib.figure.Figure, "savefig", wrap(matplotlib.figure.Figure.savefig,
+                                                                  lambda _, path, *__: path))
+    monkeypatch.setattr(Path, "write_text", wrap(Path.write_text, lambda path, *_: path))
+
+
+@pytest.mark.parametrize("name", ["tune.yaml", "history.parquet", "held_out.parquet", "cost_vs_trial.png",
+                                  "summary.md", "tuned.yaml"])
+def test_a_full_disk_names_the_file_it_could_not_write_and_leaves_no_tuned_yaml_or_temporary(tmp_path, monkeypatch,
+                                                                                              name):
+    spec, folder = _spec(tmp_path, budget=4)
+    out = tmp_path / "s"
+    _full_disk_at(monkeypatch, name)
+    with pytest.raises(InputError) as e:
+        tune.tune(spec, folder, out, client=InlineClient())
+    assert str(e.value).startswith(f"{out / name}: could not be written (No space left on device)"), str(e.value)
+    assert "--resume" in str(e.value)
+    assert not (out / "tuned.yaml").exists()
+    assert {p.name for p in out.iterdir()} <= {"study.log", "tune.yaml", "history.parquet", *RESULT}
+    monkeypatch.undo()
+    summary = tune.tune(spec, folder, out, client=InlineClient(), resume=True)  # space again: the result is written
+    assert summary["flights"] == 4 and (out / "tuned.yaml").is_file() and (out / "summary.md").is_file()
+
+
+def test_a_full_disk_while_the_study_log_is_written_names_it_and_resume_continues(tmp_path, monkeypatch):
+    from optuna.storages.journal import JournalFileBackend
+
+    real, calls = JournalFileBackend.append_logs, {"n": 0}
+
+    def fills_up(self, logs):
+        calls["n"] += 1
+        if calls["n"] == 30:  # mid-study: half an entry written, then the disk is full
+            with open(self._file_path, "ab") as f:
+                f.write(b'{"op_code":5,"worker')
+            raise OSError(errno.ENOSPC, "No space left on device")
+        return real(self, logs)
+
+    monkeypatch.setattr(JournalFileBackend, "append_logs", fills_up)
+    spec, folder = _spec(tmp_path, budget=8)
+    out = tmp_path / "s"
+    with pytest.raises(InputError) as e:
+        tune.tune(spec, folder, out, client=InlineClient())
+    assert str(e.value).startswith(f"{out / 'study.log'}: could not be written (No space left on device)")
+    assert (out / "study.log").read_bytes().endswith(b"}\n")  # the half entry taken back
+    monkeypatch.undo()
+    assert tune.tune(spec, folder, out, client=InlineClient(), resume=True)["flights"] == 8

@@ -243,14 +243,17 @@ CIRCLE = str(ROOT / "fwjsb" / "scenarios" / "circle-r40-calm.yaml")
 
 
 def fuzz_studies(examples: int) -> dict[str, dict]:
-    """The sweep-spec, sweep-file and baseline-file fuzzers (tests/support/fuzz_studies.py) through their oracles."""
+    """The sweep-spec, sweep-file, baseline-file and tune-file fuzzers (tests/support/fuzz_studies.py) through their
+    oracles."""
     from support.fuzz_studies import (
         baseline_files,
         check_baseline,
         check_sweep,
         check_sweep_file,
+        check_tune_file,
         sweep_files,
         sweep_specs,
+        tune_files,
     )
 
     out = {}
@@ -258,7 +261,8 @@ def fuzz_studies(examples: int) -> dict[str, dict]:
         for name, strategy, check in (
                 ("sweep specs", sweep_specs(), check_sweep),
                 ("sweep files", sweep_files(), lambda raw: check_sweep_file(raw, Path(d))),
-                ("baseline files", baseline_files(), lambda raw: check_baseline(raw, Path(d)))):
+                ("baseline files", baseline_files(), lambda raw: check_baseline(raw, Path(d))),
+                ("tune files", tune_files(), lambda raw: check_tune_file(raw, Path(d)))):
             out[name] = _count_outcomes(strategy, check, examples)
     return out
 
@@ -412,7 +416,10 @@ def studies_table(examples: int) -> str:
                                 "beyond a float, NaN/inf, swapped bounds, odd YAML, plans of billions)",
                  "sweep files": "sweep files (scenario:, vary:, runs:, seed:, laws:, set: with hostile values)",
                  "baseline files": "baseline files (mutated baselines, deep nesting, 10^5-digit numbers, binary "
-                                   "junk, YAML, other documents)"}
+                                   "junk, YAML, other documents)",
+                 "tune files": "tune files (mutated values, wrong types, strings for bools, huge numbers, unknown "
+                               "keys, missing sections, hostile cases and `set:` items, odd YAML; a refused one also "
+                               "through `fwjsb tune`: exit 2, nothing written)"}
     for name, c in fz.items():
         lines.append(f"| fuzzed: {described[name]} | {sum(c.values())}: {c['valid']} valid, {c['rejected']} "
                      f"rejected with one line, {c['defect']} other outcomes |")
@@ -432,7 +439,7 @@ def studies_table(examples: int) -> str:
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--examples", type=int, default=10000)
-    ap.add_argument("--studies", action="store_true", help="only the sweeps' and baselines' table")
+    ap.add_argument("--studies", action="store_true", help="only the sweeps', baselines' and tune files' table")
     ap.add_argument("--print", action="store_true")
     args = ap.parse_args()
     block, body = ("reliability-studies", studies_table(args.examples // 10)) if args.studies else \

@@ -7,7 +7,7 @@ from pathlib import Path
 
 from fwjsb.cli.common import check_cluster_args
 from fwjsb.cli.progress import Progress
-from fwjsb.cli.stop import EXIT_OK, STOP
+from fwjsb.cli.stop import EXIT_FAULT, EXIT_OK, STOP
 from fwjsb.core.errors import InputError
 
 
@@ -34,6 +34,10 @@ def cmd_tune(args) -> int:
     if STOP() or summary.get("interrupted"):
         print(f"fwjsb: interrupted: the study is in {out / 'study.log'}; --resume continues it", file=sys.stderr)
         return STOP.exit_code
+    if summary.get("no_cost"):
+        print(f"fwjsb: {summary['no_cost']}; no tuned.yaml (each flight's fault: {out / 'history.parquet'})",
+              file=sys.stderr)
+        return EXIT_FAULT
     if summary.get("best") is None:
         print(f"wrote {out}: no trial completed, so no tuned.yaml")
         return EXIT_OK

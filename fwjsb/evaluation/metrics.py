@@ -32,6 +32,10 @@ METRIC_NAMES = [
     "band_entry_time_s", "time_in_band_fraction", "band_excursions",
     "energy_wh", "power_mean_w", "power_max_w", "current_max_a", "load_factor_max", "load_factor_min",
 ]
+# the metrics of the samples from after_s on: nan for a flight that ends before after_s
+COUNTED_FROM_AFTER_S = ("cross_track_rms_m", "cross_track_max_m", "airspeed_rms_mps", "gamma_rms_rad",
+                        "altitude_rms_m", "bank_saturation_fraction", "throttle_saturation_fraction", "path_speed_mps",
+                        "time_in_band_fraction")
 SETTLE_BAND_M = 2.0  # default band of |e_d| for settling (ExpectSpec.settle_band_m)
 
 
