@@ -63,10 +63,10 @@ def sweep_worker() -> tuple[float, float, float, str]:
     from distributed import Client, LocalCluster
 
     from fwjsb.core.resources import SCENARIO_DIR
-    from fwjsb.studies import sweep
+    from fwjsb.studies import sweep, sweep_plan
 
-    plan = sweep.plan_from_args(str(SCENARIO_DIR / "circle-r40-calm.yaml"), ["environment.seed=1:24:24"], None, 1, 0,
-                                ["duration_s=5", "environment.turbulence=light"])
+    plan = sweep_plan.plan_from_args(str(SCENARIO_DIR / "circle-r40-calm.yaml"), ["environment.seed=1:24:24"], None,
+                                     1, 0, ["duration_s=5", "environment.turbulence=light"])
     load = _load()
     cluster = LocalCluster(n_workers=1, threads_per_worker=1, processes=True, dashboard_address="127.0.0.1:0",
                            silence_logs=40)

@@ -123,7 +123,7 @@ def dask_control(tasks: int) -> dict:
     import dask
     from distributed import Client, LocalCluster, wait
 
-    from fwjsb.studies.sweep import LOCAL_CLUSTER_CONFIG
+    from fwjsb.studies.sweep_cluster import LOCAL_CLUSTER_CONFIG
 
     dask.config.set(LOCAL_CLUSTER_CONFIG)
     marks = {}

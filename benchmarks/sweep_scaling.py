@@ -19,11 +19,12 @@ from pathlib import Path
 from machine import Load, write_readme_block
 
 from fwjsb.core.resources import SCENARIO_DIR
-from fwjsb.studies import sweep
+from fwjsb.studies import sweep, sweep_plan
 
 FLIGHTS = 40
-PLAN = sweep.plan_from_args(str(SCENARIO_DIR / "circle-r40-calm.yaml"), [f"environment.seed=1:{FLIGHTS}:{FLIGHTS}"],
-                            None, 1, 0, ["duration_s=60", "environment.turbulence=light"])
+PLAN = sweep_plan.plan_from_args(str(SCENARIO_DIR / "circle-r40-calm.yaml"),
+                                 [f"environment.seed=1:{FLIGHTS}:{FLIGHTS}"], None, 1, 0,
+                                 ["duration_s=60", "environment.turbulence=light"])
 
 
 def measure(workers: int, folder: Path) -> dict:

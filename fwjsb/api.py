@@ -191,6 +191,7 @@ def sweep(scenario: str | os.PathLike, vary: Mapping[str, str] | Sequence[str], 
     flies; out is claimed by this sweep (another sweep writing there is refused). From a script, call it under
     `if __name__ == "__main__":`: the LocalCluster's workers import the script again (refused outside the guard)."""
     from fwjsb.studies import sweep as study
+    from fwjsb.studies.sweep_plan import plan_from_args
 
     if not isinstance(scenario, str | os.PathLike):
         raise TypeError(f"scenario is a file's path or a shipped scenario's name, got {_kind(scenario)}")
@@ -203,8 +204,8 @@ def sweep(scenario: str | os.PathLike, vary: Mapping[str, str] | Sequence[str], 
     runs, seed, workers = _integer(runs, "runs"), _integer(seed, "seed"), _integer(workers, "workers", optional=True)
     if scheduler is not None and not isinstance(scheduler, str):
         raise TypeError(f"scheduler is an address (tcp://host:8786) or None, got {_kind(scheduler)}")
-    plan = study.plan_from_args(os.fspath(_scenario_file(scenario)), items, ",".join(laws) if laws else None, runs,
-                                seed, overrides)
+    plan = plan_from_args(os.fspath(_scenario_file(scenario)), items, ",".join(laws) if laws else None, runs,
+                          seed, overrides)
     return study.run_sweep(plan, Path(out), workers=workers, scheduler=scheduler)
 
 

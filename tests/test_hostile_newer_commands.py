@@ -99,7 +99,7 @@ def test_compare_writes_no_fault_as_null_as_metrics_json_does(ok, capsys):
 
 def test_a_wide_but_representable_uniform_is_a_valid_axis_and_a_normal_reaching_infinity_is_not():
     from fwjsb.core.errors import InputError
-    from fwjsb.studies.sweep import parse_axis
+    from fwjsb.studies.sweep_plan import parse_axis
 
     axis = parse_axis("path.radius_m", "uniform(40,1e308)")  # its draws are values; the scenario bounds judge them
     assert (axis.kind, axis.a, axis.b) == ("uniform", 40.0, 1e308)

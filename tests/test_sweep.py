@@ -14,7 +14,7 @@ from support.waiting import HANG_S, finish, parts_written, wait_until
 
 from fwjsb.core.errors import InputError
 from fwjsb.core.resources import SCENARIO_DIR
-from fwjsb.studies import sweep
+from fwjsb.studies import sweep, sweep_cluster, sweep_plan
 
 CIRCLE = str(SCENARIO_DIR / "circle-r40-calm.yaml")
 SHORT = ["duration_s=8", "expect.after_s=4"]
@@ -24,7 +24,7 @@ RUNTIME = ["worker", "worker_flights_before", "setup_wall_s", "flight_wall_s", "
 
 
 def plan(*vary, laws=None, runs=1, seed=3, sets=SHORT):
-    return sweep.plan_from_args(CIRCLE, list(vary), laws, runs, seed, list(sets))
+    return sweep_plan.plan_from_args(CIRCLE, list(vary), laws, runs, seed, list(sets))
 
 
 def flown(df: pd.DataFrame) -> pd.DataFrame:
@@ -32,16 +32,16 @@ def flown(df: pd.DataFrame) -> pd.DataFrame:
 
 
 def test_specs_lists_ranges_and_distributions():
-    assert sweep.parse_axis("a.b", "0,2,4").values == (0, 2, 4)
-    assert sweep.parse_axis("a.b", "0:8:5").values == (0, 2, 4, 6, 8)
-    assert sweep.parse_axis("a.b", "0:1:3").values == (0.0, 0.5, 1.0)
-    u = sweep.parse_axis("a", "uniform(-5, 5)")
+    assert sweep_plan.parse_axis("a.b", "0,2,4").values == (0, 2, 4)
+    assert sweep_plan.parse_axis("a.b", "0:8:5").values == (0, 2, 4, 6, 8)
+    assert sweep_plan.parse_axis("a.b", "0:1:3").values == (0.0, 0.5, 1.0)
+    u = sweep_plan.parse_axis("a", "uniform(-5, 5)")
     assert (u.kind, u.a, u.b) == ("uniform", -5.0, 5.0)
-    assert sweep.parse_axis("a", "normal(0,1)").kind == "normal"
+    assert sweep_plan.parse_axis("a", "normal(0,1)").kind == "normal"
     for bad, message in (("uniform(5,1)", "a < b"), ("normal(0,-1)", "sd > 0"), ("0:1:2.5", "whole count"),
                          ("1,,2", "empty item"), ("uniform(a,1)", "expected a number")):
         with pytest.raises(InputError, match=message):
-            sweep.parse_axis("k", bad)
+            sweep_plan.parse_axis("k", bad)
 
 
 def test_a_flights_values_depend_on_the_seed_and_its_index_only():
@@ -163,14 +163,14 @@ def test_a_sweep_file_is_validated_like_a_scenario(tmp_path):
     f = tmp_path / "s.yaml"
     f.write_text(f"scenario: {CIRCLE}\nvary:\n  environment.wind_ned_mps.1: [0, 2]\nruns: 1\nlaws: [flores]\n"
                  "set: [duration_s=8]\n")
-    p = sweep.plan_from_args(str(f), [], None, 1, 0, [])
+    p = sweep_plan.plan_from_args(str(f), [], None, 1, 0, [])
     assert p.size == 2 and p.axes[0].values == (0, 2)
     f.write_text(f"scenario: {CIRCLE}\nvary: {{path.radius_m: 40}}\nrnus: 3\n")
     with pytest.raises(InputError, match="line 3: rnus: unknown key"):
-        sweep.plan_from_args(str(f), [], None, 1, 0, [])
+        sweep_plan.plan_from_args(str(f), [], None, 1, 0, [])
     f.write_text(f"scenario: {CIRCLE}\nvary: {{path.radius_m: 'uniform(5,1)'}}\n")
     with pytest.raises(InputError, match="line 2: vary: path.radius_m: uniform"):
-        sweep.plan_from_args(str(f), [], None, 1, 0, [])
+        sweep_plan.plan_from_args(str(f), [], None, 1, 0, [])
 
 
 def test_ctrl_c_keeps_a_valid_parquet_and_resume_completes_it(tmp_path):
@@ -202,16 +202,16 @@ def test_hostile_plans_are_refused_before_anything_is_built_or_flown(tmp_path):
     with pytest.raises(InputError, match="the law is chosen with --laws"):
         plan("controller.law=l1_tecs")
     with pytest.raises(InputError, match="expected an address like tcp://host:8786"):
-        sweep.start_client(None, "nonsense")
+        sweep_cluster.start_client(None, "nonsense")
 
 
 def test_resume_refuses_an_edited_scenario_and_a_foreign_parquet(tmp_path):
     f = tmp_path / "s.yaml"
     f.write_text(Path(CIRCLE).read_text())
-    p = sweep.plan_from_args(str(f), ["environment.wind_ned_mps.1=0,2"], None, 1, 0, SHORT)
+    p = sweep_plan.plan_from_args(str(f), ["environment.wind_ned_mps.1=0,2"], None, 1, 0, SHORT)
     sweep.run_sweep(p, tmp_path / "out", workers=1)
     f.write_text(Path(CIRCLE).read_text().replace("radius_m: 40", "radius_m: 80"))  # the same path, another flight
-    edited = sweep.plan_from_args(str(f), ["environment.wind_ned_mps.1=0,2"], None, 1, 0, SHORT)
+    edited = sweep_plan.plan_from_args(str(f), ["environment.wind_ned_mps.1=0,2"], None, 1, 0, SHORT)
     with pytest.raises(InputError, match="holds a different sweep"):
         sweep.run_sweep(edited, tmp_path / "out", workers=1, resume=True)
     f.write_text(Path(CIRCLE).read_text())

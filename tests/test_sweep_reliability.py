@@ -22,14 +22,14 @@ from support.waiting import HANG_S, finish, parts_written, wait_until
 
 from fwjsb.core.errors import InputError
 from fwjsb.core.resources import SCENARIO_DIR
-from fwjsb.studies import sweep, sweep_store
+from fwjsb.studies import sweep, sweep_cluster, sweep_plan, sweep_store
 
 CIRCLE = str(SCENARIO_DIR / "circle-r40-calm.yaml")
 SHORT = ["duration_s=3", "expect.after_s=1"]
 
 
 def plan(*vary, runs=1, seed=0, sets=SHORT):
-    return sweep.plan_from_args(CIRCLE, list(vary), None, runs, seed, list(sets))
+    return sweep_plan.plan_from_args(CIRCLE, list(vary), None, runs, seed, list(sets))
 
 
 def _cli(*args, **kw):
@@ -70,12 +70,12 @@ def test_flights_are_submitted_in_windows_and_rows_written_as_they_come(tmp_path
     monkeypatch.setattr(sweep_store, "WRITE_EVERY_S", 0.0)  # a part per row
     monkeypatch.setattr(sweep, "window_for", lambda threads: 2)
     p = plan("path.radius_m=uniform(40,50)", runs=8)
-    client = sweep.start_client(1, None, 8)
+    client = sweep_cluster.start_client(1, None, 8)
     try:
         counting = CountingClient(client)
         df = sweep.run_sweep(p, tmp_path / "w", client=counting)
     finally:
-        sweep.close_client(client)
+        sweep_cluster.close_client(client)
     assert sorted(df["index"]) == list(range(8)) and (df["fault"] == "none").all()
     assert max(counting.outstanding) <= 2  # never more than the window in flight
     assert not (tmp_path / "w" / "sweep.parts").exists()  # merged at the end
@@ -203,7 +203,7 @@ def test_a_scheduler_that_is_not_dask_is_named_as_such(mode, expected):
     fake = FakeScheduler(mode)
     try:
         with pytest.raises(InputError, match=expected) as e:
-            sweep.start_client(None, fake.address)
+            sweep_cluster.start_client(None, fake.address)
         assert "MemoryError" not in str(e.value).split("(")[1][:12] or mode == "junk"
     finally:
         fake.close()
@@ -213,7 +213,7 @@ def test_nothing_listening_is_a_refused_connection():
     with socket.create_server(("127.0.0.1", 0)) as s:
         port = s.getsockname()[1]  # closed when the block ends: nothing listens there afterwards
     with pytest.raises(InputError, match="nothing listens there: connection refused"):
-        sweep.start_client(None, f"tcp://127.0.0.1:{port}")
+        sweep_cluster.start_client(None, f"tcp://127.0.0.1:{port}")
 
 
 def test_a_lost_scheduler_is_one_line_and_keeps_the_rows(tmp_path):

@@ -55,7 +55,7 @@ def bootstrap_median(values: np.ndarray, rng: np.random.Generator) -> tuple[floa
 
 
 def main() -> None:
-    from fwjsb.studies.sweep import close_client, quiet_dask_logs, start_client
+    from fwjsb.studies.sweep_cluster import close_client, quiet_dask_logs, start_client
 
     args = sys.argv[1:]
     out = Path(args[args.index("--out") + 1]) if "--out" in args else ROOT / "runs" / "fair"

@@ -22,7 +22,7 @@ import pandas as pd
 
 from fwjsb.core.resources import SCENARIO_DIR
 from fwjsb.outputs.markdown import replace_block
-from fwjsb.studies import sweep
+from fwjsb.studies import sweep, sweep_plan
 from tools import study
 from tools.study import stops, table
 
@@ -30,8 +30,8 @@ ROOT = Path(__file__).resolve().parents[1]
 FIGURES = ROOT / "docs" / "robustness"
 BASE = str(SCENARIO_DIR / "circle-r40-wind-3mps-turbulence-seed1.yaml")
 LAWS = "flores,l1_tecs,npfg_tecs"
-WIND = sweep.plan_from_args(BASE, ["environment.wind_ned_mps.1=0:8:5", "environment.seed=1:10:10"], LAWS, 1, 0, [])
-AIRFRAME = sweep.plan_from_args(BASE, ["uncertainty.drag_scale=0.8:1.2:5", "uncertainty.mass_scale=0.9:1.1:3",
+WIND = sweep_plan.plan_from_args(BASE, ["environment.wind_ned_mps.1=0:8:5", "environment.seed=1:10:10"], LAWS, 1, 0, [])
+AIRFRAME = sweep_plan.plan_from_args(BASE, ["uncertainty.drag_scale=0.8:1.2:5", "uncertainty.mass_scale=0.9:1.1:3",
                                        "environment.seed=1:3:3"], LAWS, 1, 0, [])
 def wind_sentence(df: pd.DataFrame) -> str:
     return "Where each law stops meeting the bounds: " + stops(df, "environment.wind_ned_mps.1", " m/s") + "."

@@ -19,7 +19,7 @@ from pathlib import Path
 
 from fwjsb.core.resources import SCENARIO_DIR
 from fwjsb.outputs.markdown import replace_block
-from fwjsb.studies import sweep
+from fwjsb.studies import sweep, sweep_plan
 from tools import study
 from tools.study import stops, table
 
@@ -27,9 +27,9 @@ ROOT = Path(__file__).resolve().parents[1]
 FIGURES = ROOT / "docs" / "sensors"
 BASE = str(SCENARIO_DIR / "circle-r40-wind-3mps.yaml")
 LAWS = "flores,l1_tecs,npfg_tecs"
-NOISE = sweep.plan_from_args(BASE, ["sensors.scale=0:2:5", "sensors.seed=1:3:3"], LAWS, 1, 0,
+NOISE = sweep_plan.plan_from_args(BASE, ["sensors.scale=0:2:5", "sensors.seed=1:3:3"], LAWS, 1, 0,
                              ["sensors.preset=px4_sih"])
-DELAY = sweep.plan_from_args(BASE, ["sensors.overrides.gps_delay_s=0:0.3:4", "sensors.seed=1:3:3"], LAWS, 1, 0,
+DELAY = sweep_plan.plan_from_args(BASE, ["sensors.overrides.gps_delay_s=0:0.3:4", "sensors.seed=1:3:3"], LAWS, 1, 0,
                              ["sensors.preset=ardupilot_sitl"])
 def main(argv: list[str]) -> None:
     with tempfile.TemporaryDirectory() as tmp:

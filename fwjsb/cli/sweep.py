@@ -26,16 +26,16 @@ def flights_progress(bars: Progress):
 
 def cmd_sweep(args) -> int:
     from fwjsb.outputs.rundir import default_run_dir, normalise_out
-    from fwjsb.studies import sweep
+    from fwjsb.studies import sweep, sweep_cluster, sweep_plan
 
-    plan = sweep.plan_from_args(args.scenario, args.vary, args.laws, args.runs, args.seed, args.set)
+    plan = sweep_plan.plan_from_args(args.scenario, args.vary, args.laws, args.runs, args.seed, args.set)
     keep = tuple(k.strip() for k in args.keep.split(",") if k.strip()) if args.keep else ()
-    bad = [k for k in keep if k not in sweep.KEEP_CHOICES]
+    bad = [k for k in keep if k not in sweep_plan.KEEP_CHOICES]
     if bad:
-        raise InputError("--keep", f"{bad[0]!r:.20} is not one of {', '.join(sweep.KEEP_CHOICES)}")
+        raise InputError("--keep", f"{bad[0]!r:.20} is not one of {', '.join(sweep_plan.KEEP_CHOICES)}")
     check_cluster_args(args)
     if args.scheduler:
-        sweep.check_scheduler_address(args.scheduler)
+        sweep_cluster.check_scheduler_address(args.scheduler)
     out = normalise_out(args.out) if args.out else default_run_dir(Path("runs"), "sweep")
     if out.exists() and not args.resume:
         raise InputError("--out", f"{out} exists; fwjsb never overwrites a sweep (--resume completes it)")
@@ -50,7 +50,7 @@ def cmd_sweep(args) -> int:
         sweep.check_resume(plan, out)
     if keep and (out / "flights").exists() and not (out / "flights").is_dir():
         raise InputError("--keep", f"{out / 'flights'} exists and is not a directory")
-    sweep.quiet_dask_logs()
+    sweep_cluster.quiet_dask_logs()
     from fwjsb.cli.common import live_target
 
     target, viewer = live_target(args)
@@ -62,14 +62,15 @@ def cmd_sweep(args) -> int:
 
 
 def _sweep(args, plan, specs, keep, out, target) -> int:
-    from fwjsb.studies import sweep, sweep_report
+    from fwjsb.studies import sweep, sweep_cluster, sweep_report
 
     live = None
     if target is not None:
         from fwjsb.outputs.viewer.live import LiveSweep
 
         live = LiveSweep(target, f"**sweep** of {args.scenario} ({plan.size:,} flights: {', '.join(plan.laws)})")
-    client = sweep.start_client(args.workers, args.scheduler, len(specs), should_stop=STOP)  # before DIR is made
+    # before DIR is made
+    client = sweep_cluster.start_client(args.workers, args.scheduler, len(specs), should_stop=STOP)
     try:
         if STOP():
             return _interrupted_before_flying()
@@ -80,7 +81,7 @@ def _sweep(args, plan, specs, keep, out, target) -> int:
                                  columns=sweep_report.columns_needed(plan),
                                  notice=lambda text: print(f"fwjsb: {text}", file=sys.stderr), live=live)
     finally:
-        sweep.close_client(client)
+        sweep_cluster.close_client(client)
         if live is not None:
             live.close()
     if not len(df):

@@ -13,7 +13,7 @@ from fwjsb.core.errors import InputError
 
 def cmd_tune(args) -> int:
     from fwjsb.outputs.rundir import default_run_dir, normalise_out
-    from fwjsb.studies import sweep, tune
+    from fwjsb.studies import sweep_cluster, tune
 
     spec, folder = tune.load_tune_file(args.tune_file)
     out = normalise_out(args.out) if args.out else default_run_dir(Path("runs"), f"tune-{spec.law}")
@@ -23,7 +23,7 @@ def cmd_tune(args) -> int:
         raise InputError("--out", f"{out} exists and holds something else than a study")
     check_cluster_args(args)
     tune.check_out(out, args.resume)
-    sweep.quiet_dask_logs()
+    sweep_cluster.quiet_dask_logs()
     print(f"tune: {spec.law}, {len(tune.space(spec))} gains, {spec.budget_flights} flights "
           f"({len(spec.train)} training, {len(spec.held_out)} held-out cases) into {out}", file=sys.stderr)
     with Progress() as bars:

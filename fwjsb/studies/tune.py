@@ -345,7 +345,7 @@ def tune(spec: TuneSpec, folder: Path, out: Path, client=None, workers: int | No
          scheduler: str | None = None, resume: bool = False, should_stop=None, progress=None) -> dict:
     """Run (or continue) the study into `out`; returns the summary (also in out/summary.md, tuned.yaml,
     history.parquet, held_out.parquet and the figures)."""
-    from fwjsb.studies.sweep import close_client, start_client
+    from fwjsb.studies.sweep_cluster import close_client, start_client
 
     chosen = space(spec)
     check_spec(spec, folder)

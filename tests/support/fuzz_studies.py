@@ -119,10 +119,10 @@ def _one_line(e: InputError) -> str:
 def check_sweep(args: dict) -> tuple[str, str]:
     """('valid', N flights) or ('rejected', the line): plan the sweep, then build its first and last flights and a
     sample between (every flight when the plan is small). Anything else raises."""
-    from fwjsb.studies import sweep
+    from fwjsb.studies import sweep, sweep_plan
 
     try:
-        plan = sweep.plan_from_args(SCENARIO, args["vary"], args["laws"], args["runs"], args["seed"],
+        plan = sweep_plan.plan_from_args(SCENARIO, args["vary"], args["laws"], args["runs"], args["seed"],
                                     ["duration_s=2"])
         specs = sweep.flights(plan)
         n = len(specs)
@@ -135,12 +135,12 @@ def check_sweep(args: dict) -> tuple[str, str]:
 
 
 def check_sweep_file(raw: bytes, folder) -> tuple[str, str]:
-    from fwjsb.studies import sweep
+    from fwjsb.studies import sweep, sweep_plan
 
     path = folder / "fuzz-sweep.yaml"
     path.write_bytes(raw)
     try:
-        plan = sweep.plan_from_args(str(path), [], None, 1, 0, [])
+        plan = sweep_plan.plan_from_args(str(path), [], None, 1, 0, [])
         sweep.flights(plan)[0]
     except InputError as e:
         return "rejected", _one_line(e)

@@ -26,6 +26,7 @@ import pandas as pd
 os.environ.setdefault("RUST_LOG", "off")  # Rerun's Rust side would print a line per failed send to a viewer gone
 import rerun as rr  # noqa: E402
 
+from fwjsb.core import interrupts  # noqa: E402
 from fwjsb.core.errors import InputError  # noqa: E402
 from fwjsb.core.paths import TrackErrors  # noqa: E402
 from fwjsb.outputs.viewer import SPEEDS  # noqa: E402
@@ -104,6 +105,7 @@ class LiveTarget:
 HTTP2_PREFACE = b"PRI * HTTP/2.0\r\n\r\nSM\r\n\r\n" + b"\x00\x00\x00\x04\x00\x00\x00\x00\x00"  # + empty SETTINGS
 
 
+@interrupts.interruptible  # it waits up to PROBE_S on a socket: a Ctrl-C then ends it, before anything flies
 def _probe(host: str, port: int, tls: bool, option: str) -> None:
     """The address answers as a gRPC server: an HTTP/2 SETTINGS frame within PROBE_S of the client's preface. A
     listener that accepts and says nothing (or speaks HTTP/1) is refused here: once streaming, Rerun would wait on it
