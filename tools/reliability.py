@@ -409,6 +409,127 @@ def hostile_baselines() -> tuple[int, int]:
     return len(makers), clean
 
 
+# --- a user's code (issue 35) -------------------------------------------------------------------------------
+PLUGIN_SCENARIO = """name: plugin-short
+duration_s: {duration}
+initial: {{x_m: 0, y_m: -40, heading_deg: 90, s0_m: null}}
+references: {{gamma_deg: 0, altitude_hold_m: 100}}
+path: {{type: circle, radius_m: 40}}
+controller: {{law: slow_law}}
+"""
+PLUGIN = """import time
+from typing import Literal, NamedTuple
+import fwjsb
+{at_import}
+
+class Spec(fwjsb.LawSpec):
+    law: Literal["slow_law"] = "slow_law"
+
+
+class NoDiagnostics(NamedTuple):
+    pass
+
+
+class Law:
+    diagnostics = NoDiagnostics
+
+    def __init__(self, setup):
+        self.path = setup.path
+
+    def reset(self, st):
+        pass
+
+    def step(self, st):
+{step}
+        s = self.path.closest_s(st.x_m, st.y_m)
+        e = self.path.frenet(s, st.x_m, st.y_m)[1]
+        return fwjsb.LawOutput(fwjsb.Command.attitude(0.5, 0.05, max(-0.5, min(0.5, -0.02 * e))), 0.0, e, s,
+                               NoDiagnostics())
+
+    def flight_columns(self, frame):
+        return {{}}
+
+    def flight_metrics(self, frame, common):
+        return {{}}
+
+
+fwjsb.register_law(fwjsb.Law("slow_law", Spec, Law, command="attitude", plants=("jsbsim",)))
+"""
+BLOCKS = """        if st.t_s > 2.0:
+            open("blocking", "w").close()
+            time.sleep(3600)"""
+SWALLOWS = """        while st.t_s > 2.0:
+            open("blocking", "w").close()
+            try:
+                time.sleep(3600)
+            except KeyboardInterrupt:
+                pass"""
+
+
+def hostile_plugins(examples: int) -> list[tuple[str, str, bool]]:
+    """(check, figure, as promised) for plug-in laws: fuzzed ones through the oracle of tests/support/fuzz_laws.py,
+    a sweep that flies one on its workers, and code that never returns, ended by signals."""
+    from support.fuzz_laws import check_law, hostile_laws
+
+    rows = []
+    with tempfile.TemporaryDirectory() as d:
+        c = _count_outcomes(hostile_laws(), lambda drawn: check_law(drawn, Path(d)), examples)
+    rows.append(("fuzzed: plug-in laws (raising anything, SystemExit and KeyboardInterrupt included, while imported or "
+                 "in build, reset, step, flight_columns or flight_metrics; wrong return types, NaN commands, metrics "
+                 "under the judge's names, edits of the scenario it is handed)",
+                 f"{sum(c.values())}: {c['valid']} flown and judged by fwjsb, {c['rejected']} refused with one line, "
+                 f"{c['defect']} other outcomes", c["defect"] == 0))
+    with tempfile.TemporaryDirectory() as d:
+        d = Path(d)
+        (d / "slow_law.py").write_text(PLUGIN.format(at_import="", step="        pass"))
+        (d / "sc.yaml").write_text(PLUGIN_SCENARIO.format(duration=4))
+        r = subprocess.run([sys.executable, "-m", "fwjsb.cli", "sweep", "--plugin", "slow_law", "sc.yaml", "--vary",
+                            "path.radius_m=35,40,45", "--workers", "2", "--out", "sw"], capture_output=True, text=True,
+                           cwd=d, timeout=900)
+        flown = pd.read_parquet(d / "sw" / "sweep.parquet") if (d / "sw" / "sweep.parquet").exists() else None
+        ok = r.returncode == 0 and flown is not None and (flown["fault"] == "none").all()
+        rows.append(("`sweep --plugin MODULE`: its law on the Dask workers",
+                     f"exit {r.returncode}; {0 if flown is None else int((flown['fault'] == 'none').sum())} of 3 "
+                     "flights flown by the plug-in's law", ok))
+    for name, step, signals, at_import in (
+            ("a law whose step() blocks: one SIGINT", BLOCKS, (signal.SIGINT,), ""),
+            ("a law whose step() blocks: SIGINT, then SIGINT", BLOCKS, (signal.SIGINT, signal.SIGINT), ""),
+            ("a law whose step() blocks: SIGTERM, then SIGINT", BLOCKS, (signal.SIGTERM, signal.SIGINT), ""),
+            ("a law that swallows every KeyboardInterrupt: one SIGINT", SWALLOWS, (signal.SIGINT,), ""),
+            ("a plug-in that blocks while imported: SIGINT, then SIGINT", "        pass",
+             (signal.SIGINT, signal.SIGINT), "open('blocking', 'w').close()\ntime.sleep(3600)")):
+        rows.append((name, *_blocked(name, step, signals, at_import)))
+    return rows
+
+
+def _blocked(name: str, step: str, signals, at_import: str) -> tuple[str, bool]:
+    with tempfile.TemporaryDirectory() as d:
+        d = Path(d)
+        (d / "slow_law.py").write_text(PLUGIN.format(at_import=at_import, step=step))
+        (d / "sc.yaml").write_text(PLUGIN_SCENARIO.format(duration=60))
+        proc = subprocess.Popen([sys.executable, "-m", "fwjsb.cli", "run", "--plugin", "slow_law", "sc.yaml", "--out",
+                                 "run", "--no-rrd"], cwd=d, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        deadline = time.monotonic() + 900
+        while not (d / "blocking").exists() and proc.poll() is None and time.monotonic() < deadline:
+            time.sleep(0.05)
+        t0 = time.monotonic()
+        for s in signals:
+            proc.send_signal(s)
+            time.sleep(0.3)
+        _, err = proc.communicate(timeout=900)
+        took = time.monotonic() - t0
+        code = proc.returncode
+        expected = 143 if signals[0] == signal.SIGTERM else 130
+        rows = len(pd.read_parquet(d / "run" / "timeseries.parquet")) if (d / "run").is_dir() else 0
+        if "swallows" in name:
+            ok = code == expected and "exiting without saving" in err
+            return f"exit {code} in {took:.1f} s, saying that nothing could be saved", ok
+        if "imported" in name:
+            return f"exit {code} in {took:.1f} s", code == expected and "Traceback" not in err
+        ok = code == expected and rows >= 80 and "Traceback" not in err
+        return f"exit {code} in {took:.1f} s; {rows} rows (the {rows / 40:.1f} s flown) kept", ok
+
+
 def studies_table(examples: int) -> str:
     fz = fuzz_studies(examples)
     lines = ["| check | figure |", "|---|---|"]
@@ -433,6 +554,8 @@ def studies_table(examples: int) -> str:
     lines.append(f"| `check --baseline` on hostile files (100,000 `[`, a 5001-digit number, a FIFO, /dev/zero, a "
                  f"dangling link, a link loop, random bytes, no metrics) | {clean} of {n} refused with one line, "
                  "exit 2 |")
+    for name, what, ok in hostile_plugins(examples):
+        lines.append(f"| {name} | {what}{'' if ok else ' FAILED'} |")
     return "\n".join(lines)
 
 
