@@ -23,6 +23,27 @@ def design_airspeed(airframe):
 
 
 @pytest.fixture()
+def clean_registry():
+    """The laws a test registers, and the plug-in modules it imports (and the modules of its temporary folder they
+    import), forgotten after it."""
+    import sys
+    import tempfile
+
+    from fwjsb.control import registry
+
+    laws, plugins, modules = dict(registry.LAWS), set(registry._PLUGINS), set(sys.modules)
+    yield
+    for name in [n for n in registry.LAWS if n not in laws]:
+        registry.unregister(name)
+    for name in registry._PLUGINS - plugins:
+        sys.modules.pop(name, None)
+    registry._PLUGINS.intersection_update(plugins)
+    for name in set(sys.modules) - modules:
+        if (getattr(sys.modules[name], "__file__", None) or "").startswith(tempfile.gettempdir()):
+            sys.modules.pop(name, None)
+
+
+@pytest.fixture()
 def plant():
     return JSBSimPlant("uav3kg", rate_hz=120)
 

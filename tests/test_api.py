@@ -34,16 +34,6 @@ def _pursuit_module(folder: Path) -> Path:
     return folder / "pursuit.py"
 
 
-@pytest.fixture()
-def clean_registry():
-    before = dict(registry.LAWS)
-    yield
-    for name in [n for n in registry.LAWS if n not in before]:
-        registry.unregister(name)
-    sys.modules.pop("pursuit", None)
-    registry._PLUGINS.discard("pursuit")
-
-
 def test_docs_api_md_runs_as_written(tmp_path, monkeypatch, clean_registry, capsys):
     monkeypatch.chdir(tmp_path)
     monkeypatch.syspath_prepend(str(tmp_path))

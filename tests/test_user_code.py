@@ -15,7 +15,7 @@ from pathlib import Path
 
 import pandas as pd
 import pytest
-from support.waiting import HANG_S
+from support.waiting import HANG_S, finish, wait_until
 
 import fwjsb
 from fwjsb.control import registry
@@ -66,17 +66,6 @@ fwjsb.register_law(fwjsb.Law("hostile", HostileSpec, Hostile, command="attitude"
 def _fwjsb(*args, cwd, timeout=HANG_S):
     return subprocess.run([sys.executable, "-m", "fwjsb.cli", *args], capture_output=True, text=True, cwd=cwd,
                           timeout=timeout)
-
-
-@pytest.fixture()
-def clean_registry():
-    before = dict(registry.LAWS)
-    yield
-    for name in [n for n in registry.LAWS if n not in before]:
-        registry.unregister(name)
-    for module in ("pursuit", "hostile"):
-        sys.modules.pop(module, None)
-        registry._PLUGINS.discard(module)
 
 
 # --- sweeps fly what they say -------------------------------------------------------------------------------------
@@ -195,70 +184,49 @@ SWALLOWS = """    def step(self, st):
         return super().step(st)"""
 
 
-def _start(folder: Path, *args) -> subprocess.Popen:
-    return subprocess.Popen([sys.executable, "-m", "fwjsb.cli", *args], cwd=folder, stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True)
-
-
-def _wait_for_progress(proc: subprocess.Popen, out: Path) -> None:
-    """Until the law blocks (it says so in a file, from t = 2 s of flight on): the event, not a guess."""
-    for _ in range(12000):
-        if (out.parent / "blocking").exists() or proc.poll() is not None:
-            return
-        time.sleep(0.05)
-
-
-def _rows_kept(out: Path) -> int:
-    frame = pd.read_parquet(out / "timeseries.parquet")
-    return len(frame)
-
-
-@pytest.mark.parametrize("signals", [(signal.SIGINT, signal.SIGINT), (signal.SIGTERM, signal.SIGINT)])
-def test_a_second_signal_ends_a_law_that_blocks_keeping_what_was_flown(tmp_path, signals):
-    scenario = _hostile(tmp_path, BLOCKS_AFTER_2S)
-    out = tmp_path / "run"
-    proc = _start(tmp_path, "run", "--plugin", "hostile", str(scenario), "--out", str(out), "--no-rrd")
-    _wait_for_progress(proc, out)
+def _blocked_run(folder: Path, law_body: str, signals) -> tuple[int, str, Path]:
+    """`fwjsb run` of the hostile law, sent `signals` once the law blocks (it says so in a file, from t = 2 s of flight
+    on: the event, not a guess): (exit code, stderr, the run folder)."""
+    scenario, out = _hostile(folder, law_body), folder / "run"
+    proc = subprocess.Popen([sys.executable, "-m", "fwjsb.cli", "run", "--plugin", "hostile", str(scenario), "--out",
+                             str(out), "--no-rrd"], cwd=folder, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True)
+    wait_until(lambda: (folder / "blocking").exists(), "the law to block", proc=proc)
     for s in signals:
         proc.send_signal(s)
         time.sleep(0.3)
-    _, stderr = proc.communicate(timeout=HANG_S)
-    assert proc.returncode == interrupts.EXIT_SIGNAL[signals[0]], stderr
+    _, stderr = finish(proc, "the command to end after the signals")
+    return proc.returncode, stderr, out
+
+
+def _rows_kept(out: Path) -> int:
+    return len(pd.read_parquet(out / "timeseries.parquet"))
+
+
+@pytest.mark.parametrize("signals", [(signal.SIGINT, signal.SIGINT), (signal.SIGTERM, signal.SIGINT),
+                                     (signal.SIGINT,)], ids=["INT-INT", "TERM-INT", "INT-bounded-wait"])
+def test_a_signal_ends_a_law_that_blocks_keeping_what_was_flown(tmp_path, signals):
+    """A second signal at once; one signal after the bounded wait (interrupts.GRACE_S)."""
+    code, stderr, out = _blocked_run(tmp_path, BLOCKS_AFTER_2S, signals)
+    assert code == interrupts.EXIT_SIGNAL[signals[0]], stderr
     assert "Traceback" not in stderr and _rows_kept(out) >= 80, stderr  # 2 s at 40 Hz flown before it blocked
 
 
-def test_one_signal_ends_a_blocking_law_after_the_bounded_wait(tmp_path):
-    scenario = _hostile(tmp_path, BLOCKS_AFTER_2S)
-    out = tmp_path / "run"
-    proc = _start(tmp_path, "run", "--plugin", "hostile", str(scenario), "--out", str(out), "--no-rrd")
-    _wait_for_progress(proc, out)
-    proc.send_signal(signal.SIGINT)
-    _, stderr = proc.communicate(timeout=HANG_S)
-    assert proc.returncode == 130 and "Traceback" not in stderr and _rows_kept(out) >= 80, stderr
+def test_a_law_that_swallows_every_interrupt_is_left_saying_so(tmp_path):
+    code, stderr, _ = _blocked_run(tmp_path, SWALLOWS, (signal.SIGINT,))
+    assert code == 130 and "did not return" in stderr and "exiting without saving" in stderr, stderr
+    assert "Traceback" not in stderr
 
 
 def test_a_plugin_that_blocks_while_imported_is_ended_by_a_signal(tmp_path):
     (tmp_path / "sleeper.py").write_text("import time\nopen('importing', 'w').close()\ntime.sleep(3600)\n")
-    proc = _start(tmp_path, "validate", "--plugin", "sleeper", str(CIRCLE))
-    for _ in range(12000):  # until the module is importing: it says so
-        if (tmp_path / "importing").exists():
-            break
-        time.sleep(0.05)
+    proc = subprocess.Popen([sys.executable, "-m", "fwjsb.cli", "validate", "--plugin", "sleeper", str(CIRCLE)],
+                            cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    wait_until(lambda: (tmp_path / "importing").exists(), "the module to be importing", proc=proc)
     proc.send_signal(signal.SIGINT)
     proc.send_signal(signal.SIGINT)
-    _, stderr = proc.communicate(timeout=HANG_S)
+    _, stderr = finish(proc, "the command to end after two SIGINTs")
     assert proc.returncode == 130 and "Traceback" not in stderr, stderr
-
-
-def test_a_law_that_swallows_every_interrupt_is_left_saying_so(tmp_path):
-    scenario = _hostile(tmp_path, SWALLOWS)
-    out = tmp_path / "run"
-    proc = _start(tmp_path, "run", "--plugin", "hostile", str(scenario), "--out", str(out), "--no-rrd")
-    _wait_for_progress(proc, out)
-    proc.send_signal(signal.SIGINT)
-    _, stderr = proc.communicate(timeout=HANG_S)
-    assert proc.returncode == 130 and "did not return" in stderr and "exiting without saving" in stderr, stderr
-    assert "Traceback" not in stderr
 
 
 def test_the_escalation_never_interrupts_fwjsbs_own_writes():
