@@ -231,3 +231,27 @@ def test_bad_input_is_refused():
         mission_waypoints(Circle(), l1_dist_m=0.0)
     # a loop whose last point is not the first goes back to the first
     assert ArduPlaneMission([(0.0, 0.0), (100.0, 0.0), (100.0, 100.0)], loop=True).loop_to == 0
+
+
+def test_loiter_radius_at_100_m_and_2500_m_with_navl1_lim_bank_0_and_at_the_45_degree_bank_limit():
+    """AP_L1_Control::loiter_radius at the ISA's EAS2TAS = (1 - 0.0065 h / 288.15)^(-4.25588 / 2): 1.004817 at 100 m
+    (k = EAS2TAS^2 = 1.009657), 1.131473 at 2500 m (k = 1.280231). TECS's target airspeed 13 m/s EAS; at 45 deg the
+    sea-level radius is 13^2 / (9.80665 tan 45 deg) = 17.2332 m."""
+    from fwjsb.airframe.model import eas2tas
+
+    assert eas2tas(100.0) == pytest.approx(1.004817, abs=1e-6) and eas2tas(2500.0) == pytest.approx(1.131473, abs=1e-6)
+    r_sl = 13.0**2 / G_MPS2
+    assert r_sl == pytest.approx(17.2332, abs=1e-4)
+    expected = {  # (R, NAVL1_LIM_BANK, h): the radius flown, m
+        (40.0, 0.0, 100.0): 40.3863,  # R k
+        (40.0, 0.0, 2500.0): 51.2092,
+        (40.0, 45.0, 100.0): 40.0,  # max(17.2332 k, R) = max(17.400, 40)
+        (40.0, 45.0, 2500.0): 40.0,  # max(22.062, 40)
+        (20.0, 45.0, 100.0): 20.0,  # max(17.400, 20)
+        (20.0, 45.0, 2500.0): 22.0625,  # max(22.062, 20): the bank limit's radius at altitude
+        (15.0, 45.0, 100.0): 15.1449,  # R_sl = 17.2332 > R: plain scaling, R k
+        (15.0, 45.0, 2500.0): 19.2035,
+    }
+    for (radius, bank, h), flown in expected.items():
+        got = loiter_radius_m(radius, eas2tas(h), 13.0, bank)
+        assert got == pytest.approx(flown, abs=1e-4), (radius, bank, h, got, flown)

@@ -136,6 +136,54 @@ def test_compare_sends_a_controller_key_to_the_laws_that_have_it_and_refuses_to_
         compare.plan_flights([SCENARIO_DIR / "paper-sec4-reduced.yaml"], ["l1_tecs"], [])
 
 
+def test_compare_flies_every_law_on_the_roll_loop_the_file_sets_and_the_table_names_it(tmp_path):
+    """A file whose own law (flores) sets controller.roll_time_constant_s: 0.5: l1_tecs and npfg_tecs fly the bank
+    loop designed for 0.5 s too, and every row of the table says '0.5 s'; without it every law flies fwjsb's own."""
+    from fwjsb.studies import compare
+
+    laws = ["flores", "l1_tecs", "npfg_tecs"]
+    f = tmp_path / "circle-r40-calm-roll-0.5.yaml"
+    text = (SCENARIO_DIR / "circle-r40-calm.yaml").read_text()
+    assert "controller: {mode: practical}" in text
+    f.write_text(text.replace("{mode: practical}", "{mode: practical, roll_time_constant_s: 0.5}"))
+    flights = compare.fly_all([f], laws, ["duration_s=1"])
+    flown = [(law, fl.scenario.controller.roll_time_constant_s) for _, law, fl in flights]
+    assert flown == [(law, 0.5) for law in laws], flown
+    assert all(fl.status == "completed" for _, _, fl in flights)
+    table = compare.markdown(compare.table(flights))
+    for label in ("flores, practical mode", "l1_tecs, retuned", "npfg_tecs, retuned"):
+        assert f"| circle-r40-calm | {label} | 0.5 s |" in table, table
+    plan = compare.plan_flights([SCENARIO_DIR / "circle-r40-calm.yaml"], laws, [])
+    assert [compare.roll_loop(sc) for _, _, sc in plan] == ["0.32 s (fwjsb)"] * 3
+
+
+def test_compare_refuses_in_one_line_a_law_that_cannot_fly_the_files_loops(tmp_path):
+    from typing import Literal
+
+    from fwjsb.control import registry
+    from fwjsb.core.errors import InputError
+    from fwjsb.core.spec import Section
+    from fwjsb.studies import compare
+
+    class LooplessSpec(Section):  # a plug-in's block without the LawSpec keys
+        law: Literal["loopless"] = "loopless"
+
+    f = tmp_path / "calm-roll.yaml"
+    f.write_text((SCENARIO_DIR / "circle-r40-calm.yaml").read_text().replace(
+        "controller: {mode: practical}", "controller: {mode: practical, roll_time_constant_s: 0.5}"))
+    registry.register(registry.Law("loopless", LooplessSpec, lambda setup: None, "attitude", plants=("jsbsim",)))
+    try:
+        with pytest.raises(InputError) as e:
+            compare.plan_flights([f], ["flores", "loopless"], [])
+        assert str(e.value) == ("--laws loopless: controller.roll_time_constant_s: the file sets it and loopless's "
+                                "controller block has no such key: loopless cannot fly the loops flores flies")
+        with pytest.raises(InputError, match="--set controller.roll_time_constant_s: loopless's controller block has"):
+            compare.plan_flights([SCENARIO_DIR / "circle-r40-calm.yaml"], ["flores", "loopless"],
+                                 ["controller.roll_time_constant_s=0.5"])
+    finally:
+        registry.unregister("loopless")
+
+
 # --------------------------------------------------------------------------------------------------
 # Assembled as the autopilots fly them (fwjsb/control/baselines.py's docstring)
 # --------------------------------------------------------------------------------------------------
@@ -154,10 +202,10 @@ def test_l1_tecs_flies_every_path_type_as_arduplane_a_loiter_or_a_waypoint_missi
     flight = fly(PATH_FILES[path], "l1_tecs")
     df, m = flight.frame, flight.metrics
     assert m["fault"] is None and m["cross_track_rms_m"] < 1.2, m["cross_track_rms_m"]  # the stand-in: 1.45-1.57 m
-    if path == "circle":
+    if path == "circle":  # retuned: NAVL1_LIM_BANK at the 45 deg bank limit, which flies 40 m at 100 m
         assert set(df.l1_mode.unique()) <= {MODE_LOITER_CAPTURE, MODE_LOITER_CIRCLE} and df.waypoint_index.isna().all()
-        assert df.loiter_radius_m.iloc[-1] == pytest.approx(loiter_radius_m(40.0, eas2tas(df.h_m.iloc[-1])))
-        assert df.loiter_radius_m.iloc[-1] == pytest.approx(40.39, abs=0.01)  # 40 m x EAS2TAS(100 m)^2
+        k, v_eas = eas2tas(df.h_m.iloc[-1]), df.airspeed_demand_mps.iloc[-1] / eas2tas(df.h_m.iloc[-1])
+        assert df.loiter_radius_m.iloc[-1] == loiter_radius_m(40.0, k, v_eas, 45.0) == 40.0, df.loiter_radius_m.iloc[-1]
         return
     assert set(df.l1_mode.unique()) <= {MODE_LINE, MODE_TO_A, MODE_TO_B} and df.loiter_radius_m.isna().all()
     sc = flight.scenario
@@ -171,6 +219,42 @@ def test_l1_tecs_flies_every_path_type_as_arduplane_a_loiter_or_a_waypoint_missi
     assert advances >= 0.8 * flown_s / (1.5 * l1_distance_m(baselines.l1_params(sc), flight.airspeed_ref_mps))
     if path == "figure_eight":
         assert index.min() == 1 and (index[1:] < index[:-1]).any()  # the mission loops back to its first leg
+
+
+def test_navl1_lim_bank_is_arduplanes_0_when_published_the_bank_limit_when_retuned_and_sizes_the_loiter():
+    """published: NAVL1_LIM_BANK 0, the 40 m circle flown at 40 x EAS2TAS(100 m)^2 = 40.386 m; retuned: limits.bank_deg,
+    whatever the scenario's limit, at which a 13 m/s loiter flies the 40 m asked for (sea-level radius 17.2 m at
+    45 deg, 29.3 m at 30 deg: both under 40 m); a gain set in the file wins over either."""
+    from fwjsb.airframe.model import eas2tas, load_airframe
+
+    f = SCENARIO_DIR / "circle-r40-calm.yaml"
+    for sets, lim_bank in ((["controller={law: l1_tecs, tuning: published}"], 0.0),
+                           (["controller={law: l1_tecs}"], 45.0),
+                           (["controller={law: l1_tecs}", "limits.bank_deg=30"], 30.0),
+                           (["controller={law: l1_tecs, gains: {navl1_lim_bank_deg: 20}}"], 20.0)):
+        sc = load_scenario(f, sets)
+        values = sc.controller.gain_values(sc, load_airframe(str(sc.airframe_xml())), 12.87)
+        assert baselines.navl1_lim_bank_deg(sc) == values["navl1_lim_bank_deg"] == lim_bank, (sets, values)
+        assert values["wp_radius_m"] == 90.0
+    published = fly("circle-r40-calm", "l1_tecs", "controller.tuning=published", "duration_s=2").frame
+    retuned = fly("circle-r40-calm", "l1_tecs", "limits.bank_deg=30", "duration_s=2").frame
+    k_sq = eas2tas(published.h_m.iloc[-1]) ** 2
+    assert published.loiter_radius_m.iloc[-1] == pytest.approx(40.0 * k_sq, rel=1e-5)  # h of the last 10 Hz step
+    assert published.loiter_radius_m.iloc[-1] == pytest.approx(40.386, abs=1e-3)
+    assert (retuned.loiter_radius_m == 40.0).all(), retuned.loiter_radius_m.describe()
+
+
+def test_nav_acc_rad_is_declared_at_px4s_10_m_and_flies_nothing_without_a_mission():
+    """NAV_ACC_RAD switches a PX4 mission's legs; npfg_tecs flies every path on its curve, so the gain changes no
+    flight (every recorded column identical at 10 m and 200 m)."""
+    from fwjsb.airframe.model import load_airframe
+
+    sc = load_scenario(SCENARIO_DIR / "waypoints.yaml", ["controller={law: npfg_tecs}"])
+    values = sc.controller.gain_values(sc, load_airframe(str(sc.airframe_xml())), 12.87)
+    assert values["nav_acc_rad_m"] == baselines.nav_acc_rad_m(sc) == 10.0
+    a = fly("waypoints", "npfg_tecs", "duration_s=3").frame
+    b = fly("waypoints", "npfg_tecs", "controller.gains.nav_acc_rad_m=200", "duration_s=3").frame
+    assert list(a.columns) == list(b.columns) and [c for c in a.columns if not a[c].equals(b[c])] == []
 
 
 @pytest.mark.parametrize("path", ("waypoints", "figure_eight"))

@@ -2,7 +2,9 @@
 
 `l1_tecs` is ArduPlane (AUTO mode):
 - paths: a circle is a loiter (AP_L1_Control::update_loiter) at the radius AP_L1_Control::loiter_radius makes of it
-  (the radius scaled by EAS2TAS^2: 40.39 m for 40 m at 100 m altitude); every other path is a waypoint mission
+  with NAVL1_LIM_BANK (gain navl1_lim_bank_deg) and TECS's target airspeed: with the limit at 0 (published) the
+  radius scaled by EAS2TAS^2, 40.39 m for 40 m at 100 m altitude; with it at the bank limit (retuned) the radius
+  itself where that bank flies it (40 m); every other path is a waypoint mission
   (fwjsb/control/ardupilot_mission.py: ArduPlane's waypoint switching, AP_L1_Control::update_waypoint on each leg).
   A line is its two ends; any other path (figure-eight, filleted polyline, a user's curve) is cut into legs of at
   most 1.5 L1 distances (mission_waypoints, where the rule is argued), looping on a closed path. The flight starts
@@ -18,7 +20,9 @@
 - the roll setpoint slewed at FW_PN_R_SLEW_MAX (90 deg/s) and the airspeed setpoint (NPFG's, raised for the
   minimum ground speed) clamped and slewed at 1 m/s^2 (adapt_airspeed_setpoint);
 - rate: every guidance step (PX4 runs its position controller on each local-position update, 50-100 Hz; fwjsb's
-  guidance step is 40 Hz by default).
+  guidance step is 40 Hz by default);
+- no mission: NAV_ACC_RAD (gain nav_acc_rad_m), which switches a PX4 mission's legs, is declared and read by no
+  flight.
 Both: bank goes to the roll loop, pitch to the pitch loop (with the turn's pitch-rate offset that both autopilots'
 pitch controllers add), throttle straight to the motor: the same inner loops, limits and airframe as the paper's
 law (Command's attitude family, fwjsb/core/states.py). The autopilots' own attitude controllers (AP_RollController,
@@ -31,8 +35,8 @@ The closest point (for the recorded track error and NPFG's geometry) is followed
 Gains: `tuning: published` is every parameter at the autopilot's published default. `tuning: retuned` (the
 default) first sets the parameters that describe the airframe as the tuning guides say to measure them (cruise
 throttle, full-throttle climb and idle sink at the reference airspeed, airspeed limits, NPFG's roll time constant
-from the bank loop), then the one guidance period chosen by the search on the calm R = 40 m circle
-(tools/retune_baselines.py; docs/laws.md gives the numbers). Any gain can be set in controller.gains.
+from the bank loop, NAVL1_LIM_BANK the bank limit), then the one guidance period chosen by the search on the calm
+R = 40 m circle (tools/retune_baselines.py; docs/laws.md gives the numbers). Any gain can be set in controller.gains.
 """
 
 from __future__ import annotations
@@ -74,6 +78,10 @@ RETUNED_NPFG_PERIOD_S = 6.0  # published NPFG_PERIOD: 10
 ARDUPLANE_NAV_PERIOD_S = 0.1
 # FixedwingPositionControl: FW_PN_R_SLEW_MAX, the roll setpoint's slew rate (deg/s)
 PX4_ROLL_SLEW_DEG_S = 90.0
+# AP_L1_Control.cpp var_info: NAVL1_LIM_BANK's default (0: the loiter radius scaled by EAS2TAS^2)
+NAVL1_LIM_BANK_DEFAULT_DEG = 0.0
+# navigator_params.c: NAV_ACC_RAD's default
+NAV_ACC_RAD_DEFAULT_M = 10.0
 
 
 # --------------------------------------------------------------------------------------------------
@@ -99,7 +107,16 @@ class L1TecsGainsSpec(TecsGainsSpec):
     l1_period_s: Number | None = num(None, ge=1.0, le=60.0, doc="NAVL1_PERIOD", tune=(4.0, 25.0, "linear"))
     l1_damping: Number | None = num(None, ge=0.3, le=1.5, doc="NAVL1_DAMPING", tune=(0.6, 1.0, "linear"))
     l1_xtrack_i: Number | None = num(None, ge=0.0, le=0.1, doc="NAVL1_XTRACK_I", tune=(0.0, 0.05, "linear"))
-    wp_radius_m: Number | None = num(None, ge=0.0, le=1000.0, doc="WP_RADIUS (acceptance: min(WP_RADIUS, L1))")
+    wp_radius_m: Number | None = num(
+        None, ge=0.0, le=1000.0, tune=(2.0, 90.0, "log"),
+        doc="WP_RADIUS, ArduPlane's waypoint radius: missions only (Plane::verify_nav_wp accepts a waypoint "
+        "AP_L1_Control::turn_distance before it, min(WP_RADIUS EAS2TAS^2, L1) abs(turn) / 90 deg); null: ArduPlane's "
+        "default 90 m")
+    navl1_lim_bank_deg: Number | None = num(
+        None, ge=0.0, le=89.0, tune=(0.0, 89.0, "linear"),
+        doc="NAVL1_LIM_BANK, the bank a loiter is sized for: loiters only (AP_L1_Control::loiter_radius: 0 flies "
+        "R EAS2TAS^2, otherwise max(R, V^2 / (g tan NAVL1_LIM_BANK) EAS2TAS^2) when that sea-level radius is at "
+        "most R); null: published ArduPlane's default 0, retuned the scenario's limits.bank_deg")
 
 
 class Px4TecsGainsSpec(Section):
@@ -127,6 +144,11 @@ class NpfgTecsGainsSpec(Px4TecsGainsSpec):
     npfg_period_s: Number | None = num(None, ge=1.0, le=100.0, doc="NPFG_PERIOD", tune=(4.0, 20.0, "linear"))
     npfg_damping: Number | None = num(None, gt=0.0, le=1.0, doc="NPFG_DAMPING", tune=(0.5, 1.0, "linear"))
     npfg_roll_time_constant_s: Number | None = num(None, ge=0.0, le=5.0, doc="NPFG_ROLL_TC")
+    nav_acc_rad_m: Number | None = num(
+        None, ge=0.05, le=200.0,
+        doc="NAV_ACC_RAD, PX4's acceptance radius: missions only (Navigator::get_acceptance_radius switches a leg at "
+        "max(NAV_ACC_RAD, NPFG's switch distance)); npfg_tecs flies every path on its exact curve, no mission, so "
+        "no flight reads it yet; null: PX4's default 10 m")
 
 
 class _AutopilotSpec(LawSpec):
@@ -147,8 +169,9 @@ class L1TecsSpec(_AutopilotSpec):
     gains: L1TecsGainsSpec = Field(default_factory=L1TecsGainsSpec)
 
     def gain_values(self, scenario, airframe, airspeed_ref_mps: float) -> dict[str, float]:
-        return _values(self.gains, {"l1_": l1_params(scenario), "tecs_": tecs_params(scenario, airframe,
-                                                                                      airspeed_ref_mps)})
+        return {**_values(self.gains, {"l1_": l1_params(scenario), "tecs_": tecs_params(scenario, airframe,
+                                                                                         airspeed_ref_mps)}),
+                "wp_radius_m": wp_radius_m(scenario), "navl1_lim_bank_deg": navl1_lim_bank_deg(scenario)}
 
 
 class NpfgTecsSpec(_AutopilotSpec):
@@ -158,8 +181,9 @@ class NpfgTecsSpec(_AutopilotSpec):
     gains: NpfgTecsGainsSpec = Field(default_factory=NpfgTecsGainsSpec)
 
     def gain_values(self, scenario, airframe, airspeed_ref_mps: float) -> dict[str, float]:
-        return _values(self.gains, {"npfg_": npfg_params(scenario, airframe, airspeed_ref_mps),
-                                    "tecs_": px4_tecs_params(scenario, airframe, airspeed_ref_mps)})
+        return {**_values(self.gains, {"npfg_": npfg_params(scenario, airframe, airspeed_ref_mps),
+                                       "tecs_": px4_tecs_params(scenario, airframe, airspeed_ref_mps)}),
+                "nav_acc_rad_m": nav_acc_rad_m(scenario)}
 
 
 def _values(gains: Section, params: dict) -> dict[str, float]:
@@ -406,12 +430,14 @@ class L1TecsLaw(_AutopilotLaw):
 
     diagnostics = L1TecsDiagnostics
 
-    def __init__(self, setup: LawSetup, l1: L1Params, tecs: TECSParams, wp_radius_m: float):
+    def __init__(self, setup: LawSetup, l1: L1Params, tecs: TECSParams, wp_radius_m: float,
+                 loiter_bank_limit_deg: float):
         super().__init__(setup, ARDUPLANE_NAV_PERIOD_S)
         self.l1_params = l1
         self.l1 = L1Guidance(l1, self.period_s)
         self.tecs = TECS(tecs, self.period_s)
         self.wp_radius_m = wp_radius_m
+        self.loiter_bank_limit_deg = loiter_bank_limit_deg  # NAVL1_LIM_BANK
         self.mission: ArduPlaneMission | None = None
 
     def reset(self, st: ReducedState) -> None:
@@ -435,7 +461,9 @@ class L1TecsLaw(_AutopilotLaw):
         pos, vg = (st.x_m, st.y_m), self._ground_velocity(st)
         path = self.path
         if isinstance(path, Circle):  # AP_L1_Control::update_loiter, at the radius loiter_radius makes of R
-            radius = loiter_radius_m(path.radius_m, eas2tas(st.h_m))
+            k = eas2tas(st.h_m)
+            # AP_L1_Control::loiter_radius: NAVL1_LIM_BANK and TECS's target airspeed (AP_TECS::get_target_airspeed)
+            radius = loiter_radius_m(path.radius_m, k, self.tecs.target_airspeed_mps(k), self.loiter_bank_limit_deg)
             out = self.l1.loiter(pos, vg, (path.centre_x_m, path.centre_y_m), radius, path.clockwise,
                                  heading_rad=st.psi_rad)
             target = NAN
@@ -514,11 +542,33 @@ def npfg_params(sc, airframe: Airframe, v_ref: float) -> NPFGParams:
     return replace(p, **_overrides(sc.controller.gains, "npfg_"))
 
 
+def wp_radius_m(sc) -> float:
+    """WP_RADIUS: the scenario's gain, else ArduPlane's default (both tunings)."""
+    value = sc.controller.gains.wp_radius_m
+    return WP_RADIUS_DEFAULT_M if value is None else value
+
+
+def navl1_lim_bank_deg(sc) -> float:
+    """NAVL1_LIM_BANK: the scenario's gain; else published ArduPlane's default 0 (AP_L1_Control.cpp var_info: the
+    loiter radius scaled by EAS2TAS^2), retuned the airframe's bank limit, limits.bank_deg (what a user who wants
+    the commanded circle sets: AP_L1_Control::loiter_radius then flies R wherever that bank can)."""
+    value = sc.controller.gains.navl1_lim_bank_deg
+    if value is not None:
+        return value
+    return NAVL1_LIM_BANK_DEFAULT_DEG if sc.controller.tuning == "published" else sc.limits.bank_deg
+
+
+def nav_acc_rad_m(sc) -> float:
+    """NAV_ACC_RAD: the scenario's gain, else PX4's default (both tunings). Read by missions only
+    (Navigator::get_acceptance_radius); npfg_tecs flies no mission, so no flight reads it."""
+    value = sc.controller.gains.nav_acc_rad_m
+    return NAV_ACC_RAD_DEFAULT_M if value is None else value
+
+
 def build_l1_tecs(setup: LawSetup) -> L1TecsLaw:
     sc = setup.scenario
-    wp_radius = sc.controller.gains.wp_radius_m
-    return L1TecsLaw(setup, l1_params(sc), tecs_params(sc, setup.airframe, setup.airspeed_ref_mps),
-                     WP_RADIUS_DEFAULT_M if wp_radius is None else wp_radius)
+    return L1TecsLaw(setup, l1_params(sc), tecs_params(sc, setup.airframe, setup.airspeed_ref_mps), wp_radius_m(sc),
+                     navl1_lim_bank_deg(sc))
 
 
 def build_npfg_tecs(setup: LawSetup) -> NpfgTecsLaw:

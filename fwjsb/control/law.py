@@ -95,3 +95,10 @@ class LawSpec(Section):
     def label(self) -> str:
         """A few words for tables and the CLI (the law's name, and its mode or tuning)."""
         return self.law
+
+
+# The keys of LawSpec that are a law's own (its name, its gains file); every other one defines the airframe's loops
+# (the guidance rate, where the inner loops run, the bank loop's design), and fwjsb compare, sweep and tune carry it
+# from the scenario file to every law they fly (fwjsb.studies.compare.law_block)
+LAW_OWN_KEYS = frozenset({"law", "gains_from"})
+LOOP_KEYS = tuple(key for key in LawSpec.model_fields if key not in LAW_OWN_KEYS)

@@ -199,6 +199,11 @@ class TECS:
         self.time_since_slow_s = 0.0
         self.bad_descent = False
 
+    def target_airspeed_mps(self, eas2tas: float = 1.0) -> float:
+        """AP_TECS::get_target_airspeed: the rate-limited airspeed demand of the last update as an equivalent
+        airspeed, _TAS_dem_adj / EAS2TAS (what AP_L1_Control::loiter_radius reads)."""
+        return self.tas_dem_adj_mps / eas2tas
+
     # ----------------------------------------------------------------------------------------------
     def update(self, h_m: float, climb_rate_mps: float, airspeed_mps: float, h_demand_m: float,
                airspeed_demand_mps: float, bank_rad: float, accel_x_mps2: float | None = None) -> TECSOutput:

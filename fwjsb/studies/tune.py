@@ -183,8 +183,9 @@ def space(spec: TuneSpec) -> dict[str, Tunable]:
 
 
 def case_scenario(case: CaseSpec, folder: Path, law: str, controller: dict, gains: dict, where: str):
-    """The scenario a case flies with `gains`: its file's, with the tuned law's controller block (the file's guidance
-    rate and inner loops kept), the tune file's controller keys over it, and the case's `set:` over those."""
+    """The scenario a case flies with `gains`: its file's, with the tuned law's controller block (the keys of the file's
+    block that define the loops kept: compare.law_block), the tune file's controller keys over it, and the case's
+    `set:` over those."""
     from fwjsb.core.resources import SCENARIO_DIR
     from fwjsb.scenario.loader import load_scenario
     from fwjsb.studies.compare import law_block
