@@ -95,6 +95,31 @@ def test_control_effort_is_total_variation_per_second_and_altitude_rms_is_agains
     assert m["altitude_rms_m"] == pytest.approx(3.0)
 
 
+def test_a_weave_is_the_amplitude_of_what_oscillates_faster_than_4_s_and_the_path_s_own_bank_is_not_one():
+    """A 2.5 s bank oscillation of 6 deg on top of a 20 s swing of 25 deg (what a figure-eight asks of the bank) and a
+    steady 10 deg: bank_weave_deg is the 6 deg; the cross-track's 0.3 m at 2 s beside a 1 m 30 s drift likewise.
+    Counted from after_s on; a window shorter than one 4 s period, or a flight without a bank, has none."""
+    from fwjsb.evaluation.metrics import WEAVE_PERIOD_MAX_S, weave_amplitude
+
+    t = np.arange(2000) * 0.05  # 100 s at 20 Hz: whole periods of each sinusoid, so no leakage
+    bank = np.radians(10.0 + 25.0 * np.sin(2 * np.pi * t / 20.0) + 6.0 * np.sin(2 * np.pi * t / 2.5))
+    cross_track = 1.0 * np.sin(2 * np.pi * t / 25.0) + 0.3 * np.cos(2 * np.pi * t / 2.0)
+    m = compute_metrics(_frame(2000, 0.05, phi_rad=bank, phi_cmd_rad=bank, cross_track_m=cross_track), 0.0, 0.8,
+                        8.5, None, 0.0)
+    assert m["bank_weave_deg"] == pytest.approx(6.0, rel=1e-9) and m["cross_track_weave_m"] == pytest.approx(0.3)
+    calm = compute_metrics(_frame(2000, 0.05, phi_rad=np.radians(25.0 * np.sin(2 * np.pi * t / 20.0))), 0.0, 0.8,
+                           8.5, None, 0.0)
+    assert calm["bank_weave_deg"] == pytest.approx(0.0, abs=1e-9) and calm["cross_track_weave_m"] == 0.0
+    burst = np.where(t < 10.0, 6.0 * np.sin(2 * np.pi * t / 2.5), 0.0)  # the weave for 10 s of the 100
+    assert weave_amplitude(burst, 0.05) == pytest.approx(6.0 * np.sqrt(0.1), rel=0.05)  # diluted: sqrt(0.1) of it
+    assert math.isnan(weave_amplitude(np.ones(int(WEAVE_PERIOD_MAX_S / 0.05) - 1), 0.05))
+    assert math.isnan(weave_amplitude(np.array([0.0, np.nan, 0.0] * 50), 0.05))
+    late = compute_metrics(_frame(2000, 0.05, cross_track_m=cross_track), 99.0, 0.8, 8.5, None, 0.0)
+    assert math.isnan(late["cross_track_weave_m"])  # 1 s from after_s on: less than one 4 s period
+    no_bank = compute_metrics(_frame(phi_cmd_rad=np.full(1000, np.nan)), 0.0, 0.8, 8.5, None, 0.0)
+    assert math.isnan(no_bank["bank_weave_deg"])
+
+
 def test_never_settling_is_nan_and_no_bank_is_nan():
     m = compute_metrics(_frame(cross_track_m=np.full(1000, 5.0), phi_cmd_rad=np.full(1000, np.nan)), 0.0, 0.8, 8.5,
                         None, 0.0)

@@ -27,7 +27,7 @@ METRIC_NAMES = [
     "cross_track_rms_m", "cross_track_max_m",
     "airspeed_rms_mps", "airspeed_min_mps", "stall_margin_min", "gamma_rms_rad", "altitude_change_m",
     "altitude_min_m", "altitude_rms_m", "settling_time_s", "bank_saturation_fraction", "throttle_saturation_fraction",
-    "throttle_variation_per_s", "aileron_variation_per_s",
+    "throttle_variation_per_s", "aileron_variation_per_s", "bank_weave_deg", "cross_track_weave_m",
     "path_speed_mps", "alpha_max_deg", "beta_max_deg", "steps", "sim_time_s", "wall_time_s",
     "band_entry_time_s", "time_in_band_fraction", "band_excursions",
     "energy_wh", "power_mean_w", "power_max_w", "current_max_a", "load_factor_max", "load_factor_min",
@@ -35,8 +35,13 @@ METRIC_NAMES = [
 # the metrics of the samples from after_s on: nan for a flight that ends before after_s
 COUNTED_FROM_AFTER_S = ("cross_track_rms_m", "cross_track_max_m", "airspeed_rms_mps", "gamma_rms_rad",
                         "altitude_rms_m", "bank_saturation_fraction", "throttle_saturation_fraction", "path_speed_mps",
-                        "time_in_band_fraction")
+                        "time_in_band_fraction", "bank_weave_deg", "cross_track_weave_m")
 SETTLE_BAND_M = 2.0  # default band of |e_d| for settling (ExpectSpec.settle_band_m)
+# A weave is what oscillates faster than this (weave_amplitude). Measured on the shipped flights and the baselines on
+# them (docs/laws.md, "A weave is a result"): every path here asks its bank to change at its lap period and the
+# first harmonics (10-30 s), while the loops' limit cycles sit at 2-3 s (l1_tecs on the figure-eight 2.3 s, the
+# paper's law as printed on the circle 2.4-2.8 s).
+WEAVE_PERIOD_MAX_S = 4.0
 
 
 def _variation_per_s(x: np.ndarray, duration: float) -> float:
@@ -44,6 +49,19 @@ def _variation_per_s(x: np.ndarray, duration: float) -> float:
     if duration <= 0 or x.size < 2 or not np.isfinite(x).all():
         return math.nan
     return float(np.sum(np.abs(np.diff(x))) / duration)
+
+
+def weave_amplitude(x: np.ndarray, dt: float) -> float:
+    """The sustained oscillation in `x` faster than WEAVE_PERIOD_MAX_S: the amplitude of the sinusoid with the RMS of
+    x's content at periods shorter than that (its Fourier components below 1 / WEAVE_PERIOD_MAX_S removed, the mean
+    among them). A limit cycle that lasts the window shows at its amplitude; a single transient of the same size is
+    diluted by the time it lasts; turbulence shows as the broadband motion it causes (1-4 deg of bank in moderate
+    turbulence on the 40 m circle). NaN when the window holds less than one such period or x is not finite."""
+    if x.size < 2 or not dt > 0 or x.size * dt < WEAVE_PERIOD_MAX_S or not np.isfinite(x).all():
+        return math.nan
+    spectrum = np.fft.rfft(x - np.mean(x))
+    spectrum[np.fft.rfftfreq(x.size, dt) < 1.0 / WEAVE_PERIOD_MAX_S] = 0.0
+    return math.sqrt(2.0) * float(np.std(np.fft.irfft(spectrum, x.size)))
 
 
 def band_metrics(t: np.ndarray, error: np.ndarray, band: float, after_s: float) -> dict:
@@ -157,6 +175,8 @@ def compute_metrics(df: Mapping[str, np.ndarray] | pd.DataFrame, after_s: float,
         "throttle_saturation_fraction": math.nan,
         "throttle_variation_per_s": _variation_per_s(df["throttle"], duration),
         "aileron_variation_per_s": _variation_per_s(df["aileron"], duration),
+        "bank_weave_deg": (math.degrees(weave_amplitude(df["phi_rad"][late], dt)) if has_bank else math.nan),
+        "cross_track_weave_m": weave_amplitude(e_d[late], dt),
         "path_speed_mps": path_speed_mps(t, df["path_s_m"], late, closed_length_m),
         "alpha_max_deg": math.degrees(max_abs(df["alpha_rad"])),
         "beta_max_deg": math.degrees(max_abs(df["beta_rad"])),

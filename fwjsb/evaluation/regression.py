@@ -44,7 +44,8 @@ DIRECTIONS = {**{k: v[0] for k, v in DRIFT_DEFAULTS.items()}, "along_track_rms_m
               "particle_cross_track_rms_m": "lower", "gamma_rms_rad": "lower", "alpha_max_deg": "lower",
               "beta_max_deg": "lower", "load_factor_max": "lower", "airspeed_min_mps": "higher",
               "altitude_min_m": "higher", "throttle_variation_per_s": "lower", "aileron_variation_per_s": "lower",
-              "band_excursions": "lower", "path_speed_mps": "higher", "current_max_a": "lower", "power_max_w": "lower"}
+              "bank_weave_deg": "lower", "cross_track_weave_m": "lower", "band_excursions": "lower",
+              "path_speed_mps": "higher", "current_max_a": "lower", "power_max_w": "lower"}
 BASELINE_SUFFIX = ".json"
 PERCENT = re.compile(r"^(\d+(?:\.\d+)?)\s*%$")
 

@@ -3,8 +3,10 @@
     fwjsb compare scenarios/circle-r40-calm.yaml scenarios/line-offset-30m.yaml --laws flores,l1_tecs,npfg_tecs
 
 A law other than the scenario file's own gets its own controller block (its defaults; the paper's law in its
-practical mode, the one that flies the 6-DOF airplane), keeping the file's guidance rate and inner-loop placement;
-everything else in the scenario is shared. `--set` applies to every flight after that. Writes, in DIR:
+practical mode, the one that flies the 6-DOF airplane), keeping every key of the file's block that defines the
+airframe's loops (law_block: the guidance rate, the inner-loop placement, the bank loop's time constant; a law that
+lacks one is refused); everything else in the scenario is shared. `--set` applies to every flight after that. The
+table names the roll loop each flight flew. Writes, in DIR:
 comparison.parquet and comparison.md (one row per scenario and law), <scenario>.png (the ground tracks and the
 cross-track error against time, overlaid), flights/<scenario>/<law>.parquet (each time series) and comparison.rrd
 (one Rerun recording, one entity tree per scenario and law, on one timeline).
@@ -32,19 +34,47 @@ TABLE = (  # metric, column heading, digits
     ("settling_time_s", "settling (s)", 3), ("airspeed_rms_mps", "airspeed RMS (m/s)", 3),
     ("altitude_rms_m", "altitude RMS (m)", 3), ("bank_saturation_fraction", "bank limit", 2),
     ("throttle_variation_per_s", "throttle TV (1/s)", 3), ("aileron_variation_per_s", "aileron TV (1/s)", 3),
+    ("bank_weave_deg", "bank weave (deg)", 2), ("cross_track_weave_m", "cross-track weave (m)", 3),
     ("energy_wh", "energy (Wh)", 3), ("path_speed_mps", "path speed (m/s)", 3),
 )
 
 
 def law_block(law: str, own) -> dict:
-    """The controller block a law flies with when the scenario file names another law."""
+    """The controller block a law flies with when the scenario file names another law: the law's defaults, and every
+    key of the file's block that defines the airframe's loops (fwjsb.control.law.LOOP_KEYS: guidance_rate_hz,
+    inner_loops, roll_time_constant_s), so that every law flies the file's loops. A key the file sets and the law's
+    block does not have is refused (InputError naming it): that law would fly other loops."""
+    from fwjsb.control.law import LOOP_KEYS
+    from fwjsb.control.registry import LAWS
+
     block: dict = {"law": law}
     if law == "flores":
         block["mode"] = "practical"
-    for key in ("guidance_rate_hz", "inner_loops"):  # the scenario's choices, kept for every law
-        if getattr(own, key) is not None:
-            block[key] = getattr(own, key)
+    fields = LAWS[law].spec.model_fields if law in LAWS else {}
+    for key in LOOP_KEYS:
+        value = getattr(own, key, None)
+        if value is None:
+            continue
+        if key not in fields:
+            raise InputError(f"controller.{key}", f"the file sets it and {law}'s controller block has no such key: "
+                             f"{law} cannot fly the loops {own.law} flies")
+        block[key] = value
     return block
+
+
+def roll_loop(sc) -> str:
+    """The bank loop a flight flew, for the table: the first-order time constant it was designed for
+    (controller.roll_time_constant_s), or fwjsb's own loop's equivalent one (fwjsb/inner/design.py); 'none' on a
+    plant without inner loops."""
+    from fwjsb.inner.design import ROLL_DAMPING, roll_frequency_rad_s
+    from fwjsb.plants.factory import PLANTS
+
+    if not PLANTS[sc.plant].has_inner_loops:
+        return "none"
+    designed_for_s = sc.controller.roll_time_constant_s
+    if designed_for_s is None:
+        return f"{2.0 * ROLL_DAMPING / roll_frequency_rad_s(None):.2f} s (fwjsb)"
+    return f"{designed_for_s:g} s"
 
 
 def _load_for(path, law: str, overrides: list[str]):
@@ -53,8 +83,8 @@ def _load_for(path, law: str, overrides: list[str]):
     own = load_scenario(path, [o for o in overrides if not o.startswith("controller.")])
     if own.controller.law == law:
         return load_scenario(path, overrides)
-    block = f"controller={json.dumps(law_block(law, own.controller))}"
     try:
+        block = f"controller={json.dumps(law_block(law, own.controller))}"
         return load_scenario(path, [block, *overrides])
     except InputError as e:
         where = e.where.replace("--set controller", "controller")  # the block compare set, not the user's --set
@@ -63,7 +93,9 @@ def _load_for(path, law: str, overrides: list[str]):
 
 def scenario_for(path, law: str, overrides: list[str]):
     """The scenario flown by `law`: its own controller block when the file names another law. A `--set` under
-    controller. goes to the laws whose block has that key (controller.gains.l1_period_s to l1_tecs only)."""
+    controller. goes to the laws whose block has that key (controller.gains.l1_period_s to l1_tecs only); one of the
+    loops' keys (LOOP_KEYS) goes to every law, and a law without it is refused."""
+    from fwjsb.control.law import LOOP_KEYS
     from fwjsb.control.registry import LAWS, load_entry_points
 
     load_entry_points()
@@ -83,6 +115,10 @@ def scenario_for(path, law: str, overrides: list[str]):
         except InputError as e:
             if "unknown key" not in e.what:
                 raise
+            key = o.split("=", 1)[0].strip()
+            if key.removeprefix("controller.") in LOOP_KEYS:
+                raise InputError(f"--set {key}", f"{law}'s controller block has no such key: {law} cannot fly the "
+                                 "loops the other laws fly") from None
     return _load_for(path, law, [*plain, *mine]), mine
 
 
@@ -223,6 +259,7 @@ def table(flights) -> pd.DataFrame:
     for _, law, flight in flights:
         m = flight.metrics
         rows.append({"scenario": flight.scenario.name, "law": law, "label": flight.scenario.controller.label,
+                     "roll_loop": roll_loop(flight.scenario),
                      **{k: m.get(k, math.nan) for k, _, _ in TABLE}, "status": flight.status,
                      "wind_speed_mps": m["wind_speed_mps"], "airspeed_ref_mps": m["airspeed_ref_mps"],
                      "fault": m["fault"], "sim_time_s": m["sim_time_s"]})
@@ -242,13 +279,13 @@ def _cell(value, digits: int) -> str:
 
 
 def markdown(df: pd.DataFrame) -> str:
-    head = "| scenario | law | " + " | ".join(h for _, h, _ in TABLE) + " | fault |"
-    rule = "|---|---|" + "---:|" * len(TABLE) + "---|"
+    head = "| scenario | law | roll loop | " + " | ".join(h for _, h, _ in TABLE) + " | fault |"
+    rule = "|---|---|---|" + "---:|" * len(TABLE) + "---|"
     lines = [head, rule]
     for row in df.itertuples(index=False):
         cells = [_cell(getattr(row, k), d) for k, _, d in TABLE]
         fault = fault_name(row.fault) or "none"
-        lines.append(f"| {row.scenario} | {row.label} | " + " | ".join(cells) + f" | {fault} |")
+        lines.append(f"| {row.scenario} | {row.label} | {row.roll_loop} | " + " | ".join(cells) + f" | {fault} |")
     return "\n".join(lines)
 
 
