@@ -385,6 +385,13 @@ def test_the_library_verdict_ranks_a_law_that_makes_no_headway_last_and_reads_mi
     rows = {"flores": row(math.nan, math.nan), "l1_tecs": row(0.5, 8.0), "npfg_tecs": row(0.2, 8.0)}  # no figure
     assert ranking(rows)[0] == ["npfg_tecs", "l1_tecs", "flores"] and verdict(rows, "circle", False).startswith(
         "npfg_tecs best")
+    # a weave of 10 deg or more is named, whatever the rank; below it, nothing is said
+    rows = {"flores": row(0.2, 8.0), "l1_tecs": row(0.5, 8.0), "npfg_tecs": row(0.3, 8.0)}
+    for law, weave in (("flores", 2.0), ("l1_tecs", 13.7), ("npfg_tecs", 9.9)):
+        rows[law].update(bank_weave_deg=weave, cross_track_weave_m=weave / 40.0)
+    text = verdict(rows, "figure_eight", False)
+    assert "l1_tecs weaves (13.7 deg of bank, 0.342 m across the track, faster than 4 s)" in text, text
+    assert "flores weaves" not in text and "npfg_tecs weaves" not in text
 
 
 def test_a_guidance_rate_pxs_tecs_cannot_take_is_refused_at_validation_naming_the_key():

@@ -25,14 +25,16 @@ ROOT = Path(__file__).resolve().parents[1]
 LAWS = ["flores", "l1_tecs", "npfg_tecs"]
 TIE = 0.15  # within 15 % of the best RMS counts as as good
 NO_HEADWAY_MPS = 1.0  # a law whose closest point moves slower than this along the path is not getting round it
+# a bank weave this large is named in the verdict: above every flight's broadband motion in the library's turbulence
+# (2.4-4 deg) and its response to the fillets' curvature steps (5-9 deg); docs/laws.md, "A weave is a result"
+WEAVE_NAMED_DEG = 10.0
 PUBLISHED_SCENARIOS = ("circle-r40-calm", "line-offset-30m", "circle-r40-wind-3mps")
 
 # Structural reasons, attached only when the numbers agree: to the best law when it wins alone, to the worst when it
 # trails alone. (path type or "paper" for a file that flies the printed law, law) -> why.
 BEST_REASONS = {
     ("circle", "flores"): "the practical mode's cross-track integral trims out the steady offset that NPFG (no "
-                          "integrator on a curve) and L1's loiter keep; L1 also loiters on ArduPlane's radius, "
-                          "R x EAS2TAS^2, 1 % wider than the circle at 100 m",
+                          "integrator on a curve) and L1's loiter keep",
 }
 WORST_REASONS = {
     ("figure_eight", "l1_tecs"): "ArduPlane flies a curve as a waypoint mission (legs of at most 1.5 L1, "
@@ -101,6 +103,11 @@ def verdict(rows, path_type: str, paper_mode: bool) -> str:
         text += f": {BEST_REASONS[(path_type, best)]}"
     elif lagging and ((("paper" if paper_mode else path_type), worst) in WORST_REASONS):
         text += f": {WORST_REASONS[(('paper' if paper_mode else path_type), worst)]}"
+    weaving = [law for law in ranked if flying[law].get("bank_weave_deg", 0.0) >= WEAVE_NAMED_DEG]
+    if weaving:
+        text += "; " + ", ".join(f"{law} weaves ({_fmt(flying[law]['bank_weave_deg'])} deg of bank, "
+                                 f"{_fmt(flying[law]['cross_track_weave_m'])} m across the track, faster than 4 s)"
+                                 for law in weaving)
     if "flores" in flying and best != "flores" and "flores" not in ties and not paper_mode:
         mine, theirs = flying["flores"]["altitude_rms_m"], flying[best]["altitude_rms_m"]
         if mine > 2.0 * theirs and mine > 0.5:  # a visible part of the difference: the height loop
@@ -122,11 +129,11 @@ def library():
 
 def library_table(files, flights) -> str:
     df = table(flights)
-    heads = [h for k, h, _ in TABLE if k in ("cross_track_rms_m", "cross_track_max_m", "settling_time_s",
-                                              "airspeed_rms_mps", "altitude_rms_m", "bank_saturation_fraction",
-                                              "throttle_variation_per_s", "aileron_variation_per_s", "energy_wh",
-                                              "path_speed_mps")]
-    keys = [k for k, _, _ in TABLE]
+    shown = ("cross_track_rms_m", "cross_track_max_m", "settling_time_s", "airspeed_rms_mps", "altitude_rms_m",
+             "bank_saturation_fraction", "throttle_variation_per_s", "aileron_variation_per_s", "bank_weave_deg",
+             "energy_wh", "path_speed_mps")
+    heads = [h for k, h, _ in TABLE if k in shown]
+    keys = [k for k, _, _ in TABLE if k in shown]
     lines = ["| scenario | law | " + " | ".join(heads) + " | fault |", "|---|---|" + "---:|" * len(heads) + "---|"]
     verdicts, groups = [], {}
     for p in files:

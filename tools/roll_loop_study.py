@@ -25,8 +25,9 @@ import sys
 from pathlib import Path
 
 from fwjsb.outputs.markdown import replace_block
+from fwjsb.scenario.loader import load_scenario
 from fwjsb.studies.compare import fly_all
-from tools.compare_library import LAWS, library_files
+from tools.compare_library import GROUPS, LAWS, group, library_files, ranking
 from tools.retune_baselines import GRID, search
 
 DOC = Path(__file__).resolve().parents[1] / "docs" / "laws.md"
@@ -36,10 +37,6 @@ LOOPS = ((None, "fwjsb's loop (0.32 s)"), (0.4, "PX4 FW_R_TC 0.4 s"), (0.5, "Ard
 def _set(tc: float | None, periods: dict[str, float] | None = None) -> list[str]:
     loop = [] if tc is None else [f"controller.roll_time_constant_s={tc}"]
     return loop + [f"controller.gains.{GRID[law][0]}={period}" for law, period in (periods or {}).items()]
-
-
-def _rms(flight) -> float:
-    return math.inf if flight.metrics["fault"] is not None else flight.metrics["cross_track_rms_m"]
 
 
 def _cell(x: float) -> str:
@@ -68,14 +65,52 @@ def columns(found) -> list[tuple[str, list[str]]]:
     return cols
 
 
-def library_rows(cols) -> dict[tuple[str, str], list[float]]:
-    """(scenario, law) -> cross-track RMS in each column (inf: a fault)."""
+def library_flights(cols) -> dict[tuple[str, str], list[dict]]:
+    """(scenario, law) -> the flight's metrics in each column."""
     files = library_files()
-    rows: dict[tuple[str, str], list[float]] = {}
+    rows: dict[tuple[str, str], list[dict]] = {}
     for _, overrides in cols:
         for _, law, flight in fly_all(files, LAWS, overrides):
-            rows.setdefault((flight.scenario.name, law), []).append(_rms(flight))
+            rows.setdefault((flight.scenario.name, law), []).append(flight.metrics)
     return rows
+
+
+def library_rows(flights) -> dict[tuple[str, str], list[float]]:
+    """(scenario, law) -> cross-track RMS in each column (inf: a fault)."""
+    return {key: [math.inf if m["fault"] is not None else m["cross_track_rms_m"] for m in ms]
+            for key, ms in flights.items()}
+
+
+def winners_by_loop(cols, flights) -> str:
+    """Which law wins each kind of flight on each loop, by compare_library's ranking (best or within 15 %), and
+    whether the winner holds across the loops. The slower loops are read in their "its periods" columns: each
+    baseline with the guidance period the retune search chose on that loop (the fair reading of a slower loop)."""
+    kinds = {sc.name: group(sc) for sc in map(load_scenario, library_files())}
+    fair = [0] + [i for i, (head, _) in enumerate(cols) if "its periods" in head]
+    tallies = []  # per fair column: kind -> law -> count of files it wins or ties
+    for i in fair:
+        tally: dict[str, dict[str, int]] = {}
+        for name, kind in kinds.items():
+            rows = {law: flights[(name, law)][i] for law in LAWS if (name, law) in flights}
+            for law in ranking(rows)[1]:
+                tally.setdefault(kind, dict.fromkeys(LAWS, 0))[law] += 1
+        tallies.append(tally)
+    lines = ["| kind of flight (files) | " + " | ".join(cols[i][0] for i in fair) + " | winner |",
+             "|---|" + "---|" * len(fair) + "---|"]
+    for kind in (k for k in GROUPS if k in kinds.values()):
+        n = sum(1 for k in kinds.values() if k == kind)
+        tops = []
+        cells = []
+        for tally in tallies:
+            counts = tally.get(kind, {})
+            best = max(counts.values(), default=0)
+            top = sorted(law for law, c in counts.items() if c == best and c > 0)
+            tops.append(tuple(top))
+            cells.append(", ".join(f"{law} {c}" for law, c in sorted(counts.items(), key=lambda kv: -kv[1]) if c)
+                         or "-")
+        held = "holds on every loop" if len(set(tops)) == 1 else "depends on the loop"
+        lines.append(f"| {kind} ({n}) | " + " | ".join(cells) + f" | {held} |")
+    return "\n".join(lines)
 
 
 def library_table(cols, rows) -> str:
@@ -105,8 +140,12 @@ def retune_table(found) -> str:
 def main(argv: list[str]) -> None:
     found = retunes()
     cols = columns(found)
+    flights = library_flights(cols)
     text = (retune_table(found) + "\n\nThe library on each loop (cross-track RMS, m):\n\n"
-            + library_table(cols, library_rows(cols)))
+            + library_table(cols, library_rows(flights))
+            + "\n\nWho wins each kind of flight on each loop (files won or tied within 15 %, as the README's "
+            "tally counts them; the slower loops with the periods chosen on them):\n\n"
+            + winners_by_loop(cols, flights))
     print(text)
     if "--write" in argv:
         print(("updated " if replace_block(DOC, "roll-loop", text) else "unchanged ") + str(DOC))
