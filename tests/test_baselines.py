@@ -273,22 +273,29 @@ def test_arduplane_runs_navigation_and_tecs_at_10_hz_and_holds_the_demands_betwe
         assert (blocks[1:, 0] != blocks[:-1, 0]).sum() > 0.5 * len(blocks), column  # and new at each 0.1 s
 
 
-def test_arduplanes_tecs_reads_the_accelerometers_speed_rate(monkeypatch):
-    """AP_TECS::_update_speed: specific force x - g sin(theta), as l1_tecs hands it to TECS.update."""
+def test_arduplanes_tecs_reads_the_accelerometers_speed_rate_at_every_guidance_step(monkeypatch):
+    """AP_TECS::_update_speed: specific force x - g sin(theta), as l1_tecs hands it to TECS.update_50hz at every
+    guidance step (40 Hz), while update_pitch_throttle runs every 4th (10 Hz)."""
     from fwjsb.airframe.model import G0
     from fwjsb.control.tecs import TECS
 
-    seen = []
-    update = TECS.update
+    seen, slow = [], []
+    update_50hz, update = TECS.update_50hz, TECS.update
 
-    def spy(self, h, climb, v, h_dem, v_dem, phi, accel_x_mps2=None):
+    def spy_50hz(self, v, accel_x_mps2=None):
         seen.append(accel_x_mps2)
-        return update(self, h, climb, v, h_dem, v_dem, phi, accel_x_mps2=accel_x_mps2)
+        return update_50hz(self, v, accel_x_mps2)
 
+    def spy(self, *args, **kwargs):
+        slow.append(self.speed_dt_s)
+        return update(self, *args, **kwargs)
+
+    monkeypatch.setattr(TECS, "update_50hz", spy_50hz)
     monkeypatch.setattr(TECS, "update", spy)
     df = fly("line-offset-30m", "l1_tecs", "duration_s=2").frame
-    expected = (df.accel_x_mps2 - G0 * np.sin(df.theta_rad)).to_numpy()[::4]
+    expected = (df.accel_x_mps2 - G0 * np.sin(df.theta_rad)).to_numpy()
     assert seen == pytest.approx(expected.tolist(), abs=1e-12)
+    assert slow == [0.025] * len(expected[::4])
 
 
 @pytest.mark.parametrize("plant", ("jsbsim", "reduced"))

@@ -73,6 +73,27 @@ def test_without_accelerometer_the_filter_integrator_tracks_the_airspeed_rate():
         assert t.vdot_mps2 == pytest.approx(0.5, abs=1e-6)
 
 
+def test_the_speed_filter_runs_in_update_50hz_at_its_own_rate_and_update_leaves_it_alone():
+    """AP_TECS::update_50hz -> _update_speed every speed_dt_s, update_pitch_throttle every dt_s: five 0.02 s speed
+    steps of the 12 m/s measurement move the estimate as five steps of the single-rate filter at 0.02 s do, and the
+    10 Hz update after them does not step it again. The 5-sample average spans the fast samples: accelerations 1..5
+    average 3."""
+    fast = TECS(TECSParams(), 0.1, speed_dt_s=DT)
+    fast.reset(100.0, 13.0, 0.0, 0.45)
+    single = tecs()
+    for k in range(1, 6):
+        fast.update_50hz(12.0, float(k))
+        single._update_speed(12.0, float(k), DT)
+    assert fast.tas_mps == single.tas_mps and fast.vdot_mps2 == pytest.approx(3.0)
+    before = fast.tas_mps
+    fast.update(100.0, 0.0, 99.0, 100.0, 13.0, 0.0, 99.0)  # its airspeed and acceleration are not read
+    assert fast.tas_mps == before and fast.vdot_mps2 == pytest.approx(3.0)
+    with pytest.raises(RuntimeError, match="update_50hz: this TECS runs its speed filter in update"):
+        tecs().update_50hz(13.0, 0.0)
+    with pytest.raises(ValueError, match="speed_dt_s: must be > 0 and at most dt_s"):
+        TECS(TECSParams(), 0.1, speed_dt_s=0.2)
+
+
 def test_steady_throttle_is_cruise_plus_the_bank_term():
     # zero errors, wings level: throttle = TRIM_THROTTLE = 0.45
     out = tecs(throttle=0.45, throttle_slew_pct_per_s=0.0).update(100.0, 0.0, 13.0, 100.0, 13.0, 0.0, 0.0)

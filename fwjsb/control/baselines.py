@@ -10,7 +10,8 @@
   most 1.5 L1 distances (mission_waypoints, where the rule is argued), looping on a closed path. The flight starts
   on the first leg, from the closest point, cross-tracking (ArduPlaneMission.start_on_leg);
 - rates: navigation and TECS's pitch and throttle (AP_TECS::update_pitch_throttle, called from Plane::update_alt)
-  run at 10 Hz, as in Plane::scheduler_tasks; bank, pitch and throttle are held in between;
+  run at 10 Hz, as in Plane::scheduler_tasks; bank, pitch and throttle are held in between; TECS's speed filter
+  (AP_TECS::update_50hz, 50 Hz in ArduPlane) at every guidance step (40 Hz by default);
 - TECS (fwjsb/control/tecs.py, AP_TECS) reads the speed rate from the accelerometer, as AP_TECS::_update_speed
   does: body-x specific force - g sin(theta).
 `npfg_tecs` is PX4 (FixedwingPositionControl in auto mode):
@@ -403,9 +404,13 @@ class _AutopilotLaw:
         h_dem = altitude_demand_m(self.references, self.h0_m, self.v_ref, st.t_s)
         return h_dem, st.ground_speed_mps * math.tan(st.gamma_rad)
 
+    def _every_step(self, st: ReducedState) -> None:
+        """What the autopilot runs faster than its navigation, at every guidance step (nothing by default)."""
+
     def step(self, st: ReducedState) -> LawOutput:
         self.s = s = self._closest_s(st)
         track_error = self.path.frenet(s, st.x_m, st.y_m)[1]
+        self._every_step(st)
         if self.steps % self.every == 0:
             self._held = self._navigate(st, s)
         self.steps += 1
@@ -435,7 +440,8 @@ class L1TecsLaw(_AutopilotLaw):
         super().__init__(setup, ARDUPLANE_NAV_PERIOD_S)
         self.l1_params = l1
         self.l1 = L1Guidance(l1, self.period_s)
-        self.tecs = TECS(tecs, self.period_s)
+        # AP_TECS::update_50hz (the speed filter) at every guidance step, update_pitch_throttle at 10 Hz
+        self.tecs = TECS(tecs, self.period_s, speed_dt_s=setup.dt_s)
         self.wp_radius_m = wp_radius_m
         self.loiter_bank_limit_deg = loiter_bank_limit_deg  # NAVL1_LIM_BANK
         self.mission: ArduPlaneMission | None = None
@@ -457,6 +463,10 @@ class L1TecsLaw(_AutopilotLaw):
         mission.start_on_leg(1)
         return mission
 
+    def _every_step(self, st: ReducedState) -> None:
+        # AP_TECS::update_50hz -> _update_speed: the speed rate from the accelerometer, specific force x - g sin(theta)
+        self.tecs.update_50hz(st.v_mps, st.accel_x_mps2 - G0 * math.sin(st.theta_rad))
+
     def _navigate(self, st: ReducedState, s: float) -> _Demands:
         pos, vg = (st.x_m, st.y_m), self._ground_velocity(st)
         path = self.path
@@ -474,9 +484,7 @@ class L1TecsLaw(_AutopilotLaw):
         bank = l1_bank(out.lateral_accel_mps2, st.theta_rad, self.bank_limit_rad)
 
         h_dem, climb_rate = self._height_demand(st)
-        # AP_TECS::_update_speed: the speed rate from the accelerometer, specific force x - g sin(theta)
-        speed_rate = st.accel_x_mps2 - G0 * math.sin(st.theta_rad)
-        t = self.tecs.update(st.h_m, climb_rate, st.v_mps, h_dem, self.v_ref, st.phi_rad, accel_x_mps2=speed_rate)
+        t = self.tecs.update(st.h_m, climb_rate, st.v_mps, h_dem, self.v_ref, st.phi_rad)
         lateral = (out.lateral_accel_mps2, out.nu_rad, out.l1_distance_m, out.integrator_rad, float(out.mode),
                    target, radius, t.height_demand_m, t.climb_rate_demand_mps, t.airspeed_demand_mps,
                    t.ste_error_j_per_kg, t.seb_rate_demand_w_per_kg, t.throttle, t.throttle_integrator,

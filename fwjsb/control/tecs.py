@@ -22,9 +22,12 @@ body-x acceleration when it is given (`accel_x_mps2`), otherwise run on the airs
 integrator state is the airspeed-rate estimate).
 
 All airspeeds are true airspeeds (ArduPilot's EAS2TAS conversion is left out: 1.005 at the 100 m we fly).
-One call interval, the fixed `dt_s`, serves both of ArduPilot's loops (update_50hz and update_pitch_throttle):
-update_50hz's only task, the height complementary filter, is left out (below), so l1_tecs calls `update` at
-ArduPlane's 10 Hz (update_pitch_throttle's rate), with the accelerometer's speed rate.
+ArduPilot runs TECS in two loops: AP_TECS::update_50hz (the height complementary filter, left out below, then
+_update_speed: the 5-sample average of the speed rate and the airspeed complementary filter) and
+update_pitch_throttle (everything else, 10 Hz in ArduPlane). `TECS(params, dt_s, speed_dt_s)` does the same: the
+caller calls `update_50hz` every `speed_dt_s` and `update` every `dt_s` (l1_tecs: every guidance step, 40 Hz by
+default, and ArduPlane's 10 Hz), so the speed-rate average spans 5 fast samples (0.125 s at 40 Hz; ArduPilot's
+0.1 s at 50 Hz), not 5 slow ones. Without `speed_dt_s`, `update` runs the speed filter itself, once per call.
 
 Left out on purpose: landing (approach, flare, TECS_LAND_*, FLARE_HGT), takeoff and abort-landing stages (their
 integrator, pitch-minimum and height-offset handling), gliding and the pitch feed-forward PTCH_FF_*, VTOL stages,
@@ -149,13 +152,17 @@ def _linear_interpolate(out_low: float, out_high: float, x: float, x_low: float,
 
 
 class TECS:
-    """AP_TECS for normal flight with an airspeed sensor. Call `reset` once, then `update` every `dt_s` s."""
+    """AP_TECS for normal flight with an airspeed sensor. Call `reset` once, then `update` every `dt_s` s, and with
+    `speed_dt_s` also `update_50hz` every `speed_dt_s` s (the module docstring)."""
 
-    def __init__(self, params: TECSParams, dt_s: float):
+    def __init__(self, params: TECSParams, dt_s: float, speed_dt_s: float | None = None):
         if not dt_s > 0:
             raise ValueError(f"dt_s: must be > 0, got {dt_s}")
+        if speed_dt_s is not None and not 0 < speed_dt_s <= dt_s:
+            raise ValueError(f"speed_dt_s: must be > 0 and at most dt_s ({dt_s}), got {speed_dt_s}")
         self.params = params
         self.dt_s = dt_s
+        self.speed_dt_s = speed_dt_s
         self.reset(0.0, params.airspeed_cruise_mps, 0.0, params.throttle_cruise)
 
     def reset(self, h_m: float, airspeed_mps: float, pitch_rad: float, throttle: float) -> None:
@@ -207,10 +214,12 @@ class TECS:
     # ----------------------------------------------------------------------------------------------
     def update(self, h_m: float, climb_rate_mps: float, airspeed_mps: float, h_demand_m: float,
                airspeed_demand_mps: float, bank_rad: float, accel_x_mps2: float | None = None) -> TECSOutput:
-        """One step. `accel_x_mps2` is the rate of change of speed along the body x axis from the IMU (ArduPilot
-        forms it in _update_speed as accelerometer x + g R_bn[2][0], i.e. specific force x - g sin(theta))."""
+        """One step of AP_TECS::update_pitch_throttle. `accel_x_mps2` is the rate of change of speed along the body x
+        axis from the IMU (ArduPilot forms it in _update_speed as accelerometer x + g R_bn[2][0], i.e. specific force
+        x - g sin(theta)); with `speed_dt_s` the airspeed and it go to `update_50hz` instead, and are unused here."""
         p = self.params
-        self._update_speed(airspeed_mps, accel_x_mps2)
+        if self.speed_dt_s is None:
+            self._update_speed(airspeed_mps, accel_x_mps2, self.dt_s)
 
         # AP_TECS::update_pitch_throttle: while the aircraft cannot follow (pitch or throttle at a limit), the
         # height demand input may not move further in that direction
@@ -266,10 +275,16 @@ class TECS:
         )
 
     # ----------------------------------------------------------------------------------------------
-    def _update_speed(self, airspeed_mps: float, accel_x_mps2: float | None) -> None:
+    def update_50hz(self, airspeed_mps: float, accel_x_mps2: float | None = None) -> None:
+        """AP_TECS::update_50hz's speed part (_update_speed), every `speed_dt_s`."""
+        if self.speed_dt_s is None:
+            raise RuntimeError("update_50hz: this TECS runs its speed filter in update (built without speed_dt_s)")
+        self._update_speed(airspeed_mps, accel_x_mps2, self.speed_dt_s)
+
+    def _update_speed(self, airspeed_mps: float, accel_x_mps2: float | None, dt: float) -> None:
         # AP_TECS::_update_speed: a second-order complementary filter, airspeed at low frequency and the
         # integrated acceleration at high frequency, both poles near SPD_OMEGA (gains w^2 and sqrt(2) w)
-        p, dt = self.params, self.dt_s
+        p = self.params
         if accel_x_mps2 is not None:
             self.vdot_samples = (self.vdot_samples + [accel_x_mps2])[-VDOT_AVERAGE_POINTS:]
             self.vdot_mps2 = sum(self.vdot_samples) / len(self.vdot_samples)
