@@ -46,14 +46,16 @@ def test_below_1mps_the_bound_is_half_T_times_vg_squared_plus_1():
     _close(_line_north((0.0, 0.0), (0.0, 0.0)).track_error_bound_m, 3.5, what="e_b at rest")
 
 
-def test_large_roll_time_constant_raises_the_period_to_its_lower_bound():
+def test_large_roll_time_constant_raises_the_period_to_its_lower_bound_and_the_p_gain_keeps_the_nominal_one():
     # tau = 3 s: P_lb = SF pi tau / zeta = 1.5 pi 3 / 0.7 = 20.196 s > 10 s, so P = 20.196 s;
-    # kp = 4 pi 0.7 / 20.196 = 0.4355 rad/s, T = 20.196 * 0.7 = 14.137 s, e_b = 13 T = 183.8 m
+    # T = 20.196 * 0.7 = 14.137 s, e_b = 13 T = 183.8 m; kp from the nominal NPFG_PERIOD, as PX4's 2025 split
+    # sets it (AirspeedDirectionController::setPGainFromPeriodAndDamping): 4 pi 0.7 / 10 = 0.8796 rad/s, where
+    # npfg.cpp's 4 pi 0.7 / 20.196 = 0.4355 rad/s came from the adapted period
     p_lb = 1.5 * math.pi * 3.0 / 0.7
     out = _line_north((0.0, 0.0), (V, 0.0), params=NPFGParams(roll_time_constant_s=3.0))
     _close(out.period_s, p_lb, what="bounded period")
     _close(out.period_s, 20.19595277307724, 1e-9, "bounded period number")
-    _close(out.p_gain, 4.0 * math.pi * 0.7 / p_lb, what="kp")
+    _close(out.p_gain, 4.0 * math.pi * 0.7 / 10.0, what="kp")
     _close(out.track_error_bound_m, 13.0 * 0.7 * p_lb, what="e_b")
     # with the bound switched off (NPFG_LB_PERIOD = 0) the user's 10 s stays
     off = _line_north((0.0, 0.0), (V, 0.0), params=NPFGParams(roll_time_constant_s=3.0, en_period_lb=False))

@@ -21,7 +21,10 @@ three: point(s), (cos psi_f, sin psi_f), Cc(s)). PX4's own wrappers reduce to th
   r = (p - c) / |p - c|, closest = c + R r, t = d (-r_e, r_n), curvature d / R, so e = -d (|p - c| - R).
 
 `NPFG` is stateless: PX4's npfg.cpp computed the track-error bound with the previous step's time constant;
-DirectionalGuidance.cpp (followed here) adapts the period first and uses it in the same step.
+DirectionalGuidance.cpp (followed here) adapts the period first and uses it in the same step. The version
+followed is the 2025 split throughout: the feedback's p-gain comes from the nominal NPFG_PERIOD
+(AirspeedDirectionController's, set by FwLateralLongitudinalControl), where npfg.cpp took it from the adapted
+period; the two differ only while the period is adapted (the roll-time-constant lower bound above NPFG_PERIOD).
 
 Left out: the waypoint-specific "fly to A first" logic and the loiter/line wrappers; roll slew-rate limiting
 (FW_PN_R_SLEW_MAX: fwjsb/control/baselines.py applies it after NPFG, as FixedwingPositionControl does); wind-excess
@@ -327,7 +330,11 @@ class NPFG:
         period = adapt_period_s(prm, ground_speed, airspeed, wind_speed, track_error, curvature_per_m,
                                 feas_on_track)
         tc = time_constant_s(period, prm.damping)
-        gain = p_gain(period, prm.damping)
+        # the feedback gain from the nominal NPFG_PERIOD, as PX4's 2025 split sets it
+        # (FwLateralLongitudinalControl: AirspeedDirectionController::setPGainFromPeriodAndDamping(NPFG_DAMPING,
+        # NPFG_PERIOD), once per parameter update); the adapted period shapes the track-error bound and the
+        # look-ahead only. npfg.cpp (PX4 <= 1.15) took it from the adapted period.
+        gain = p_gain(prm.period_s, prm.damping)
         bound = track_error_bound_m(ground_speed, tc)
         nte = normalized_track_error(track_error, bound)
         lookahead = lookahead_angle_rad(nte)
