@@ -14,7 +14,7 @@ from pathlib import Path
 
 import pandas as pd
 import pytest
-from support.waiting import HANG_S, wait_until
+from support.waiting import HANG_S, catches_stop_signals, wait_until
 
 from fwjsb.core import yamlio
 from fwjsb.core.errors import InputError
@@ -354,7 +354,8 @@ def test_a_signal_while_modules_import_exits_128_plus_signal(tmp_path, signum, c
     (tmp_path / "s.yaml").write_text(SHORT)
     proc = subprocess.Popen([sys.executable, "-m", "fwjsb.cli", "run", str(tmp_path / "s.yaml"), "--out",
                              str(tmp_path / "run")], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    time.sleep(0.15)  # the interpreter is up and importing
+    # the console script's handlers are in (fwjsb/cli/entry.py, its first lines) and it goes on importing
+    wait_until(lambda: catches_stop_signals(proc.pid), "the command to install its signal handlers", proc=proc)
     proc.send_signal(signum)
     _, stderr = proc.communicate(timeout=HANG_S)
     assert proc.returncode in (code, -signum) if proc.returncode < 0 else proc.returncode == code, stderr
@@ -419,7 +420,8 @@ def test_view_stops_its_viewer_on_sigterm_and_checks_the_port(a_run):
     assert "must be within 1-65535" in r.stderr
     proc = subprocess.Popen([sys.executable, "-m", "fwjsb.cli", "view", str(a_run), "--serve-web", "--port", "9871"],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    time.sleep(3.0)
+    wait_until(lambda: catches_stop_signals(proc.pid), "view to install its signal handlers", proc=proc)
+    time.sleep(3.0)  # and the viewer is starting
     proc.send_signal(signal.SIGTERM)
     _, err = proc.communicate(timeout=HANG_S)
     if proc.returncode == 2 and "in use" in err:

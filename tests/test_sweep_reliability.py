@@ -18,7 +18,7 @@ from pathlib import Path
 
 import pandas as pd
 import pytest
-from support.waiting import HANG_S, finish, parts_written, wait_until
+from support.waiting import HANG_S, catches_stop_signals, finish, parts_written, wait_until
 
 from fwjsb.core.errors import InputError
 from fwjsb.core.resources import SCENARIO_DIR
@@ -111,6 +111,7 @@ def test_a_signal_before_the_first_flight_ends_with_130_and_one_line(tmp_path, w
     out = tmp_path / "s"
     proc = _cli("--vary", "environment.seed=1:20:20", "--workers", "2", "--out", str(out))
     if when == "after 1.5 s":
+        wait_until(lambda: catches_stop_signals(proc.pid), "the sweep to install its signal handlers", proc=proc)
         time.sleep(1.5)
         head = ""
     else:

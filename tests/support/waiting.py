@@ -51,6 +51,18 @@ def children(pid: int) -> list[int]:
         return []
 
 
+def catches_stop_signals(pid: int) -> bool:
+    """The process has installed its SIGINT and SIGTERM handlers (Linux: the SigCgt mask of /proc/PID/status): fwjsb's
+    console script does it first thing (fwjsb/cli/entry.py); a signal before that lands in the interpreter's own
+    start-up, which no program can catch. On a loaded machine that start-up alone takes over 0.15 s."""
+    try:
+        status = Path(f"/proc/{pid}/status").read_text()
+    except (FileNotFoundError, ProcessLookupError):
+        return False
+    caught = next((int(line.split()[1], 16) for line in status.splitlines() if line.startswith("SigCgt:")), 0)
+    return all(caught >> (signum - 1) & 1 for signum in (2, 15))  # SIGINT, SIGTERM
+
+
 def parts_written(folder: Path) -> list[Path]:
     """A sweep's parts written so far (sweep.parts/part-*.parquet: each row as it arrives, every few seconds)."""
     return list((folder / "sweep.parts").glob("part-*.parquet"))
