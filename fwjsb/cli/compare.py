@@ -9,11 +9,27 @@ from fwjsb.cli.common import fly, live_target
 from fwjsb.cli.progress import Progress
 from fwjsb.cli.stop import EXIT_FAULT, EXIT_OK, STOP
 
+ATTITUDE_FAMILIES = ("fwjsb", "ardupilot", "px4")  # controller.attitude's values (fwjsb/control/law.py)
+
+
+def add_arguments(cp) -> None:
+    """compare's own options (the scenario, --set, --plugin and live-viewer ones are fwjsb.cli.main's)."""
+    cp.add_argument("--laws", default="flores,l1_tecs,npfg_tecs", help="comma-separated laws (default "
+                    "flores,l1_tecs,npfg_tecs; docs/laws.md)")
+    cp.add_argument("--attitude", choices=ATTITUDE_FAMILIES, metavar="NAME",
+                    help="the attitude controllers every law flies: fwjsb, ardupilot or px4 (the same as --set "
+                    "controller.attitude=NAME, after the other --set; default: the file's)")
+    cp.add_argument("--out", metavar="DIR", help="output directory (default runs/compare-<timestamp>/); never "
+                    "overwritten")
+    cp.add_argument("--no-rrd", action="store_true", help="do not write comparison.rrd")
+
 
 def cmd_compare(args) -> int:
     from fwjsb.outputs.rundir import default_run_dir, normalise_out, refuse_existing
     from fwjsb.studies import compare
 
+    if args.attitude is not None:  # one of the loops' keys: compare carries it to every law (LOOP_KEYS)
+        args.set = [*args.set, f"controller.attitude={args.attitude}"]
     laws = compare.parse_laws(args.laws)
     plan = compare.plan_flights(args.scenarios, laws, args.set)  # every flight validated before DIR is claimed
     out = normalise_out(args.out) if args.out is not None else default_run_dir(Path("runs"), "compare")

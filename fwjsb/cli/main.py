@@ -70,11 +70,7 @@ def build_parser() -> argparse.ArgumentParser:
                         description="Fly every law on every scenario (same airframe, wind, turbulence seed, start); "
                         "write DIR/comparison.parquet, comparison.md, overlay PNGs and one Rerun recording.")
     scenario_args(cp)
-    cp.add_argument("--laws", default="flores,l1_tecs,npfg_tecs", help="comma-separated laws (default "
-                    "flores,l1_tecs,npfg_tecs; docs/laws.md)")
-    cp.add_argument("--out", metavar="DIR", help="output directory (default runs/compare-<timestamp>/); never "
-                    "overwritten")
-    cp.add_argument("--no-rrd", action="store_true", help="do not write comparison.rrd")
+    compare.add_arguments(cp)
     live_args(cp)
     cp.set_defaults(func=compare.cmd_compare)
 

@@ -25,10 +25,12 @@
 - no mission: NAV_ACC_RAD (gain nav_acc_rad_m), which switches a PX4 mission's legs, is declared and read by no
   flight.
 Both: bank goes to the roll loop, pitch to the pitch loop (with the turn's pitch-rate offset that both autopilots'
-pitch controllers add), throttle straight to the motor: the same inner loops, limits and airframe as the paper's
-law (Command's attitude family, fwjsb/core/states.py). The autopilots' own attitude controllers (AP_RollController,
-PX4's FW rate controllers) are not flown; the roll-loop study (tools/roll_loop_study.py, docs/laws.md) flies
-fwjsb's loop designed to their time constants instead.
+pitch controllers add, for fwjsb's pitch loop, which does not add it itself), throttle straight to the motor: the same
+inner loops, limits and airframe as the paper's law (Command's attitude family, fwjsb/core/states.py). Which attitude
+controllers those are is the scenario's controller.attitude, for every law alike: fwjsb's own (the default), or
+ArduPlane's AP_RollController / AP_PitchController or PX4's fw_att_control with its rate controller
+(fwjsb/inner/ardupilot_attitude.py, px4_attitude.py), which add their own turn pitch rate and ignore the command's
+q_d, so it is not added twice.
 
 The closest point (for the recorded track error and NPFG's geometry) is followed from the previous one
 (fwjsb.core.paths.Path.follow_s), so a figure-eight's crossing does not make it jump to the other lobe.
@@ -257,14 +259,15 @@ def airframe_figures_uncached(airframe: Airframe, v_mps: float) -> dict[str, flo
             "sink_min_mps": sink}
 
 
-def roll_time_constant_s(designed_for_s: float | None = None) -> float:
-    """NPFG_ROLL_TC for this airframe: the bank loop's equivalent first-order time constant 2 zeta / w (the sum of
-    the second order's two time constants; fwjsb/inner/design.py: w = 7.98 rad/s, zeta = 1.26: 0.316 s; or the
-    time constant the scenario's controller.roll_time_constant_s designs it for). Its slow pole alone (0.254 s) is
-    optimistic: a flown small bank step fits 0.30-0.35 s."""
-    from fwjsb.inner.design import ROLL_DAMPING, roll_frequency_rad_s
+def roll_time_constant_s(designed_for_s: float | None = None, attitude: str | None = None) -> float:
+    """NPFG_ROLL_TC for this airframe: the roll loop's first-order time constant (fwjsb/inner/attitude.py). With
+    fwjsb's loops the bank loop's equivalent 2 zeta / w (fwjsb/inner/design.py: w = 7.98 rad/s, zeta = 1.26: 0.316 s;
+    or the time constant the scenario's controller.roll_time_constant_s designs it for); its slow pole alone
+    (0.254 s) is optimistic: a flown small bank step fits 0.30-0.35 s. With an autopilot's attitude controllers
+    (controller.attitude) their angle loop's constant, RLL2SRV_TCONST or FW_R_TC (a flown 20 deg step: docs/laws.md)."""
+    from fwjsb.inner.attitude import roll_time_constant_s as loop_time_constant_s
 
-    return 2.0 * ROLL_DAMPING / roll_frequency_rad_s(designed_for_s)
+    return loop_time_constant_s(attitude, designed_for_s)
 
 
 def _retuned_airspeeds(airframe: Airframe, v_ref: float) -> tuple[float, float, float]:
@@ -545,7 +548,8 @@ def npfg_params(sc, airframe: Airframe, v_ref: float) -> NPFGParams:
     p = NPFGParams()
     if sc.controller.tuning == "retuned":
         p = replace(p, period_s=RETUNED_NPFG_PERIOD_S,
-                    roll_time_constant_s=roll_time_constant_s(sc.controller.roll_time_constant_s),
+                    roll_time_constant_s=roll_time_constant_s(sc.controller.roll_time_constant_s,
+                                                              sc.controller.attitude),
                     airspeed_max_mps=_retuned_airspeeds(airframe, v_ref)[2])
     return replace(p, **_overrides(sc.controller.gains, "npfg_"))
 

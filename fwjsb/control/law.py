@@ -74,12 +74,20 @@ class LawSpec(Section):
                                           "point-mass model")
     inner_loops: Literal["python", "jsbsim"] | None = num(
         None, doc="6-DOF: the inner loops as JSBSim components inside fdm.run() (faster) or in Python between "
-        "steps (the reference); the two fly identical series. null: jsbsim, or python with elevator: tau")
+        "steps (the reference); the two fly identical series. null: jsbsim, or python with elevator: tau or an "
+        "autopilot's attitude controllers (attitude: ardupilot or px4)")
     gains_from: Text | None = num(None, doc="a gains file (what fwjsb tune writes), relative to the scenario's "
                                   "folder: its gains fly, this block's gains over them (docs/tuning.md)")
     roll_time_constant_s: Number | None = num(
         None, ge=0.1, le=2.0, doc="6-DOF: the bank loop designed for this first-order time constant (ArduPlane's "
-        "RLL2SRV_TCONST default 0.5, PX4's FW_R_TC 0.4); null: fwjsb's own loop (0.32 s, fwjsb/inner/design.py)")
+        "RLL2SRV_TCONST default 0.5, PX4's FW_R_TC 0.4); null: fwjsb's own loop (0.32 s, fwjsb/inner/design.py). With "
+        "attitude ardupilot or px4: that autopilot's roll time constant (RLL2SRV_TCONST, FW_R_TC)")
+    attitude: Literal["fwjsb", "ardupilot", "px4"] | None = num(
+        None, doc="6-DOF: which attitude controllers turn every law's bank and pitch into aileron and elevator: "
+        "fwjsb's own loops (fwjsb/inner/design.py), ArduPlane's AP_RollController and AP_PitchController "
+        "(fwjsb/inner/ardupilot_attitude.py) or PX4's fw_att_control with its rate controller "
+        "(fwjsb/inner/px4_attitude.py); the rudder and throttle paths are fwjsb's for all. The autopilots' "
+        "controllers run in Python (inner_loops null resolves to python). null: fwjsb")
 
     def gain_values(self, scenario, airframe, airspeed_ref_mps: float) -> dict[str, float]:
         """The gains this block flies, by its gains section's names (fwjsb tune's first trial starts there; {}:
@@ -98,7 +106,7 @@ class LawSpec(Section):
 
 
 # The keys of LawSpec that are a law's own (its name, its gains file); every other one defines the airframe's loops
-# (the guidance rate, where the inner loops run, the bank loop's design), and fwjsb compare, sweep and tune carry it
-# from the scenario file to every law they fly (fwjsb.studies.compare.law_block)
+# (the guidance rate, where the inner loops run, the bank loop's design, which attitude controllers fly), and fwjsb
+# compare, sweep and tune carry it from the scenario file to every law they fly (fwjsb.studies.compare.law_block)
 LAW_OWN_KEYS = frozenset({"law", "gains_from"})
 LOOP_KEYS = tuple(key for key in LawSpec.model_fields if key not in LAW_OWN_KEYS)

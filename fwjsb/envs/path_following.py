@@ -169,7 +169,7 @@ def policy_law(name: str, policy, description: str = "a learned policy") -> Law:
     """A Law flying `policy` (a callable: the environment's observation -> its action), so a trained policy is flown,
     checked and compared like any other law once registered: fwjsb.register_law(policy_law("my_policy", fn)), then
     `controller: {law: my_policy}` or `fwjsb compare ... --laws my_policy,l1_tecs`. Its controller block has the
-    keys every law has (guidance_rate_hz, inner_loops, roll_time_constant_s) and no gains."""
+    keys every law has (guidance_rate_hz, inner_loops, roll_time_constant_s, attitude) and no gains."""
     spec = create_model(f"{name.title().replace('_', '')}Spec", __base__=LawSpec,
                         law=(Literal[name], Field(default=name)))
     return Law(name, spec, lambda setup: _PolicyController(setup, policy), "attitude", plants=("jsbsim",),

@@ -103,3 +103,32 @@ def design(airframe: Airframe, qbar_ref_pa: float, roll_time_constant_s: float |
         roll=AxisModel(w_roll, (k_p * l_a - l_p) / (2.0 * w_roll), l_a, 0.0, -l_p),
         pitch=AxisModel(w_pitch, (a1 + k_q * a3) / (2.0 * w_pitch), a3, a2, a1),
     )
+
+
+@dataclass(frozen=True)
+class SteadyRateSurfaces:
+    """The normalised surface a steady body rate needs at a dynamic pressure: what ArduPilot's AUTOTUNE measures as a
+    rate loop's feed-forward (AP_AutoTune::update: the actuator over the achieved rate, in steady rate), and what a
+    PX4 user sets FW_RR_FF / FW_PR_FF to (the FW rate controller tuning guide: the feed-forward alone flies the
+    demanded rate)."""
+
+    aileron_per_rad_s: float  # roll right per rad/s of roll rate, normalised aileron
+    elevator_per_rad_s: float  # nose up per rad/s of pitch rate, normalised elevator (fwjsb's + is nose down)
+
+
+def steady_rate_surfaces(airframe: Airframe, qbar_ref_pa: float) -> SteadyRateSurfaces:
+    """From the axis models above, at qbar_ref (sea-level density: V is the equivalent airspeed):
+    - roll: the roll subsidence p' = L_p p + L_a a settles at p = L_a a / |L_p|, so a = |L_p| / L_a per rad/s,
+      = |C_l_p| b / (2 V C_l_da a_max);
+    - pitch: a steady pull-up at rate q needs the extra lift m V q, from alpha and from the rate itself:
+      qbar S (C_L_alpha d_alpha + C_L_q c q / 2V) = m V q; the moment stays balanced:
+      C_m_alpha d_alpha + C_m_q c q / 2V + C_m_de d_e = 0, so d_e per q = (|C_m_alpha| d_alpha / q + |C_m_q| c / 2V)
+      / |C_m_de| (normalised by e_max)."""
+    af = airframe
+    v = math.sqrt(2.0 * qbar_ref_pa / RHO_SL)
+    aileron = abs(af.cl_p) * af.span_m / (2.0 * v) / (abs(af.cl_da) * af.aileron_max_rad)
+    half_c_over_v = af.chord_m / (2.0 * v)
+    alpha_per_q = (af.mass_kg * v - qbar_ref_pa * af.wing_area_m2 * af.cl_q * half_c_over_v) / (
+        qbar_ref_pa * af.wing_area_m2 * af.cl_alpha_per_rad)
+    elevator = (abs(af.cm_alpha) * alpha_per_q + abs(af.cm_q) * half_c_over_v) / (abs(af.cm_de) * af.elevator_max_rad)
+    return SteadyRateSurfaces(aileron, elevator)

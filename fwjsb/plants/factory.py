@@ -69,7 +69,8 @@ def make_plant(sc, airframe: Airframe, throttle_direct: bool = False):
                               throttle_min=lim.throttle_min, throttle_max=lim.throttle_max,
                               pitch_limit_rad=math.radians(lim.pitch_deg), where=sc.inner_loops,
                               throttle_direct=throttle_direct,
-                              roll_time_constant_s=sc.controller.roll_time_constant_s)
+                              roll_time_constant_s=sc.controller.roll_time_constant_s,
+                              attitude=sc.controller.attitude)
     env = sc.environment
     severity, wind20 = TURBULENCE[env.turbulence]
     gust = None if env.gust is None else CosineGust(env.gust.amplitude_mps, env.gust.to_ned, env.gust.start_s,

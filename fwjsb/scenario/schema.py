@@ -498,10 +498,14 @@ class Scenario(Section):
         """Where the 6-DOF inner loops run. Default: inside JSBSim, as the components of the aircraft's
         `fwjsb inner loops` system: the same series as the Python loops, bit for bit
         (tests/test_inner_loops_fcs.py), and a faster closed loop (benchmarks/step_rate.py). Except with
-        `elevator: tau`, whose torque loop exists only in Python."""
+        `elevator: tau`, whose torque loop exists only in Python, and an autopilot's attitude controllers
+        (controller.attitude ardupilot or px4: fwjsb/inner/ardupilot_attitude.py, px4_attitude.py), written in Python
+        only."""
         if self.controller.inner_loops is not None:
             return self.controller.inner_loops
-        return "python" if self.controller.elevator_mode == "tau" else "jsbsim"
+        if self.controller.elevator_mode == "tau" or self.controller.attitude not in (None, "fwjsb"):
+            return "python"
+        return "jsbsim"
 
     def to_dict(self) -> dict:
         return self.model_dump(mode="python")
@@ -575,6 +579,16 @@ def _check_consistency(sc: Scenario) -> None:
     ctl = sc.controller
     if not kind.has_inner_loops and ctl.roll_time_constant_s is not None:
         raise InputError("controller.roll_time_constant_s", f"the {sc.plant} plant has no bank loop to design")
+    autopilot_attitude = ctl.attitude not in (None, "fwjsb")
+    if not kind.has_inner_loops and autopilot_attitude:
+        raise InputError("controller.attitude", f"the {sc.plant} plant has no attitude loops (it takes the paper's "
+                         "tau and omega directly)")
+    if kind.has_inner_loops and autopilot_attitude and ctl.inner_loops == "jsbsim":
+        raise InputError("controller.inner_loops", f"the {ctl.attitude} attitude controllers run in Python only: use "
+                         "inner_loops: python (or null)")
+    if kind.has_inner_loops and autopilot_attitude and ctl.elevator_mode == "tau":
+        raise InputError("controller.attitude", f"{ctl.attitude}'s pitch controller tracks a pitch; elevator: tau "
+                         "realises the paper's torque instead: use elevator: theta")
     if kind.has_inner_loops and ctl.elevator_mode == "tau" and ctl.inner_loops == "jsbsim":
         raise InputError("controller.inner_loops", "jsbsim runs the theta elevator loop only; with elevator: tau use "
                          "inner_loops: python (or null)")

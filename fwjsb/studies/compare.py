@@ -4,9 +4,9 @@
 
 A law other than the scenario file's own gets its own controller block (its defaults; the paper's law in its
 practical mode, the one that flies the 6-DOF airplane), keeping every key of the file's block that defines the
-airframe's loops (law_block: the guidance rate, the inner-loop placement, the bank loop's time constant; a law that
-lacks one is refused); everything else in the scenario is shared. `--set` applies to every flight after that. The
-table names the roll loop each flight flew. Writes, in DIR:
+airframe's loops (law_block: the guidance rate, the inner-loop placement, the bank loop's time constant, the attitude
+controllers; a law that lacks one is refused); everything else in the scenario is shared. `--set` applies to every
+flight after that. The table names the roll loop each flight flew. Writes, in DIR:
 comparison.parquet and comparison.md (one row per scenario and law), <scenario>.png (the ground tracks and the
 cross-track error against time, overlaid), flights/<scenario>/<law>.parquet (each time series) and comparison.rrd
 (one Rerun recording, one entity tree per scenario and law, on one timeline).
@@ -42,8 +42,8 @@ TABLE = (  # metric, column heading, digits
 def law_block(law: str, own) -> dict:
     """The controller block a law flies with when the scenario file names another law: the law's defaults, and every
     key of the file's block that defines the airframe's loops (fwjsb.control.law.LOOP_KEYS: guidance_rate_hz,
-    inner_loops, roll_time_constant_s), so that every law flies the file's loops. A key the file sets and the law's
-    block does not have is refused (InputError naming it): that law would fly other loops."""
+    inner_loops, roll_time_constant_s, attitude), so that every law flies the file's loops. A key the file sets and the
+    law's block does not have is refused (InputError naming it): that law would fly other loops."""
     from fwjsb.control.law import LOOP_KEYS
     from fwjsb.control.registry import LAWS
 
@@ -63,18 +63,22 @@ def law_block(law: str, own) -> dict:
 
 
 def roll_loop(sc) -> str:
-    """The bank loop a flight flew, for the table: the first-order time constant it was designed for
-    (controller.roll_time_constant_s), or fwjsb's own loop's equivalent one (fwjsb/inner/design.py); 'none' on a
-    plant without inner loops."""
-    from fwjsb.inner.design import ROLL_DAMPING, roll_frequency_rad_s
+    """The roll loop a flight flew, for the table: an autopilot's attitude controllers with their roll time constant
+    ("ardupilot 0.5 s", "px4 0.4 s": controller.attitude, RLL2SRV_TCONST / FW_R_TC), or fwjsb's bank loop with the
+    first-order time constant it was designed for (controller.roll_time_constant_s: "0.5 s") or its own loop's
+    equivalent one ("0.32 s (fwjsb)", fwjsb/inner/design.py); 'none' on a plant without inner loops."""
+    from fwjsb.inner.attitude import FWJSB, family_name, roll_time_constant_s
     from fwjsb.plants.factory import PLANTS
 
     if not PLANTS[sc.plant].has_inner_loops:
         return "none"
-    designed_for_s = sc.controller.roll_time_constant_s
-    if designed_for_s is None:
-        return f"{2.0 * ROLL_DAMPING / roll_frequency_rad_s(None):.2f} s (fwjsb)"
-    return f"{designed_for_s:g} s"
+    ctl = sc.controller
+    family = family_name(ctl.attitude)
+    if family != FWJSB:
+        return f"{family} {roll_time_constant_s(family, ctl.roll_time_constant_s):g} s"
+    if ctl.roll_time_constant_s is None:
+        return f"{roll_time_constant_s(None, None):.2f} s (fwjsb)"
+    return f"{ctl.roll_time_constant_s:g} s"
 
 
 def _load_for(path, law: str, overrides: list[str]):

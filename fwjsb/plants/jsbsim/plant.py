@@ -25,6 +25,7 @@ from fwjsb.core.errors import InputError, TrimError
 from fwjsb.core.memo import BoundedCache
 from fwjsb.core.states import Command, ReducedState
 from fwjsb.inner.aileron_from_bank import AileronFromBank
+from fwjsb.inner.attitude import build_attitude, family_name
 from fwjsb.inner.bank_from_yaw_rate import bank_from_yaw_rate
 from fwjsb.inner.design import design as design_inner_loops
 from fwjsb.inner.elevator_from_pitch import ElevatorFromPitch, ElevatorFromTorque
@@ -77,6 +78,9 @@ class InnerLoopSettings:
     throttle_direct: bool = False
     # the bank loop's first-order time constant (fwjsb/inner/design.py roll_frequency_rad_s); None: fwjsb's own
     roll_time_constant_s: float | None = None
+    # which attitude controllers turn bank and pitch into aileron and elevator (fwjsb/inner/attitude.py): None or
+    # "fwjsb", fwjsb's own loops; "ardupilot" or "px4", the autopilot's, in Python only
+    attitude: str | None = None
 
 
 @dataclass(frozen=True)
@@ -212,6 +216,15 @@ class JSBSimPlant:
         if inner.elevator_mode not in ("theta", "tau"):
             raise InputError("controller.elevator", f"must be theta or tau, got {inner.elevator_mode!r}")
         self._in_jsbsim = inner.where == "jsbsim"
+        # an autopilot's attitude controllers (None: fwjsb's, the loop objects above): fwjsb/inner/attitude.py
+        self._attitude = build_attitude(inner.attitude, af, qbar_ref, self.dt, inner.bank_limit_rad,
+                                        inner.roll_time_constant_s)
+        if self._attitude is not None and (self._in_jsbsim or self._use_tau):
+            if self._use_tau:
+                raise InputError("controller.attitude", f"{inner.attitude}'s pitch controller tracks a pitch; "
+                                 "elevator: tau realises the paper's torque instead: use elevator: theta")
+            raise InputError("controller.inner_loops", f"the {family_name(inner.attitude)} attitude controllers run "
+                             "in Python only: use inner_loops: python (or null)")
         if self._in_jsbsim:
             if self._use_tau:
                 raise InputError("controller.inner_loops", "jsbsim runs the theta elevator loop only; use "
@@ -320,6 +333,8 @@ class JSBSimPlant:
         self._aileron.reset()
         self._rudder.reset()
         self._pitch.reset()
+        if self._attitude is not None:
+            self._attitude.reset()
         self._cmd = Command(thrust_n=thrust, theta_d_rad=theta, tau_n_m=0.0, omega_rad_s=0.0)
         self._theta_d = theta
         self._thrust_cmd = 0.0 if self.inner.throttle_direct else thrust
@@ -602,13 +617,20 @@ class JSBSimPlant:
             phi, theta, p, q, r = phi + e_phi, theta + e_theta, p + e_p, q + e_q, r + e_r
         cmd = self._cmd
         act = self.actuators
-        act.aileron = self._aileron.update(act.phi_cmd_rad, phi, p, qbar)
+        if self._attitude is not None:
+            # an autopilot's controllers: its airspeed is the equivalent one (as its airspeed sensor reads), with
+            # EAS2TAS; it adds its own turn pitch rate, so the law's q_d (that same rate, for fwjsb's loop) is unused
+            eas = math.sqrt(2.0 * max(qbar, 0.0) / RHO_SL)
+            act.aileron, act.elevator = self._attitude.update(act.phi_cmd_rad, self._theta_d, phi, theta, p, q, eas,
+                                                              v / eas if eas > 0.1 else 1.0)
+        else:
+            act.aileron = self._aileron.update(act.phi_cmd_rad, phi, p, qbar)
+            if self._use_tau:
+                act.elevator = self._torque.update(cmd.tau_n_m, alpha, q, v, qbar)
+            else:
+                act.elevator = self._pitch.update(self._theta_d, theta, cmd.q_d_rad_s, q, qbar)
         r_turn = G0 / max(v, 1.0) * math.sin(phi) * math.cos(theta)
         act.rudder = self._rudder.update(beta, r, r_turn, p, qbar)
-        if self._use_tau:
-            act.elevator = self._torque.update(cmd.tau_n_m, alpha, q, v, qbar)
-        else:
-            act.elevator = self._pitch.update(self._theta_d, theta, cmd.q_d_rad_s, q, qbar)
         thr = self._throttle.update(self._thrust_cmd, thrust)
         lo, hi = self.inner.throttle_min, self.inner.throttle_max
         act.throttle = lo if thr < lo else (hi if thr > hi else thr)
