@@ -13,17 +13,16 @@ from fwjsb.control.ardupilot_mission import (
     EVENT_NONE,
     EVENT_PASSED,
     EVENT_REACHED,
-    MIN_CLOSED_LEGS,
     WP_RADIUS_DEFAULT_M,
     ArduPlaneMission,
     l1_distance_m,
     line_path_proportion,
     loiter_radius_m,
-    mission_waypoints,
     past_finish_line,
     turn_distance_m,
 )
 from fwjsb.control.l1 import G_MPS2, L1Params
+from fwjsb.control.mission_plan import MIN_CLOSED_LEGS, mission_waypoints
 from fwjsb.core.paths import Circle, FigureEight, Line, Waypoints
 
 V = 13.0
@@ -176,7 +175,7 @@ def test_loiter_radius_scales_with_eas2tas_squared_and_the_bank_limit_caps_it():
 
 def test_spacing_rule_on_a_circle_and_the_mission_loops_round_it():
     circle = Circle(radius_m=40.0, clockwise=True)  # 251.327 m round
-    pts = mission_waypoints(circle, l1_dist_m=20.0)  # legs <= 1.5 * 20 = 30 m: ceil(251.327 / 30) = 9 legs
+    pts = mission_waypoints(circle, lookahead_m=20.0)  # legs <= 1.5 * 20 = 30 m: ceil(251.327 / 30) = 9 legs
     assert len(pts) == 10 and pts[-1] == pts[0] == pytest.approx((40.0, 0.0))
     chords = [math.dist(a, b) for a, b in zip(pts[:-1], pts[1:], strict=True)]
     # equal arcs of 2 pi 40 / 9 = 27.925 m: chords 2 R sin(20 deg) = 27.3616 m
@@ -198,24 +197,24 @@ def test_spacing_rule_on_a_circle_and_the_mission_loops_round_it():
 
 def test_spacing_rule_on_a_figure_eight_and_small_closed_paths():
     f8 = FigureEight(half_length_m=200.0)
-    pts = mission_waypoints(f8, l1_dist_m=L1_6)
+    pts = mission_waypoints(f8, lookahead_m=L1_6)
     spacing = 1.5 * L1_6
     legs = len(pts) - 1
     assert legs == math.ceil(f8.length_m / spacing) and f8.length_m / legs <= spacing < f8.length_m / (legs - 1)
     assert pts[0] == pts[-1] == pytest.approx(f8.point(0.0))
     assert all(math.dist(a, b) <= f8.length_m / legs + 1e-9 for a, b in zip(pts[:-1], pts[1:], strict=True))
     # a circle much shorter than one spacing still gets MIN_CLOSED_LEGS legs
-    assert len(mission_waypoints(Circle(radius_m=5.0), l1_dist_m=20.0)) == MIN_CLOSED_LEGS + 1
+    assert len(mission_waypoints(Circle(radius_m=5.0), lookahead_m=20.0)) == MIN_CLOSED_LEGS + 1
     # s_start_m moves where a closed path's waypoints begin
-    shifted = mission_waypoints(Circle(radius_m=40.0), l1_dist_m=20.0, s_start_m=10.0)
+    shifted = mission_waypoints(Circle(radius_m=40.0), lookahead_m=20.0, s_start_m=10.0)
     assert shifted[0] == pytest.approx(Circle(radius_m=40.0).point(10.0)) and shifted[-1] == shifted[0]
 
 
 def test_open_paths_line_and_filleted_waypoints():
-    assert mission_waypoints(Line(length_m=500.0), l1_dist_m=L1_6) == ((0.0, 0.0), (500.0, 0.0))
+    assert mission_waypoints(Line(length_m=500.0), lookahead_m=L1_6) == ((0.0, 0.0), (500.0, 0.0))
     path = Waypoints(points_m=((0.0, 0.0), (200.0, 0.0), (200.0, 200.0)), fillet_radius_m=40.0)
-    assert mission_waypoints(path, l1_dist_m=L1_6, corners=True) == path.points_m
-    pts = mission_waypoints(path, l1_dist_m=L1_6)
+    assert mission_waypoints(path, lookahead_m=L1_6, corners=True) == path.points_m
+    pts = mission_waypoints(path, lookahead_m=L1_6)
     assert pts[0] == pytest.approx((0.0, 0.0)) and pts[-1] == pytest.approx(path.point(path.length_m))
     assert len(pts) - 1 == math.ceil(path.length_m / (1.5 * L1_6))
 
@@ -228,7 +227,7 @@ def test_bad_input_is_refused():
     with pytest.raises(ValueError):
         ArduPlaneMission([(0.0, math.nan)])
     with pytest.raises(ValueError):
-        mission_waypoints(Circle(), l1_dist_m=0.0)
+        mission_waypoints(Circle(), lookahead_m=0.0)
     # a loop whose last point is not the first goes back to the first
     assert ArduPlaneMission([(0.0, 0.0), (100.0, 0.0), (100.0, 100.0)], loop=True).loop_to == 0
 

@@ -110,7 +110,7 @@ def test_fwjsb_compare_flies_three_laws_on_three_scenarios(tmp_path):
     for law in ("flores", "l1_tecs", "npfg_tecs"):  # one entity tree per law, on one recording
         assert f"/circle-r40-calm/{law}/world/airplane" in entities
         assert f"/circle-r40-calm/{law}/telemetry/cross_track" in entities
-    assert "| circle-r40-calm | l1_tecs, retuned |" in (out / "comparison.md").read_text()
+    assert "| circle-r40-calm | l1_tecs, retuned, mission |" in (out / "comparison.md").read_text()
 
 
 def test_compare_refuses_an_unknown_law_before_flying(tmp_path):
@@ -151,7 +151,7 @@ def test_compare_flies_every_law_on_the_roll_loop_the_file_sets_and_the_table_na
     assert flown == [(law, 0.5) for law in laws], flown
     assert all(fl.status == "completed" for _, _, fl in flights)
     table = compare.markdown(compare.table(flights))
-    for label in ("flores, practical mode", "l1_tecs, retuned", "npfg_tecs, retuned"):
+    for label in ("flores, practical mode", "l1_tecs, retuned, mission", "npfg_tecs, retuned, mission"):
         assert f"| circle-r40-calm | {label} | 0.5 s |" in table, table
     plan = compare.plan_flights([SCENARIO_DIR / "circle-r40-calm.yaml"], laws, [])
     assert [compare.roll_loop(sc) for _, _, sc in plan] == ["0.32 s (fwjsb)"] * 3
@@ -196,8 +196,9 @@ def test_l1_tecs_flies_every_path_type_as_arduplane_a_loiter_or_a_waypoint_missi
     """A circle is a loiter at loiter_radius's radius; every other path a mission whose legs L1 flies one after the
     other (the waypoint index advances; on the closed figure-eight it comes round again): no tangent-line stand-in."""
     from fwjsb.airframe.model import eas2tas
-    from fwjsb.control.ardupilot_mission import l1_distance_m, loiter_radius_m, mission_waypoints
+    from fwjsb.control.ardupilot_mission import l1_distance_m, loiter_radius_m
     from fwjsb.control.l1 import MODE_LINE, MODE_LOITER_CAPTURE, MODE_LOITER_CIRCLE, MODE_TO_A, MODE_TO_B
+    from fwjsb.control.mission_plan import mission_waypoints
 
     flight = fly(PATH_FILES[path], "l1_tecs")
     df, m = flight.frame, flight.metrics
@@ -244,24 +245,27 @@ def test_navl1_lim_bank_is_arduplanes_0_when_published_the_bank_limit_when_retun
     assert (retuned.loiter_radius_m == 40.0).all(), retuned.loiter_radius_m.describe()
 
 
-def test_nav_acc_rad_is_declared_at_px4s_10_m_and_flies_nothing_without_a_mission():
-    """NAV_ACC_RAD switches a PX4 mission's legs; npfg_tecs flies every path on its curve, so the gain changes no
-    flight (every recorded column identical at 10 m and 200 m)."""
+def test_nav_acc_rad_is_declared_at_px4s_10_m_and_tune_may_search_it():
+    """NAV_ACC_RAD switches a PX4 mission's legs (tests/test_px4_mission.py flies it): PX4's 10 m in both tunings, a
+    gain in the file wins, and fwjsb tune searches 2-50 m (log)."""
     from fwjsb.airframe.model import load_airframe
 
-    sc = load_scenario(SCENARIO_DIR / "waypoints.yaml", ["controller={law: npfg_tecs}"])
-    values = sc.controller.gain_values(sc, load_airframe(str(sc.airframe_xml())), 12.87)
-    assert values["nav_acc_rad_m"] == baselines.nav_acc_rad_m(sc) == 10.0
-    a = fly("waypoints", "npfg_tecs", "duration_s=3").frame
-    b = fly("waypoints", "npfg_tecs", "controller.gains.nav_acc_rad_m=200", "duration_s=3").frame
-    assert list(a.columns) == list(b.columns) and [c for c in a.columns if not a[c].equals(b[c])] == []
+    for sets, value in ((["controller={law: npfg_tecs}"], 10.0), (["controller={law: npfg_tecs, tuning: published}"],
+                                                                  10.0),
+                        (["controller={law: npfg_tecs, gains: {nav_acc_rad_m: 30}}"], 30.0)):
+        sc = load_scenario(SCENARIO_DIR / "waypoints.yaml", sets)
+        values = sc.controller.gain_values(sc, load_airframe(str(sc.airframe_xml())), 12.87)
+        assert values["nav_acc_rad_m"] == baselines.nav_acc_rad_m(sc) == value, (sets, values)
+    extra = baselines.NpfgTecsGainsSpec.model_fields["nav_acc_rad_m"].json_schema_extra
+    assert extra["tune"] == {"low": 2.0, "high": 50.0, "scale": "log"}, extra
 
 
 @pytest.mark.parametrize("path", ("waypoints", "figure_eight"))
-def test_npfg_tecs_flies_the_curved_paths_on_their_geometry(path):
-    flight = fly(PATH_FILES[path], "npfg_tecs")
+def test_npfg_tecs_flies_the_curved_paths_on_their_geometry_in_offboard_mode(path):
+    flight = fly(PATH_FILES[path], "npfg_tecs", "controller.path_mode=offboard")
     m = flight.metrics
-    assert m["fault"] is None and m["cross_track_rms_m"] < 1.0, m["cross_track_rms_m"]
+    assert m["fault"] is None and m["cross_track_rms_m"] < 0.5, m["cross_track_rms_m"]  # 0.41 / 0.15 m measured
+    assert flight.frame.waypoint_index.isna().all()
 
 
 def test_arduplane_runs_navigation_and_tecs_at_10_hz_and_holds_the_demands_between():

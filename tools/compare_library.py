@@ -39,7 +39,8 @@ BEST_REASONS = {
 WORST_REASONS = {
     ("figure_eight", "l1_tecs"): "ArduPlane flies a curve as a waypoint mission (legs of at most 1.5 L1, "
                                  "mission_waypoints): L1 flies each leg, a chord of the curve, with no curvature "
-                                 "feed-forward, and turns at each switch",
+                                 "feed-forward, and turns at each switch (PX4's mission, npfg_tecs, flies the same "
+                                 "kind of chords with NPFG)",
     ("waypoints", "l1_tecs"): "ArduPlane flies the fillets as mission legs of at most 1.5 L1, chords of each arc, "
                               "with no curvature feed-forward",
     ("line", "flores"): "its cross-track integral (there for the circles' steady offset) rings after the approach; "

@@ -9,7 +9,8 @@ Written from the ArduPilot source, not copied from it:
 - `turn_distance_m` is AP_L1_Control::turn_distance (both overloads), `loiter_radius_m` is AP_L1_Control::loiter_radius,
   `line_path_proportion` / `past_finish_line` are Location::line_path_proportion / past_interval_finish_line
   (libraries/AP_Common/Location.cpp), `l1_distance_m` is the L1 distance update_waypoint computes.
-- `mission_waypoints` is fwjsb's own: the rule that turns a fwjsb path into the waypoint list a user would upload.
+- The waypoint list itself comes from fwjsb's own rule, shared with PX4's missions: fwjsb/control/mission_plan.py
+  (`mission_waypoints`, with L1 as the look-ahead distance).
 
 Equations (positions (north, east) in m; bearings from north, clockwise; a turn angle is positive to the right):
 
@@ -48,7 +49,7 @@ from collections.abc import Iterable
 from typing import NamedTuple
 
 from fwjsb.control.l1 import G_MPS2, VG_MIN_WAYPOINT_MPS, L1Params
-from fwjsb.core.paths import Line, Path, Waypoints
+from fwjsb.control.mission_plan import loop_restart_index
 
 Vec = tuple[float, float]  # (north, east)
 
@@ -61,12 +62,6 @@ UNKNOWN_TURN_DEG = 90.0
 FINISH_LINE_MIN_D2_M2 = 0.001
 # AP_L1_Control::loiter_radius: NAVL1_LIM_BANK is constrained to 0..89 deg
 LOITER_BANK_LIMIT_MAX_DEG = 89.0
-# mission_waypoints: legs of at most this many L1 distances of arc length, and at least this many on a closed path
-WAYPOINT_SPACING_L1 = 1.5
-MIN_CLOSED_LEGS = 4
-# ArduPlaneMission: a closed mission whose last waypoint is within this of its first repeats it (then loops to the
-# second waypoint, as a DO_JUMP to item 2 would; a jump to item 1 would fly a zero-length leg)
-SAME_POINT_M = 1e-6
 
 EVENT_NONE = 0
 EVENT_REACHED = 1  # within the acceptance distance: verify_nav_wp's "Reached waypoint"
@@ -193,13 +188,7 @@ class ArduPlaneMission:
         self.wp_radius_m = float(wp_radius_m)
         self.eas2tas = float(eas2tas)
         self.loop = bool(loop)
-        self.loop_to = 0
-        if self.loop:
-            repeats_first = len(pts) >= 2 and math.dist(pts[-1], pts[0]) < SAME_POINT_M
-            self.loop_to = 1 if repeats_first else 0
-            distinct = len(pts) - 1 if repeats_first else len(pts)
-            if distinct < 2:
-                raise ValueError("waypoints: a looping mission needs at least two distinct waypoints")
+        self.loop_to = loop_restart_index(pts) if self.loop else 0
         self.reset()
 
     def reset(self) -> None:
@@ -294,44 +283,3 @@ class ArduPlaneMission:
         if event != EVENT_NONE:
             self._advance(pos)
         return step._replace(complete=self.complete)
-
-
-def mission_waypoints(path: Path, l1_dist_m: float, spacing_l1: float = WAYPOINT_SPACING_L1, s_start_m: float = 0.0,
-                      corners: bool = False) -> tuple[Vec, ...]:
-    """The waypoint list (north, east) for flying `path` as an ArduPlane mission, given the L1 distance it will fly
-    with (`l1_distance_m` at the planned ground speed).
-
-    Rule: the path from s_start_m (to its end when open, once round when closed) is cut into n legs of equal arc
-    length, n = ceil(span / (spacing_l1 L1)) (at least 1, and at least MIN_CLOSED_LEGS on a closed path), and the
-    waypoints are the n + 1 points between them: both ends included, and on a closed path the last is the first
-    again, so that ArduPlaneMission(loop=True) flies it round and round. A Line is its two ends (ArduPlane flies a
-    straight leg as it is); `corners=True` gives a Waypoints path's own corner points, as a user would upload them.
-
-    Why about 1.5 L1: each leg should be longer than L1, so that L1's reference point lies on the leg being flown and
-    the aircraft settles on each leg before it switches (the switch comes L1 |turn| / 90 deg before a waypoint); and
-    short enough that the polygon stays close to the curve: a leg c on a turn of radius R misses the arc by the
-    sagitta c^2 / (8 R) (at most 0.28 L1^2 / R at c = 1.5 L1) and turns c / R at each waypoint. With the retuned
-    NAVL1_PERIOD of 6 s at 13 m/s (L1 = 18.6 m) on a 40 m radius: legs of <= 27.9 m, 2.4 m sagitta, 40 deg turns.
-    """
-    if not (math.isfinite(l1_dist_m) and l1_dist_m > 0.0):
-        raise ValueError(f"l1_dist_m: must be > 0, got {l1_dist_m}")
-    if not (math.isfinite(spacing_l1) and spacing_l1 > 0.0):
-        raise ValueError(f"spacing_l1: must be > 0, got {spacing_l1}")
-    if corners and isinstance(path, Waypoints):
-        return tuple((float(p[0]), float(p[1])) for p in path.points_m)
-    length = float(path.length_m)
-    if not math.isfinite(length) or length <= 0.0:
-        raise ValueError(f"path: needs a finite length, got {length}")
-    if path.closed:
-        s0, span = float(s_start_m), length
-    else:
-        s0 = min(max(float(s_start_m), 0.0), length)
-        span = length - s0
-    if isinstance(path, Line):
-        return (path.point(s0), path.point(length))
-    minimum = MIN_CLOSED_LEGS if path.closed else 1
-    legs = max(math.ceil(span / (spacing_l1 * l1_dist_m) - 1e-9), minimum)
-    points = [tuple(float(c) for c in path.point(s0 + span * k / legs)) for k in range(legs + 1)]
-    if path.closed:
-        points[-1] = points[0]  # exactly the first again (the mission loops through it)
-    return tuple(points)

@@ -7,23 +7,29 @@
   itself where that bank flies it (40 m); every other path is a waypoint mission
   (fwjsb/control/ardupilot_mission.py: ArduPlane's waypoint switching, AP_L1_Control::update_waypoint on each leg).
   A line is its two ends; any other path (figure-eight, filleted polyline, a user's curve) is cut into legs of at
-  most 1.5 L1 distances (mission_waypoints, where the rule is argued), looping on a closed path. The flight starts
-  on the first leg, from the closest point, cross-tracking (ArduPlaneMission.start_on_leg);
+  most 1.5 L1 distances (fwjsb/control/mission_plan.py mission_waypoints, where the rule is argued), looping on a
+  closed path. The flight starts on the first leg, from the closest point, cross-tracking
+  (ArduPlaneMission.start_on_leg);
 - rates: navigation and TECS's pitch and throttle (AP_TECS::update_pitch_throttle, called from Plane::update_alt)
   run at 10 Hz, as in Plane::scheduler_tasks; bank, pitch and throttle are held in between; TECS's speed filter
   (AP_TECS::update_50hz, 50 Hz in ArduPlane) at every guidance step (40 Hz by default);
 - TECS (fwjsb/control/tecs.py, AP_TECS) reads the speed rate from the accelerometer, as AP_TECS::_update_speed
   does: body-x specific force - g sin(theta).
-`npfg_tecs` is PX4 (FixedwingPositionControl in auto mode):
-- paths: NPFG (fwjsb/control/npfg.py) on every path, with its closest point, tangent and curvature;
+`npfg_tecs` is PX4 (FixedwingPositionControl / FixedWingModeManager), in one of two modes, `path_mode`:
+- `mission` (the default), PX4's AUTO_MISSION: a circle is a loiter (navigateLoiter: NPFG on the circle's closest
+  point, tangent and curvature); every other path a waypoint mission (fwjsb/control/px4_mission.py): the legs of
+  mission_plan.py's rule with NPFG's own look-ahead distance (a line is its two ends), navigateWaypoints on each leg,
+  the Navigator's switch at max(NAV_ACC_RAD, NPFG's switch distance), looping on a closed path; the flight starts on
+  the first leg;
+- `offboard`, PX4's offboard path following (FW_POSCTRL_MODE_AUTO_PATH, navigatePathTangent): NPFG (fwjsb/control/
+  npfg.py) on every path, with its closest point, tangent and curvature, as an offboard computer streaming the
+  path's setpoint and tangent would have it fly;
 - PX4's TECS (fwjsb/control/px4_tecs.py), fed, as FixedwingPositionControl::tecs_update_pitch_throttle does, an
   airspeed rate of 0 and the load factor of the roll setpoint;
 - the roll setpoint slewed at FW_PN_R_SLEW_MAX (90 deg/s) and the airspeed setpoint (NPFG's, raised for the
   minimum ground speed) clamped and slewed at 1 m/s^2 (adapt_airspeed_setpoint);
 - rate: every guidance step (PX4 runs its position controller on each local-position update, 50-100 Hz; fwjsb's
-  guidance step is 40 Hz by default);
-- no mission: NAV_ACC_RAD (gain nav_acc_rad_m), which switches a PX4 mission's legs, is declared and read by no
-  flight.
+  guidance step is 40 Hz by default), the Navigator's switch check after it.
 Both: bank goes to the roll loop, pitch to the pitch loop (with the turn's pitch-rate offset that both autopilots'
 pitch controllers add, for fwjsb's pitch loop, which does not add it itself), throttle straight to the motor: the same
 inner loops, limits and airframe as the paper's law (Command's attitude family, fwjsb/core/states.py). Which attitude
@@ -56,13 +62,21 @@ from fwjsb.control.ardupilot_mission import (
     ArduPlaneMission,
     l1_distance_m,
     loiter_radius_m,
-    mission_waypoints,
 )
 from fwjsb.control.l1 import L1Guidance, L1Params
 from fwjsb.control.l1 import bank_from_lateral_accel as l1_bank
 from fwjsb.control.law import LawOutput, LawSetup, LawSpec
-from fwjsb.control.npfg import NPFG, NPFGParams
+from fwjsb.control.mission_plan import mission_waypoints
+from fwjsb.control.npfg import NPFG, NPFGParams, time_constant_s, track_error_bound_m
 from fwjsb.control.npfg import bank_from_lateral_accel as npfg_bank
+from fwjsb.control.px4_mission import (
+    NAV_ACC_RAD_DEFAULT_M,
+    SWITCH_DISTANCE_CAP_M,
+    PX4Mission,
+    navigate_loiter,
+    navigate_waypoints,
+    npfg_lookahead_m,
+)
 from fwjsb.control.px4_tecs import PX4TECS, PX4AirspeedSetpoint, PX4SlewRate, PX4TECSParams
 from fwjsb.control.references import altitude_demand_m
 from fwjsb.control.tecs import TECS, TECSParams
@@ -83,8 +97,6 @@ ARDUPLANE_NAV_PERIOD_S = 0.1
 PX4_ROLL_SLEW_DEG_S = 90.0
 # AP_L1_Control.cpp var_info: NAVL1_LIM_BANK's default (0: the loiter radius scaled by EAS2TAS^2)
 NAVL1_LIM_BANK_DEFAULT_DEG = 0.0
-# navigator_params.c: NAV_ACC_RAD's default
-NAV_ACC_RAD_DEFAULT_M = 10.0
 
 
 # --------------------------------------------------------------------------------------------------
@@ -148,10 +160,10 @@ class NpfgTecsGainsSpec(Px4TecsGainsSpec):
     npfg_damping: Number | None = num(None, gt=0.0, le=1.0, doc="NPFG_DAMPING", tune=(0.5, 1.0, "linear"))
     npfg_roll_time_constant_s: Number | None = num(None, ge=0.0, le=5.0, doc="NPFG_ROLL_TC")
     nav_acc_rad_m: Number | None = num(
-        None, ge=0.05, le=200.0,
-        doc="NAV_ACC_RAD, PX4's acceptance radius: missions only (Navigator::get_acceptance_radius switches a leg at "
-        "max(NAV_ACC_RAD, NPFG's switch distance)); npfg_tecs flies every path on its exact curve, no mission, so "
-        "no flight reads it yet; null: PX4's default 10 m")
+        None, ge=0.05, le=200.0, tune=(2.0, 50.0, "log"),
+        doc="NAV_ACC_RAD, PX4's acceptance radius: path_mode mission, every path but a circle (the Navigator switches "
+        "a leg within max(NAV_ACC_RAD, NPFG's switch distance NPFG_SW_DST_MLT e_b) of its item, "
+        "Navigator::get_acceptance_radius); null: PX4's default 10 m")
 
 
 class _AutopilotSpec(LawSpec):
@@ -161,8 +173,13 @@ class _AutopilotSpec(LawSpec):
         "guidance period chosen on the calm R = 40 m circle (docs/laws.md)")
 
     @property
+    def flies(self) -> str:
+        """How the autopilot is handed the path: "mission" (its AUTO mode's loiters and waypoint missions)."""
+        return "mission"
+
+    @property
     def label(self) -> str:
-        return f"{self.law}, {self.tuning}"
+        return f"{self.law}, {self.tuning}, {self.flies}"
 
 
 class L1TecsSpec(_AutopilotSpec):
@@ -178,10 +195,20 @@ class L1TecsSpec(_AutopilotSpec):
 
 
 class NpfgTecsSpec(_AutopilotSpec):
-    """controller.law: npfg_tecs, PX4 in auto mode: NPFG guidance and PX4's TECS, with PX4's setpoint slews."""
+    """controller.law: npfg_tecs, PX4: NPFG guidance on a mission's loiters and legs (path_mode mission) or on the
+    exact path (offboard), and PX4's TECS, with PX4's setpoint slews."""
 
     law: Literal["npfg_tecs"] = "npfg_tecs"
     gains: NpfgTecsGainsSpec = Field(default_factory=NpfgTecsGainsSpec)
+    path_mode: Literal["mission", "offboard"] = num(
+        "mission", doc="mission: PX4's mission mode (a circle a loiter, navigateLoiter; any other path a waypoint "
+        "mission of legs <= 1.5 NPFG look-ahead distances flown with navigateWaypoints, switched at the acceptance "
+        "radius: fwjsb/control/px4_mission.py); offboard: PX4's offboard path following (navigatePathTangent), NPFG "
+        "on the path's own closest point, tangent and curvature, every path")
+
+    @property
+    def flies(self) -> str:
+        return self.path_mode
 
     def gain_values(self, scenario, airframe, airspeed_ref_mps: float) -> dict[str, float]:
         return {**_values(self.gains, {"npfg_": npfg_params(scenario, airframe, airspeed_ref_mps),
@@ -342,7 +369,10 @@ NpfgTecsDiagnostics = NamedTuple("NpfgTecsDiagnostics", [  # noqa: UP014
     ("npfg_period_s", float), ("airspeed_setpoint_mps", float), ("altitude_reference_m", float),
     ("height_rate_setpoint_mps", float), ("ste_rate_setpoint_w_per_kg", float), ("ste_rate_estimate_w_per_kg", float),
     ("seb_rate_setpoint_w_per_kg", float), ("seb_rate_estimate_w_per_kg", float), ("throttle_demand", float),
-    ("throttle_integrator", float), ("pitch_integrator_rad", float), ("underspeed_ratio", float)])
+    ("throttle_integrator", float), ("pitch_integrator_rad", float), ("underspeed_ratio", float),
+    # the mission (NaN on a loiter and in offboard mode): the current item, the acceptance radius, navigateWaypoints'
+    # case (px4_mission.NAV_LINE, NAV_TO_START, NAV_TO_END, NAV_LOITER after the last item)
+    ("waypoint_index", float), ("acceptance_radius_m", float), ("px4_nav", float)])
 
 
 class _Demands(NamedTuple):
@@ -496,16 +526,22 @@ class L1TecsLaw(_AutopilotLaw):
 
 
 class NpfgTecsLaw(_AutopilotLaw):
-    """PX4 in auto mode (module docstring): NPFG, PX4's TECS and the setpoint slews, every guidance step."""
+    """PX4 (module docstring): NPFG in mission or offboard mode, PX4's TECS and the setpoint slews, every guidance
+    step."""
 
     diagnostics = NpfgTecsDiagnostics
 
-    def __init__(self, setup: LawSetup, npfg: NPFGParams, tecs: PX4TECSParams):
+    def __init__(self, setup: LawSetup, npfg: NPFGParams, tecs: PX4TECSParams, path_mode: str = "mission",
+                 nav_acc_rad_m: float = NAV_ACC_RAD_DEFAULT_M):
         super().__init__(setup, None)
         self.npfg = NPFG(npfg)
         self.tecs = PX4TECS(tecs, self.period_s)
         self.roll_slew = PX4SlewRate(math.radians(PX4_ROLL_SLEW_DEG_S))
         self.airspeed_setpoint = PX4AirspeedSetpoint(tecs)
+        self.path_mode = path_mode
+        self.nav_acc_rad_m = nav_acc_rad_m  # NAV_ACC_RAD
+        self.mission: PX4Mission | None = None
+        self.switch_distance_m = NAN  # NPFG's switchDistance(500) after the last step: what navigateWaypoints reads
 
     def reset(self, st: ReducedState) -> None:
         super().reset(st)
@@ -515,14 +551,47 @@ class NpfgTecsLaw(_AutopilotLaw):
                         self._start_throttle(st, p.throttle_min, p.throttle_max), st.phi_rad)
         self.roll_slew.set(st.phi_rad)
         self.airspeed_setpoint.reset(st.v_mps)
+        self.mission = None
+        if self.path_mode == "mission" and not isinstance(self.path, Circle):
+            self.mission = self._plan_mission()
+            # before the first step there is no published bound: NPFG's at the nominal period
+            prm = self.npfg.params
+            bound = track_error_bound_m(st.ground_speed_mps, time_constant_s(prm.period_s, prm.damping))
+            self.switch_distance_m = self.npfg.switch_distance_m(SWITCH_DISTANCE_CAP_M, bound)
+
+    def _plan_mission(self) -> PX4Mission:
+        """The items a user would upload (mission_waypoints with NPFG's look-ahead at the reference airspeed, a line
+        as its ends), from the closest point on; the flight starts on the first leg (px4_mission.py)."""
+        points = mission_waypoints(self.path, npfg_lookahead_m(self.npfg.params, self.v_ref), s_start_m=self.s)
+        return PX4Mission(points, self.nav_acc_rad_m, loop=self.path.closed)
+
+    def _setpoint(self, s: float, pos, vg):
+        """(point, unit tangent, curvature) for NPFG: the path's own at the closest point (offboard, and a circle,
+        which is navigateLoiter's formula), or the mission's leg as navigateWaypoints makes it."""
+        if self.mission is None:
+            x, y, psi_f, curvature = self.path.geometry(s)
+            return (x, y), (math.cos(psi_f), math.sin(psi_f)), curvature, NAN
+        if self.mission.complete:  # the Navigator's loiter at the last item
+            centre, radius, clockwise = self.mission.loiter()
+            sp = navigate_loiter(centre, radius, clockwise, pos, vg)
+        else:
+            a, b = self.mission.leg()
+            sp = navigate_waypoints(a, b, pos, self.switch_distance_m)
+        return sp.point_ne, sp.unit_tangent_ne, sp.curvature_per_m, float(sp.nav)
 
     def _navigate(self, st: ReducedState, s: float) -> _Demands:
         pos, vg = (st.x_m, st.y_m), self._ground_velocity(st)
         # the horizontal wind, as an autopilot's EKF estimates it: ground velocity minus air velocity
         va = air_velocity_ne(st)
         wind = (vg[0] - va[0], vg[1] - va[1])
-        x, y, psi_f, curvature = self.path.geometry(s)
-        out = self.npfg.guide(pos, vg, wind, self.v_ref, (x, y), (math.cos(psi_f), math.sin(psi_f)), curvature)
+        point, tangent, curvature, nav = self._setpoint(s, pos, vg)
+        out = self.npfg.guide(pos, vg, wind, self.v_ref, point, tangent, curvature)
+        target, acceptance = NAN, NAN
+        if self.mission is not None:
+            # FixedwingPositionControl publishes switchDistance(500); the Navigator then checks the current item
+            self.switch_distance_m = self.npfg.switch_distance_m(SWITCH_DISTANCE_CAP_M, out.track_error_bound_m)
+            step = self.mission.update(pos, self.switch_distance_m)
+            target, acceptance = float(step.target_index), step.acceptance_m
         bank_demand = npfg_bank(out.lateral_accel_mps2, self.bank_limit_rad)
         bank = self.roll_slew.update(bank_demand, self.period_s)
         # adapt_airspeed_setpoint: NPFG's setpoint (raised where the minimum ground speed needs it), clamped, slewed
@@ -535,7 +604,7 @@ class NpfgTecsLaw(_AutopilotLaw):
                    out.lookahead_angle_rad, out.feasibility, out.period_s, airspeed_sp, t.altitude_reference_m,
                    t.height_rate_setpoint_mps, t.ste_rate_setpoint, t.ste_rate_estimate, t.seb_rate_setpoint,
                    t.seb_rate_estimate, t.throttle, t.throttle_integrator, t.pitch_integrator_rad,
-                   t.underspeed_ratio)
+                   t.underspeed_ratio, target, acceptance, nav)
         return _Demands(bank, t.pitch_rad, t.throttle, t.height_rate_setpoint_mps, lateral)
 
 
@@ -572,7 +641,7 @@ def navl1_lim_bank_deg(sc) -> float:
 
 def nav_acc_rad_m(sc) -> float:
     """NAV_ACC_RAD: the scenario's gain, else PX4's default (both tunings). Read by missions only
-    (Navigator::get_acceptance_radius); npfg_tecs flies no mission, so no flight reads it."""
+    (Navigator::get_acceptance_radius: path_mode mission, every path but a circle)."""
     value = sc.controller.gains.nav_acc_rad_m
     return NAV_ACC_RAD_DEFAULT_M if value is None else value
 
@@ -586,7 +655,8 @@ def build_l1_tecs(setup: LawSetup) -> L1TecsLaw:
 def build_npfg_tecs(setup: LawSetup) -> NpfgTecsLaw:
     sc = setup.scenario
     return NpfgTecsLaw(setup, npfg_params(sc, setup.airframe, setup.airspeed_ref_mps),
-                       px4_tecs_params(sc, setup.airframe, setup.airspeed_ref_mps))
+                       px4_tecs_params(sc, setup.airframe, setup.airspeed_ref_mps), sc.controller.path_mode,
+                       nav_acc_rad_m(sc))
 
 
 def check(sc) -> None:

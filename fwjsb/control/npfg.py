@@ -26,7 +26,8 @@ followed is the 2025 split throughout: the feedback's p-gain comes from the nomi
 (AirspeedDirectionController's, set by FwLateralLongitudinalControl), where npfg.cpp took it from the adapted
 period; the two differ only while the period is adapted (the roll-time-constant lower bound above NPFG_PERIOD).
 
-Left out: the waypoint-specific "fly to A first" logic and the loiter/line wrappers; roll slew-rate limiting
+Elsewhere: the mission's leg and loiter wrappers (navigateWaypoints with its "fly to A first" case, navigateLoiter)
+are fwjsb/control/px4_mission.py. Left out: roll slew-rate limiting
 (FW_PN_R_SLEW_MAX: fwjsb/control/baselines.py applies it after NPFG, as FixedwingPositionControl does); wind-excess
 regulation (NPFG_WIND_REG: the branch of NPFG::refAirVelocity that raises the airspeed to hold the bearing when only
 airspeed_max can; newer PX4 dropped it), so an infeasible bearing at the reference airspeed goes straight to the
