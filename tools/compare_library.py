@@ -149,8 +149,11 @@ def library_table(files, flights) -> str:
         kind = sc.path.type if sc.sensors.preset == "none" else "sensed"
         verdicts.append(f"- **{sc.name}**: {verdict(rows, kind, paper_mode)}.")
         groups.setdefault(group(sc), []).append(ranking(rows)[1])
-    return ("\n".join(lines) + "\n\nVerdicts, from the numbers above (`tools.compare_library.verdict`):\n\n"
-            + "\n".join(verdicts) + "\n\n" + summary(groups))
+    loops = " and ".join(f"the {loop} roll loop" for loop in sorted(set(df.roll_loop)))
+    return ("\n".join(lines) + "\n\nVerdicts, from the numbers above (`tools.compare_library.verdict`), every "
+            f"flight on {loops} and each law in the mode its label names "
+            "(the roll-loop study in docs/laws.md flies the same library on the autopilots' own attitude "
+            "controllers):\n\n" + "\n".join(verdicts) + "\n\n" + summary(groups))
 
 
 GROUPS = ("calm circles", "circles in wind, gusts or turbulence", "the figure-eight", "the filleted waypoints",

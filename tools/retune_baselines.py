@@ -15,6 +15,7 @@ the constants are what this search picks.
 
 from __future__ import annotations
 
+import json
 import sys
 from pathlib import Path
 
@@ -30,17 +31,16 @@ GRID = {"l1_tecs": ("l1_period_s", (17.0, 14.0, 12.0, 10.0, 8.0, 6.0, 5.0, 4.0))
 MAX_BANK_LIMIT_FRACTION = 0.05
 
 
-def fly(law: str, key: str, period: float, roll_time_constant_s: float | None = None) -> dict:
-    loop = "" if roll_time_constant_s is None else f", roll_time_constant_s: {roll_time_constant_s}"
-    sc = load_scenario(SCENARIO, [f"controller={{law: {law}, tuning: retuned{loop}, gains: {{{key}: {period}}}}}"])
-    return run(sc).metrics
+def fly(law: str, key: str, period: float, loop: dict | None = None) -> dict:
+    block = {"law": law, "tuning": "retuned", **(loop or {}), "gains": {key: period}}
+    return run(load_scenario(SCENARIO, [f"controller={json.dumps(block)}"])).metrics
 
 
-def search(law: str, roll_time_constant_s: float | None = None) -> tuple[float, float, list[tuple[float, dict]]]:
-    """(best period, chosen period, the flights), on fwjsb's roll loop or on one designed for roll_time_constant_s
-    (tools/roll_loop_study.py)."""
+def search(law: str, loop: dict | None = None) -> tuple[float, float, list[tuple[float, dict]]]:
+    """(best period, chosen period, the flights), on fwjsb's roll loop or on the one `loop`'s controller keys name
+    (controller.attitude, roll_time_constant_s: tools/roll_loop_study.py)."""
     key, periods = GRID[law]
-    rows = [(p, fly(law, key, p, roll_time_constant_s)) for p in periods]
+    rows = [(p, fly(law, key, p, loop)) for p in periods]
     ok = [(m["cross_track_rms_m"], p) for p, m in rows if m["fault"] is None
           and not m["bank_saturation_fraction"] > MAX_BANK_LIMIT_FRACTION]
     best = min(ok)[1]

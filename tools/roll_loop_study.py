@@ -1,20 +1,21 @@
-"""How much of each law's result belongs to fwjsb's fast roll loop: the library flown on three bank loops.
+"""How much of each law's result belongs to fwjsb's fast roll loop: the library flown on three attitude loops.
 
-    python -m tools.roll_loop_study           # fly it (~7 min) and print the tables
+    python -m tools.roll_loop_study           # fly it (~10 min) and print the tables
     python -m tools.roll_loop_study --write   # and rewrite docs/laws.md's "roll-loop" block
 
-Every law's bank command goes into fwjsb's bank loop (fwjsb/inner/design.py), whose response is close to a first
-order of 0.32 s. The autopilots' own attitude controllers are slower: ArduPlane's AP_RollController has the time
-constant RLL2SRV_TCONST (default 0.5 s), PX4's FW rate controller FW_R_TC (default 0.4 s). fwjsb does not fly their
-rate controllers; it designs its own bank loop to their time constants instead (controller.roll_time_constant_s,
-the same design rule, another bandwidth), which is the part of their behaviour a guidance law sees.
+Every law's bank and pitch commands go by default into fwjsb's loops (fwjsb/inner/design.py), whose bank response
+is close to a first order of 0.32 s. The autopilots' own attitude controllers are slower: ArduPlane's
+AP_RollController has the time constant RLL2SRV_TCONST (default 0.5 s), PX4's fw_att_control FW_R_TC (0.4 s).
+controller.attitude flies those controllers themselves (fwjsb/inner/ardupilot_attitude.py, px4_attitude.py), for
+every law of a comparison.
 
 Two tables: (1) the baselines' retune search (tools/retune_baselines.py: the guidance period on the calm R = 40 m
 circle) rerun on each loop, so that it says which period belongs to which loop; (2) the scenario library (the paper's
 law's 6-DOF files, as tools/compare_library.py flies it) by every law on each loop, the baselines with fwjsb's
 retuned periods and with the periods the search chose on that loop; cross-track RMS after each file's settling
-window. The retuned constants in fwjsb/control/baselines.py are the ones for fwjsb's loop. The paper's law keeps its
-gains on every loop (its tuning is another study).
+window (the printed law's two files left out: their elevator takes the paper's torque, which no autopilot's pitch
+controller does). The retuned constants in fwjsb/control/baselines.py are the ones for fwjsb's loop. The paper's law
+keeps its gains on every loop (its tuning is another study).
 """
 
 from __future__ import annotations
@@ -31,26 +32,28 @@ from tools.compare_library import GROUPS, LAWS, group, library_files, ranking
 from tools.retune_baselines import GRID, search
 
 DOC = Path(__file__).resolve().parents[1] / "docs" / "laws.md"
-LOOPS = ((None, "fwjsb's loop (0.32 s)"), (0.4, "PX4 FW_R_TC 0.4 s"), (0.5, "ArduPlane RLL2SRV_TCONST 0.5 s"))
+# (the controller keys of the loop, its name): fwjsb's, then the autopilots' own attitude controllers
+LOOPS = (({}, "fwjsb's loop (0.32 s)"), ({"attitude": "px4"}, "PX4's attitude controllers (FW_R_TC 0.4 s)"),
+         ({"attitude": "ardupilot"}, "ArduPlane's attitude controllers (RLL2SRV_TCONST 0.5 s)"))
 
 
-def _set(tc: float | None, periods: dict[str, float] | None = None) -> list[str]:
-    loop = [] if tc is None else [f"controller.roll_time_constant_s={tc}"]
-    return loop + [f"controller.gains.{GRID[law][0]}={period}" for law, period in (periods or {}).items()]
+def _set(loop: dict, periods: dict[str, float] | None = None) -> list[str]:
+    return ([f"controller.{key}={value}" for key, value in loop.items()]
+            + [f"controller.gains.{GRID[law][0]}={period}" for law, period in (periods or {}).items()])
 
 
 def _cell(x: float) -> str:
     return "fault" if x == math.inf else f"{x:.3g}"
 
 
-def retunes() -> dict[float | None, dict[str, tuple[float, float, dict]]]:
-    """loop -> law -> (lowest-RMS period, chosen period, the chosen period's metrics)."""
+def retunes() -> dict[str, dict[str, tuple[float, float, dict]]]:
+    """loop name -> law -> (lowest-RMS period, chosen period, the chosen period's metrics)."""
     out = {}
-    for tc, _ in LOOPS:
-        out[tc] = {}
+    for loop, name in LOOPS:
+        out[name] = {}
         for law in GRID:
-            best, chosen, flights = search(law, tc)
-            out[tc][law] = (best, chosen, dict(flights)[chosen])
+            best, chosen, flights = search(law, loop)
+            out[name][law] = (best, chosen, dict(flights)[chosen])
     return out
 
 
@@ -58,16 +61,22 @@ def columns(found) -> list[tuple[str, list[str]]]:
     """(heading, overrides): fwjsb's loop with its retuned periods, then each slower loop with the same periods and
     with the periods the search chose on it."""
     cols = [(LOOPS[0][1], [])]
-    for tc, name in LOOPS[1:]:
-        own = {law: found[tc][law][1] for law in GRID}
-        cols += [(f"{name}, fwjsb's periods", _set(tc)),
-                 (f"{name}, its periods ({', '.join(f'{p:g}' for p in own.values())} s)", _set(tc, own))]
+    for loop, name in LOOPS[1:]:
+        own = {law: found[name][law][1] for law in GRID}
+        cols += [(f"{name}, fwjsb's periods", _set(loop)),
+                 (f"{name}, its periods ({', '.join(f'{p:g}' for p in own.values())} s)", _set(loop, own))]
     return cols
+
+
+def study_files() -> list:
+    """The library but the printed law's files: its paper mode drives the elevator with the paper's torque
+    (elevator: tau), which an autopilot's pitch controller does not take."""
+    return [p for p in library_files() if getattr(load_scenario(p).controller, "mode", None) != "paper"]
 
 
 def library_flights(cols) -> dict[tuple[str, str], list[dict]]:
     """(scenario, law) -> the flight's metrics in each column."""
-    files = library_files()
+    files = study_files()
     rows: dict[tuple[str, str], list[dict]] = {}
     for _, overrides in cols:
         for _, law, flight in fly_all(files, LAWS, overrides):
@@ -85,7 +94,7 @@ def winners_by_loop(cols, flights) -> str:
     """Which law wins each kind of flight on each loop, by compare_library's ranking (best or within 15 %), and
     whether the winner holds across the loops. The slower loops are read in their "its periods" columns: each
     baseline with the guidance period the retune search chose on that loop (the fair reading of a slower loop)."""
-    kinds = {sc.name: group(sc) for sc in map(load_scenario, library_files())}
+    kinds = {sc.name: group(sc) for sc in map(load_scenario, study_files())}
     fair = [0] + [i for i, (head, _) in enumerate(cols) if "its periods" in head]
     tallies = []  # per fair column: kind -> law -> count of files it wins or ties
     for i in fair:
@@ -130,8 +139,8 @@ def retune_table(found) -> str:
     out = ["| law | roll loop | lowest-RMS period (s) | chosen (s) | RMS at the chosen (m) | bank limit hit |",
            "|---|---|---:|---:|---:|---:|"]
     for law in GRID:
-        for tc, name in LOOPS:
-            best, chosen, m = found[tc][law]
+        for _, name in LOOPS:
+            best, chosen, m = found[name][law]
             out.append(f"| {law} | {name} | {best:g} | {chosen:g} | {m['cross_track_rms_m']:.3f} | "
                        f"{m['bank_saturation_fraction']:.3f} |")
     return "\n".join(out)
