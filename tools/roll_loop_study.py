@@ -35,6 +35,8 @@ DOC = Path(__file__).resolve().parents[1] / "docs" / "laws.md"
 # (the controller keys of the loop, its name): fwjsb's, then the autopilots' own attitude controllers
 LOOPS = (({}, "fwjsb's loop (0.32 s)"), ({"attitude": "px4"}, "PX4's attitude controllers (FW_R_TC 0.4 s)"),
          ({"attitude": "ardupilot"}, "ArduPlane's attitude controllers (RLL2SRV_TCONST 0.5 s)"))
+SHORT = ("fwjsb's loop", "PX4's controllers", "ArduPlane's controllers")  # the same loops, in the README's sentence
+README = DOC.parents[1] / "README.md"
 
 
 def _set(loop: dict, periods: dict[str, float] | None = None) -> list[str]:
@@ -90,10 +92,11 @@ def library_rows(flights) -> dict[tuple[str, str], list[float]]:
             for key, ms in flights.items()}
 
 
-def winners_by_loop(cols, flights) -> str:
+def winners_by_loop(cols, flights) -> tuple[str, str]:
     """Which law wins each kind of flight on each loop, by compare_library's ranking (best or within 15 %), and
     whether the winner holds across the loops. The slower loops are read in their "its periods" columns: each
-    baseline with the guidance period the retune search chose on that loop (the fair reading of a slower loop)."""
+    baseline with the guidance period the retune search chose on that loop (the fair reading of a slower loop).
+    Returns the table and the README's sentence."""
     kinds = {sc.name: group(sc) for sc in map(load_scenario, study_files())}
     fair = [0] + [i for i, (head, _) in enumerate(cols) if "its periods" in head]
     tallies = []  # per fair column: kind -> law -> count of files it wins or ties
@@ -106,6 +109,7 @@ def winners_by_loop(cols, flights) -> str:
         tallies.append(tally)
     lines = ["| kind of flight (files) | " + " | ".join(cols[i][0] for i in fair) + " | winner |",
              "|---|" + "---|" * len(fair) + "---|"]
+    said = []
     for kind in (k for k in GROUPS if k in kinds.values()):
         n = sum(1 for k in kinds.values() if k == kind)
         tops = []
@@ -117,9 +121,15 @@ def winners_by_loop(cols, flights) -> str:
             tops.append(tuple(top))
             cells.append(", ".join(f"{law} {c}" for law, c in sorted(counts.items(), key=lambda kv: -kv[1]) if c)
                          or "-")
-        held = "holds on every loop" if len(set(tops)) == 1 else "depends on the loop"
+        kept = sorted(set.intersection(*map(set, tops)))  # best (or tied for best) on every loop
+        held = f"{' and '.join(kept)} on every loop" if kept else "depends on the loop"
         lines.append(f"| {kind} ({n}) | " + " | ".join(cells) + f" | {held} |")
-    return "\n".join(lines)
+        said.append(f"{kind} ({n}): " + (held if kept else "depends on the loop (" + ", ".join(
+            f"{' and '.join(top) or 'none'} on {loop}" for top, loop in zip(tops, SHORT, strict=True)) + ")"))
+    sentence = ("Who wins each kind of flight (best or tied within 15 %, the tally's rule) on fwjsb's loop and on "
+                "the autopilots' own attitude controllers, each baseline with the guidance period chosen on that "
+                "loop (`python -m tools.roll_loop_study`): " + "; ".join(said) + ".")
+    return "\n".join(lines), sentence
 
 
 def library_table(cols, rows) -> str:
@@ -150,14 +160,15 @@ def main(argv: list[str]) -> None:
     found = retunes()
     cols = columns(found)
     flights = library_flights(cols)
+    winners, sentence = winners_by_loop(cols, flights)
     text = (retune_table(found) + "\n\nThe library on each loop (cross-track RMS, m):\n\n"
             + library_table(cols, library_rows(flights))
             + "\n\nWho wins each kind of flight on each loop (files won or tied within 15 %, as the README's "
-            "tally counts them; the slower loops with the periods chosen on them):\n\n"
-            + winners_by_loop(cols, flights))
-    print(text)
+            "tally counts them; the slower loops with the periods chosen on them):\n\n" + winners)
+    print(text + "\n\n" + sentence)
     if "--write" in argv:
-        print(("updated " if replace_block(DOC, "roll-loop", text) else "unchanged ") + str(DOC))
+        for doc, block, body in ((DOC, "roll-loop", text), (README, "roll-loop-verdict", sentence)):
+            print(("updated " if replace_block(doc, block, body) else "unchanged ") + str(doc))
 
 
 if __name__ == "__main__":
