@@ -157,31 +157,22 @@ def test_compare_flies_every_law_on_the_roll_loop_the_file_sets_and_the_table_na
     assert [compare.roll_loop(sc) for _, _, sc in plan] == ["0.32 s (fwjsb)"] * 3
 
 
-def test_compare_refuses_in_one_line_a_law_that_cannot_fly_the_files_loops(tmp_path):
+def test_a_law_whose_block_is_not_a_lawspec_is_refused_at_registration_so_every_law_has_the_loops_keys():
+    """compare, sweep and tune carry every loop key (LOOP_KEYS) to every law: a plug-in's block that is a bare Section
+    (no guidance_rate_hz, attitude, ...) is refused by register in one line, before any flight can meet it."""
     from typing import Literal
 
     from fwjsb.control import registry
-    from fwjsb.core.errors import InputError
+    from fwjsb.control.law import LOOP_KEYS
     from fwjsb.core.spec import Section
-    from fwjsb.studies import compare
 
     class LooplessSpec(Section):  # a plug-in's block without the LawSpec keys
         law: Literal["loopless"] = "loopless"
 
-    f = tmp_path / "calm-roll.yaml"
-    f.write_text((SCENARIO_DIR / "circle-r40-calm.yaml").read_text().replace(
-        "controller: {mode: practical}", "controller: {mode: practical, roll_time_constant_s: 0.5}"))
-    registry.register(registry.Law("loopless", LooplessSpec, lambda setup: None, "attitude", plants=("jsbsim",)))
-    try:
-        with pytest.raises(InputError) as e:
-            compare.plan_flights([f], ["flores", "loopless"], [])
-        assert str(e.value) == ("--laws loopless: controller.roll_time_constant_s: the file sets it and loopless's "
-                                "controller block has no such key: loopless cannot fly the loops flores flies")
-        with pytest.raises(InputError, match="--set controller.roll_time_constant_s: loopless's controller block has"):
-            compare.plan_flights([SCENARIO_DIR / "circle-r40-calm.yaml"], ["flores", "loopless"],
-                                 ["controller.roll_time_constant_s=0.5"])
-    finally:
-        registry.unregister("loopless")
+    with pytest.raises(ValueError, match=r"^LooplessSpec must subclass fwjsb.LawSpec with law: Literal\['loopless'\]"):
+        registry.register(registry.Law("loopless", LooplessSpec, lambda setup: None, "attitude", plants=("jsbsim",)))
+    assert "loopless" not in registry.LAWS
+    assert all(key in law.spec.model_fields for law in registry.LAWS.values() for key in LOOP_KEYS)
 
 
 # --------------------------------------------------------------------------------------------------

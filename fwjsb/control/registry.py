@@ -68,9 +68,10 @@ def register(law: Law) -> None:
         raise TypeError(f"register() takes a fwjsb Law, got {type(law).__name__}")
     if not isinstance(law.name, str) or not MODULE_NAME.fullmatch(law.name) or "." in law.name:
         raise ValueError(f"a law's name is a word of letters, digits and _, got {law.name!r}")
-    if "law" not in law.spec.model_fields:
-        raise ValueError(f"{law.spec.__name__} must subclass fwjsb.LawSpec with law: Literal[{law.name!r}] = "
-                         f"{law.name!r}")
+    # a LawSpec subclass has every key of the airframe's loops (LOOP_KEYS), which compare, sweep and tune carry to it
+    if not (isinstance(law.spec, type) and issubclass(law.spec, LawSpec) and "law" in law.spec.model_fields):
+        raise ValueError(f"{getattr(law.spec, '__name__', law.spec)!s:.60} must subclass fwjsb.LawSpec with "
+                         f"law: Literal[{law.name!r}] = {law.name!r}")
     if law.command not in COMMAND_FIELDS:
         raise ValueError(f"{law.name}: command must be one of {', '.join(COMMAND_FIELDS)}, got {law.command!r}")
     if law.name in BUILT_IN:

@@ -5,7 +5,7 @@
 A law other than the scenario file's own gets its own controller block (its defaults; the paper's law in its
 practical mode, the one that flies the 6-DOF airplane), keeping every key of the file's block that defines the
 airframe's loops (law_block: the guidance rate, the inner-loop placement, the bank loop's time constant, the attitude
-controllers; a law that lacks one is refused); everything else in the scenario is shared. `--set` applies to every
+controllers; every law's block has them); everything else in the scenario is shared. `--set` applies to every
 flight after that. The table names the roll loop each flight flew. Writes, in DIR:
 comparison.parquet and comparison.md (one row per scenario and law), <scenario>.png (the ground tracks and the
 cross-track error against time, overlaid), flights/<scenario>/<law>.parquet (each time series) and comparison.rrd
@@ -42,23 +42,14 @@ TABLE = (  # metric, column heading, digits
 def law_block(law: str, own) -> dict:
     """The controller block a law flies with when the scenario file names another law: the law's defaults, and every
     key of the file's block that defines the airframe's loops (fwjsb.control.law.LOOP_KEYS: guidance_rate_hz,
-    inner_loops, roll_time_constant_s, attitude), so that every law flies the file's loops. A key the file sets and the
-    law's block does not have is refused (InputError naming it): that law would fly other loops."""
+    inner_loops, roll_time_constant_s, attitude), so that every law flies the file's loops. Every law's block has them:
+    fwjsb.control.registry.register takes only LawSpec subclasses."""
     from fwjsb.control.law import LOOP_KEYS
-    from fwjsb.control.registry import LAWS
 
     block: dict = {"law": law}
     if law == "flores":
         block["mode"] = "practical"
-    fields = LAWS[law].spec.model_fields if law in LAWS else {}
-    for key in LOOP_KEYS:
-        value = getattr(own, key, None)
-        if value is None:
-            continue
-        if key not in fields:
-            raise InputError(f"controller.{key}", f"the file sets it and {law}'s controller block has no such key: "
-                             f"{law} cannot fly the loops {own.law} flies")
-        block[key] = value
+    block.update({key: getattr(own, key) for key in LOOP_KEYS if getattr(own, key) is not None})
     return block
 
 
@@ -98,8 +89,7 @@ def _load_for(path, law: str, overrides: list[str]):
 def scenario_for(path, law: str, overrides: list[str]):
     """The scenario flown by `law`: its own controller block when the file names another law. A `--set` under
     controller. goes to the laws whose block has that key (controller.gains.l1_period_s to l1_tecs only); one of the
-    loops' keys (LOOP_KEYS) goes to every law, and a law without it is refused."""
-    from fwjsb.control.law import LOOP_KEYS
+    loops' keys (fwjsb.control.law.LOOP_KEYS) is in every law's block, so it goes to every law."""
     from fwjsb.control.registry import LAWS, load_entry_points
 
     load_entry_points()
@@ -119,10 +109,6 @@ def scenario_for(path, law: str, overrides: list[str]):
         except InputError as e:
             if "unknown key" not in e.what:
                 raise
-            key = o.split("=", 1)[0].strip()
-            if key.removeprefix("controller.") in LOOP_KEYS:
-                raise InputError(f"--set {key}", f"{law}'s controller block has no such key: {law} cannot fly the "
-                                 "loops the other laws fly") from None
     return _load_for(path, law, [*plain, *mine]), mine
 
 
