@@ -188,3 +188,32 @@ def test_the_plugin_fails_broken_and_duplicate_scenarios_instead_of_leaving_them
     assert "YAML syntax error" in r.stdout and "is also the name of" in r.stdout
     r = pytest_in(tmp_path, "--fwjsb-baseline", str(tmp_path / "nowhere"))
     assert r.returncode == 4 and "--fwjsb-baseline:" in r.stderr and "no such baseline directory" in r.stderr
+
+
+def test_a_metric_the_baseline_predates_is_new_neither_better_nor_worse():
+    """A baseline saved before bank_weave_deg existed has no value for it: the drift row says so ("new", passes), and
+    is not read as an improvement from nan."""
+    from fwjsb.core.resources import SCENARIO_DIR
+    from fwjsb.evaluation.regression import Verdict, drift_rows
+    from fwjsb.scenario.loader import load_scenario
+
+    sc = load_scenario(SCENARIO_DIR / "line-offset-30m.yaml", ["expect.drift={bank_weave_deg: 0.5}"])
+    old = {"cross_track_rms_m": 0.137, "fault": None}
+    rows = {d.metric: d for d in drift_rows(sc, {"cross_track_rms_m": 0.137, "bank_weave_deg": 0.0127,
+                                                 "fault": None}, {"metrics": old})}
+    weave = rows["bank_weave_deg"]
+    assert weave.baseline is None and weave.value == 0.0127 and weave.passed and not weave.better
+    assert weave.allowed == "not in the baseline"
+    verdict = Verdict("line-offset-30m", "line-offset-30m.yaml", "flores", "completed", None, [], [weave])
+    assert verdict.table().splitlines()[-1].split()[-1] == "new" and verdict.passed
+
+
+def test_a_weave_bound_on_a_window_shorter_than_4_s_says_why_it_is_nan():
+    from fwjsb.evaluation.regression import no_samples_note
+
+    metrics = {"sim_time_s": 33.0, "after_s": 30.0}
+    assert no_samples_note(metrics, ["bank_weave_deg"]) == (
+        "the flight ended 3 s after expect.after_s = 30 s, less than the 4 s the weave metrics need (nan: their "
+        "bounds are missed); fly longer")
+    assert no_samples_note(metrics, ["cross_track_rms_m"]) == ""  # its samples exist: nothing to explain
+    assert no_samples_note({"sim_time_s": 40.0, "after_s": 30.0}, ["bank_weave_deg"]) == ""

@@ -24,7 +24,7 @@ from pathlib import Path
 
 from fwjsb.core import yamlio
 from fwjsb.core.errors import InputError
-from fwjsb.evaluation.metrics import check_expectations
+from fwjsb.evaluation.metrics import WEAVE_PERIOD_MAX_S, check_expectations
 
 # metric -> (better: "lower" or "higher", default relative tolerance, absolute floor in the metric's unit)
 DRIFT_DEFAULTS: dict[str, tuple[str, float, float]] = {
@@ -102,7 +102,8 @@ class Verdict:
         if self.drift:
             lines.append(f"{'drift from the baseline':28} {'baseline':>12} {'now':>12}  allowed")
             for d in self.drift:
-                mark = "WORSE" if d.worse else ("better" if d.better else "same")
+                mark = ("new" if d.baseline is None else "WORSE" if d.worse else "better" if d.better
+                        else "same")
                 lines.append(f"{d.metric:28} {format_value(d.baseline):>12} {format_value(d.value):>12}  "
                              f"{d.allowed}  {mark}")
         if self.run_dir:
@@ -123,15 +124,22 @@ def evaluate(sc, metrics: dict, file: str = "", baseline: dict | None = None, ru
     bounds = check_expectations(metrics, metrics["fault"], sc.expect)
     drift = drift_rows(sc, metrics, baseline) if baseline is not None else []
     return Verdict(sc.name, file, sc.controller.law, metrics["status"], metrics["fault"], bounds, drift, run_dir,
-                   no_samples_note(metrics) if bounds else "")
+                   no_samples_note(metrics, [b[0] for b in bounds] + [d.metric for d in drift]) if bounds else "")
 
 
-def no_samples_note(metrics: dict) -> str:
-    """The reason tracking metrics are nan, when it is that the flight ended before expect.after_s."""
+WEAVE_METRICS = ("bank_weave_deg", "cross_track_weave_m")
+
+
+def no_samples_note(metrics: dict, judged: list[str] = ()) -> str:
+    """The reason tracking metrics are nan, when it is that the flight ended before expect.after_s (or, for the weave
+    metrics among the `judged` ones, less than WEAVE_PERIOD_MAX_S after it)."""
     flown, after = metrics.get("sim_time_s", math.nan), metrics.get("after_s", math.nan)
     if flown <= after:
         return (f"the flight ended at {flown:g} s, before expect.after_s = {after:g} s: the tracking metrics have no "
                 "samples (nan) and their bounds are missed; lower expect.after_s or fly longer")
+    if flown - after < WEAVE_PERIOD_MAX_S and any(name in WEAVE_METRICS for name in judged):
+        return (f"the flight ended {flown - after:g} s after expect.after_s = {after:g} s, less than the "
+                f"{WEAVE_PERIOD_MAX_S:g} s the weave metrics need (nan: their bounds are missed); fly longer")
     return ""
 
 
@@ -151,6 +159,10 @@ def drift_rows(sc, metrics: dict, baseline: dict) -> list[Drift]:
                           worse=new_fault is not None, better=new_fault is None))
     for name, (better, rel, floor) in watched.items():
         if name not in old_metrics and name not in metrics:
+            continue
+        if name not in old_metrics:  # a baseline saved before the metric existed: nothing to compare with
+            rows.append(Drift(name, None, _number(metrics.get(name)), "not in the baseline", worse=False,
+                              better=False))
             continue
         old, new = _number(old_metrics.get(name)), _number(metrics.get(name))
         allowed = f"{rel:.0%}" if rel else ""
