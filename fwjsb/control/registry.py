@@ -215,7 +215,7 @@ def _built_in() -> dict[str, Law]:
             description="ArduPlane in AUTO: L1 on loiters and waypoint missions, AP_TECS, 10 Hz"),
         Law("npfg_tecs", baselines.NpfgTecsSpec, baselines.build_npfg_tecs, "attitude", plants=("jsbsim",),
             metrics=baselines.METRICS, check=baselines.check,
-            description="PX4 in auto mode: NPFG guidance, PX4's TECS, roll and airspeed setpoint slews"),
+            description="PX4 in mission mode (or offboard): NPFG guidance, PX4's TECS, setpoint slews"),
     )}
 
 
