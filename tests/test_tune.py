@@ -11,6 +11,7 @@ from pathlib import Path
 
 import pandas as pd
 import pytest
+import yaml
 from support.waiting import HANG_S
 
 from fwjsb.core.errors import InputError
@@ -62,9 +63,17 @@ def test_a_seeded_study_repeats_itself_and_spends_its_budget_in_flights(tmp_path
     assert set(a.columns) >= {"trial", "state", "cost", "gain_k_delta_per_m", "gain_psi_a_deg", "flights"}
     tuned = (tmp_path / "a" / "tuned.yaml").read_text()
     assert "law: flores" in tuned and "k_delta_per_m" in tuned
+    assert yaml.safe_load(tuned)["tuned_by"]["loops"] == {}  # fwjsb's own loops: the tune file sets none
     judged = pd.read_parquet(tmp_path / "a" / "held_out.parquet")
     assert set(judged["set"]) == {"train", "held_out"} and set(judged["gains"]) == {"default", "tuned"}
     assert (tmp_path / "a" / "cost_vs_trial.png").stat().st_size > 1000
+
+
+def test_tuned_yaml_names_the_loops_the_gains_were_found_on(tmp_path):
+    spec, folder = _spec(tmp_path, budget=3, text=TUNE.replace("controller: {mode: practical}",
+                                                              "controller: {mode: practical, attitude: px4}"))
+    tune.tune(spec, folder, tmp_path / "a", client=InlineClient())
+    assert yaml.safe_load((tmp_path / "a" / "tuned.yaml").read_text())["tuned_by"]["loops"] == {"attitude": "px4"}
 
 
 def test_cma_es_searches_the_same_space_and_repeats_itself(tmp_path):

@@ -34,6 +34,7 @@ import numpy as np
 import pandas as pd
 from pydantic import Field, ValidationError
 
+from fwjsb.control.law import LOOP_KEYS
 from fwjsb.core import yamlio
 from fwjsb.core.errors import InputError
 from fwjsb.core.spec import Flag, Integer, Number, Section, Text, Tunable, num, tunables
@@ -484,7 +485,10 @@ def _report(study, spec: TuneSpec, folder: Path, out: Path, client, stopped) -> 
         "law": spec.law, "gains": tuned,
         "tuned_by": {"cost": float(best.value), "trial": best.number, "trials": len(df),
                      "flights": summary["flights"], "metric": spec.cost.metric, "sampler": spec.sampler,
-                     "seed": spec.seed, "train": [c.scenario for c in spec.train]}})))
+                     "seed": spec.seed, "train": [c.scenario for c in spec.train],
+                     # the tune file's keys of the loops the gains were found on (attitude, roll_time_constant_s,
+                     # ...): a scenario flying these gains on other loops flies gains tuned for another airplane
+                     "loops": {k: v for k, v in spec.controller.items() if k in LOOP_KEYS}}})))
     return summary
 
 
