@@ -280,3 +280,21 @@ def test_an_unknown_attitude_family_is_refused_by_the_plant_in_one_line():
 
     with pytest.raises(InputError, match="controller.attitude: must be fwjsb, ardupilot, px4 or null, got 'inav'"):
         JSBSimPlant("uav3kg", 120.0, InnerLoopSettings(attitude="inav"))
+
+
+def test_run_says_which_attitude_controllers_flew_and_says_nothing_for_fwjsbs_own(tmp_path):
+    import subprocess
+    import sys
+
+    from fwjsb.core.resources import SCENARIO_DIR
+
+    def first_line(*sets):
+        r = subprocess.run([sys.executable, "-m", "fwjsb.cli", "run", str(SCENARIO_DIR / "circle-r40-calm.yaml"),
+                            "--set", "duration_s=1", *[a for s in sets for a in ("--set", s)], "--out",
+                            str(tmp_path / f"run{len(sets)}"), "--no-rrd"], capture_output=True, text=True)
+        assert r.returncode == 0, r.stderr
+        return r.stdout.splitlines()[0]
+
+    assert first_line() == "circle-r40-calm (jsbsim, flores, practical mode): completed"
+    assert first_line("controller.attitude=ardupilot") == (
+        "circle-r40-calm (jsbsim, flores, practical mode, ardupilot attitude controllers): completed")
