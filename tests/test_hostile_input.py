@@ -450,15 +450,21 @@ def _free_port() -> int:
 def test_two_web_viewers_side_by_side_and_a_port_in_use_is_one_line(a_run):
     """Each viewer's page on its --port and its gRPC server on a free port of its own (Rerun's default 9876 would
     collide); a third asking for a port in use is refused before Rerun starts, in one line without colour codes."""
-    ports = [_free_port(), _free_port()]
-    procs = [subprocess.Popen([sys.executable, "-m", "fwjsb.cli", "view", str(a_run), "--serve-web", "--port",
-                               str(port)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-             for port in ports]
+    # one after the other: a port picked for the second while the first starts could be the one the first's own
+    # gRPC server then takes (seen once in CI: the second refused its port, "Address already in use")
+    ports, procs = [], []
     try:
-        for port in ports:  # each viewer serves its page (the event), however long the machine takes to start it
-            wait_until(lambda port=port: _listening(port) or any(p.poll() is not None for p in procs),
+        for _ in range(2):
+            port = _free_port()
+            proc = subprocess.Popen([sys.executable, "-m", "fwjsb.cli", "view", str(a_run), "--serve-web", "--port",
+                                     str(port)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+            ports.append(port)
+            procs.append(proc)
+            # it serves its page (the event), however long the machine takes to start it
+            wait_until(lambda port=port, proc=proc: _listening(port) or proc.poll() is not None,
                        f"a web viewer to listen on {port}")
-        assert [proc.poll() for proc in procs] == [None, None], [proc.communicate()[1] for proc in procs]
+            # a viewer that ended already says why; one that runs is stopped in `finally`, never waited on here
+            assert proc.poll() is None, proc.communicate()[1]
         r = fwjsb("view", str(a_run), "--serve-web", "--port", str(ports[0]))
         assert_one_line_exit_2(r)
         assert f"--port: cannot listen on port {ports[0]} on 127.0.0.1" in r.stderr and "\x1b" not in r.stderr
