@@ -21,8 +21,10 @@ def print_summary(flight, out: Path | None) -> None:
         status = f"fault {flight.fault.name} at {flight.fault.t_s:.2f} s: {flight.fault.detail}"
     elif flight.status == "path_complete":
         status = f"path complete at {m['path_complete_t_s']:.2f} s (its end reached)"
-    attitude = getattr(sc.controller, "attitude", None)  # an autopilot's attitude controllers, when they fly it
-    loops = f", {attitude} attitude controllers" if attitude not in (None, "fwjsb") else ""
+    from fwjsb.inner.attitude import is_autopilot
+
+    attitude = sc.controller.attitude  # an autopilot's attitude controllers, when they fly it
+    loops = f", {attitude} attitude controllers" if is_autopilot(attitude) else ""
     print(f"{sc.name} ({sc.plant}, {sc.controller.label}{loops}): {status}")
     note = " (the flight ended before then: no tracking metrics)" if m["sim_time_s"] <= m["after_s"] else ""
     print(f"  metrics after {m['after_s']:g} s{note}: " + ", ".join(f"{k} {fmt(m.get(k))}" for k in SUMMARY))

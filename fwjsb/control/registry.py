@@ -69,7 +69,7 @@ def register(law: Law) -> None:
     if not isinstance(law.name, str) or not MODULE_NAME.fullmatch(law.name) or "." in law.name:
         raise ValueError(f"a law's name is a word of letters, digits and _, got {law.name!r}")
     # a LawSpec subclass has every key of the airframe's loops (LOOP_KEYS), which compare, sweep and tune carry to it
-    if not (isinstance(law.spec, type) and issubclass(law.spec, LawSpec) and "law" in law.spec.model_fields):
+    if not (isinstance(law.spec, type) and issubclass(law.spec, LawSpec)):
         raise ValueError(f"{getattr(law.spec, '__name__', law.spec)!s:.60} must subclass fwjsb.LawSpec with "
                          f"law: Literal[{law.name!r}] = {law.name!r}")
     if law.command not in COMMAND_FIELDS:

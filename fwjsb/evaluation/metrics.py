@@ -42,6 +42,7 @@ SETTLE_BAND_M = 2.0  # default band of |e_d| for settling (ExpectSpec.settle_ban
 # first harmonics (10-30 s), while the loops' limit cycles sit at 2-3 s (l1_tecs on the figure-eight 2.3 s, the
 # paper's law as printed on the circle 2.4-2.8 s).
 WEAVE_PERIOD_MAX_S = 4.0
+WEAVE_METRICS = ("bank_weave_deg", "cross_track_weave_m")  # the metrics weave_amplitude gives
 
 
 def _variation_per_s(x: np.ndarray, duration: float) -> float:

@@ -24,7 +24,7 @@ from pathlib import Path
 
 from fwjsb.core import yamlio
 from fwjsb.core.errors import InputError
-from fwjsb.evaluation.metrics import WEAVE_PERIOD_MAX_S, check_expectations
+from fwjsb.evaluation.metrics import WEAVE_METRICS, WEAVE_PERIOD_MAX_S, check_expectations
 
 # metric -> (better: "lower" or "higher", default relative tolerance, absolute floor in the metric's unit)
 DRIFT_DEFAULTS: dict[str, tuple[str, float, float]] = {
@@ -125,9 +125,6 @@ def evaluate(sc, metrics: dict, file: str = "", baseline: dict | None = None, ru
     drift = drift_rows(sc, metrics, baseline) if baseline is not None else []
     return Verdict(sc.name, file, sc.controller.law, metrics["status"], metrics["fault"], bounds, drift, run_dir,
                    no_samples_note(metrics, [b[0] for b in bounds] + [d.metric for d in drift]) if bounds else "")
-
-
-WEAVE_METRICS = ("bank_weave_deg", "cross_track_weave_m")
 
 
 def no_samples_note(metrics: dict, judged: list[str] = ()) -> str:

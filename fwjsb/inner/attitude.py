@@ -45,6 +45,25 @@ def family_name(attitude: str | None) -> str:
     return FWJSB if attitude is None else attitude
 
 
+def is_autopilot(attitude: str | None) -> bool:
+    """Does an autopilot's pair fly (controller.attitude ardupilot or px4), not fwjsb's own loops?"""
+    return family_name(attitude) != FWJSB
+
+
+def check_placement(attitude: str | None, inner_loops: str | None, elevator_mode: str) -> None:
+    """An autopilot's pair runs in Python and tracks a pitch: refused (one located line) inside JSBSim
+    (inner_loops: jsbsim) and with the paper's torque (elevator: tau). The scenario's check and the plant's share it."""
+    if not is_autopilot(attitude):
+        return
+    name = family_name(attitude)
+    if inner_loops == "jsbsim":
+        raise InputError("controller.inner_loops", f"the {name} attitude controllers run in Python only: use "
+                         "inner_loops: python (or null)")
+    if elevator_mode == "tau":
+        raise InputError("controller.attitude", f"{name}'s pitch controller tracks a pitch; elevator: tau realises the "
+                         "paper's torque instead: use elevator: theta")
+
+
 def build_attitude(attitude: str | None, airframe: Airframe, qbar_ref_pa: float, dt_s: float, bank_limit_rad: float,
                    roll_time_constant_s: float | None):
     """The autopilot's controller pair (reset(), update(phi_cmd, theta_cmd, phi, theta, p, q, EAS, EAS2TAS) ->

@@ -503,7 +503,9 @@ class Scenario(Section):
         only."""
         if self.controller.inner_loops is not None:
             return self.controller.inner_loops
-        if self.controller.elevator_mode == "tau" or self.controller.attitude not in (None, "fwjsb"):
+        from fwjsb.inner.attitude import is_autopilot
+
+        if self.controller.elevator_mode == "tau" or is_autopilot(self.controller.attitude):
             return "python"
         return "jsbsim"
 
@@ -579,16 +581,13 @@ def _check_consistency(sc: Scenario) -> None:
     ctl = sc.controller
     if not kind.has_inner_loops and ctl.roll_time_constant_s is not None:
         raise InputError("controller.roll_time_constant_s", f"the {sc.plant} plant has no bank loop to design")
-    autopilot_attitude = ctl.attitude not in (None, "fwjsb")
-    if not kind.has_inner_loops and autopilot_attitude:
+    from fwjsb.inner.attitude import check_placement, is_autopilot
+
+    if not kind.has_inner_loops and is_autopilot(ctl.attitude):
         raise InputError("controller.attitude", f"the {sc.plant} plant has no attitude loops (it takes the paper's "
                          "tau and omega directly)")
-    if kind.has_inner_loops and autopilot_attitude and ctl.inner_loops == "jsbsim":
-        raise InputError("controller.inner_loops", f"the {ctl.attitude} attitude controllers run in Python only: use "
-                         "inner_loops: python (or null)")
-    if kind.has_inner_loops and autopilot_attitude and ctl.elevator_mode == "tau":
-        raise InputError("controller.attitude", f"{ctl.attitude}'s pitch controller tracks a pitch; elevator: tau "
-                         "realises the paper's torque instead: use elevator: theta")
+    if kind.has_inner_loops:
+        check_placement(ctl.attitude, ctl.inner_loops, ctl.elevator_mode)
     if kind.has_inner_loops and ctl.elevator_mode == "tau" and ctl.inner_loops == "jsbsim":
         raise InputError("controller.inner_loops", "jsbsim runs the theta elevator loop only; with elevator: tau use "
                          "inner_loops: python (or null)")

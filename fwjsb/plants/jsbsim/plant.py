@@ -25,7 +25,7 @@ from fwjsb.core.errors import InputError, TrimError
 from fwjsb.core.memo import BoundedCache
 from fwjsb.core.states import Command, ReducedState
 from fwjsb.inner.aileron_from_bank import AileronFromBank
-from fwjsb.inner.attitude import build_attitude, family_name
+from fwjsb.inner.attitude import build_attitude, check_placement
 from fwjsb.inner.bank_from_yaw_rate import bank_from_yaw_rate
 from fwjsb.inner.design import design as design_inner_loops
 from fwjsb.inner.elevator_from_pitch import ElevatorFromPitch, ElevatorFromTorque
@@ -219,12 +219,7 @@ class JSBSimPlant:
         # an autopilot's attitude controllers (None: fwjsb's, the loop objects above): fwjsb/inner/attitude.py
         self._attitude = build_attitude(inner.attitude, af, qbar_ref, self.dt, inner.bank_limit_rad,
                                         inner.roll_time_constant_s)
-        if self._attitude is not None and (self._in_jsbsim or self._use_tau):
-            if self._use_tau:
-                raise InputError("controller.attitude", f"{inner.attitude}'s pitch controller tracks a pitch; "
-                                 "elevator: tau realises the paper's torque instead: use elevator: theta")
-            raise InputError("controller.inner_loops", f"the {family_name(inner.attitude)} attitude controllers run "
-                             "in Python only: use inner_loops: python (or null)")
+        check_placement(inner.attitude, inner.where, inner.elevator_mode)
         if self._in_jsbsim:
             if self._use_tau:
                 raise InputError("controller.inner_loops", "jsbsim runs the theta elevator loop only; use "
